@@ -1,0 +1,3 @@
+from nico_life.cli import main
+
+main()

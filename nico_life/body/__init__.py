@@ -1,0 +1,14 @@
+"""The simulated NICO: MJCF model (entity and arena), motor API in degrees, joint locks."""
+
+from nico_life.body.kinematics import HEAD, JOINTS, RIGHT_ARM, forward_cm
+
+__all__ = ["HEAD", "JOINTS", "RIGHT_ARM", "NicoBody", "forward_cm"]
+
+
+def __getattr__(name):
+    # NicoBody pulls in MuJoCo and its renderer; import it only when asked for
+    if name == "NicoBody":
+        from nico_life.body.nico_body import NicoBody
+
+        return NicoBody
+    raise AttributeError(f"module 'nico_life.body' has no attribute {name!r}")

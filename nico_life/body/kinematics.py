@@ -1,0 +1,126 @@
+"""NICO's kinematics: joint origins, axes and limits, and a vectorised forward kinematics.
+
+The figures are NICO's official robot description (complete.urdf / kinematics.urdf of the
+NICO-software repository, CC BY-SA 4.0), re-typed here as numbers: the MJCF model is built from
+them, and :func:`forward_cm` gives the same points without a simulator (for fast evaluation).
+
+Frames follow the URDF: the root is ``torso:11`` (x forward, y to the robot's left, z up); a
+child frame is parent * translate(xyz) * rpy * rotate(axis, q). Angles are degrees in the public
+API, as in NICO's motor API.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["JOINTS", "HEAD", "RIGHT_ARM", "JointSpec", "POINTS", "forward_cm", "rpy_matrix"]
+
+
+@dataclass(frozen=True)
+class JointSpec:
+    name: str
+    parent: str  # the joint whose frame this one hangs from ("" for the torso)
+    xyz: tuple[float, float, float]  # origin in the parent frame, metres
+    rpy: tuple[float, float, float]  # fixed rotation before the joint, radians
+    axis: tuple[float, float, float]
+    lower_deg: float  # practical range (kinematics.urdf / NICO's tracking demo)
+    upper_deg: float
+
+
+JOINTS: dict[str, JointSpec] = {j.name: j for j in (
+    JointSpec("head_z", "", (0.001283, -0.000212, 0.756309), (0, 0, 0), (0, 0, 1), -65.0, 65.0),
+    JointSpec("head_y", "head_z", (0.0, 0.023001, 0.0745), (0, 0, 0), (0, 1, 0), -45.0, 25.0),
+    JointSpec("r_shoulder_z", "", (0.026783, -0.049912, 0.748809), (0, 0, -0.20444), (0, 0, 1),
+              -75.0, 55.0),
+    JointSpec("r_shoulder_y", "r_shoulder_z", (0.026211, -0.018056, 0.037), (0, 0, 0.20444),
+              (0, -1, 0), -30.0, 100.0),
+    JointSpec("r_arm_x", "r_shoulder_y", (0.0245, -0.073664, -0.022853), (0, 0, 0), (1, 0, 0),
+              -118.0, 87.0),
+    JointSpec("r_elbow_y", "r_arm_x", (-0.023001, -0.024001, -0.1732), (0, 0, 0), (0, 1, 0),
+              -100.0, 0.0),
+    # the wrist joints stay at 0 (they do not move the hand's position in the paper's setup)
+    JointSpec("r_wrist_z", "r_elbow_y", (0.0, 0.0102, -0.12605), (0, 0, 0.028946), (0, 0, 1), 0, 0),
+    JointSpec("r_wrist_x", "r_wrist_z", (0.023416, 0.006052, -0.070337), (-0.433097, 0, 0),
+              (1, 0, 0), 0, 0),
+)}
+
+HEAD = ("head_z", "head_y")
+RIGHT_ARM = ("r_shoulder_z", "r_shoulder_y", "r_arm_x", "r_elbow_y")
+
+# The head frame (head:21) sits on the pitch axis 2.3 cm left of the head's midline (the head's
+# centre of mass is at y = -0.0238 there); the right eye is 3.5 cm right of the midline, and
+# forward/up of the pitch axis by NICO.md's estimate.
+RIGHT_EYE_IN_HEAD = (0.07, -0.023 - 0.035, 0.08)
+# The grasp point: in the open palm, on the thumb's side, 4.7 cm past the r_wrist_x axis (where a
+# 5 cm ball sits when the hand would close on it; NICO.md asks for 4-5 cm).
+GRASP_IN_PALM = (-0.018, 0.025, -0.035)
+
+# point name -> (frame of the joint it hangs from, offset in that frame, metres)
+POINTS: dict[str, tuple[str, tuple[float, float, float]]] = {
+    "r_shoulder": ("r_shoulder_z", (0.0, 0.0, 0.0)),
+    "r_elbow": ("r_elbow_y", (0.0, 0.0, 0.0)),
+    "r_wrist": ("r_wrist_x", (0.0, 0.0, 0.0)),
+    "r_grasp": ("r_wrist_x", GRASP_IN_PALM),
+    "right_eye": ("head_y", RIGHT_EYE_IN_HEAD),
+}
+
+
+def rpy_matrix(rpy) -> np.ndarray:
+    """URDF roll-pitch-yaw: R = Rz(yaw) @ Ry(pitch) @ Rx(roll)."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def _axis_rotations(axis, q_rad: np.ndarray) -> np.ndarray:
+    """Rodrigues' rotation about a unit axis for many angles: (N, 3, 3)."""
+    a = np.asarray(axis, np.float64)
+    a = a / np.linalg.norm(a)
+    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    s = np.sin(q_rad)[:, None, None]
+    c = np.cos(q_rad)[:, None, None]
+    return np.eye(3)[None] + s * K[None] + (1 - c) * (K @ K)[None]
+
+
+def forward_cm(angles_deg: dict[str, np.ndarray | float], points=tuple(POINTS)) -> dict[str, np.ndarray]:
+    """Forward kinematics of NICO's head and right arm.
+
+    Args:
+        angles_deg: joint name -> angle(s) in degrees (scalars or arrays of one length N);
+            missing joints are 0.
+        points: names from :data:`POINTS`.
+
+    Returns:
+        point name -> (N, 3) positions in the torso frame, in centimetres.
+    """
+    arrays = {k: np.atleast_1d(np.asarray(v, np.float64)) for k, v in angles_deg.items()}
+    unknown = set(arrays) - set(JOINTS)
+    if unknown:
+        raise ValueError(f"forward_cm: unknown joint(s) {sorted(unknown)}; known: {sorted(JOINTS)}")
+    n = max((len(v) for v in arrays.values()), default=1)
+    frames: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+
+    def frame(name: str):
+        if name in frames:
+            return frames[name]
+        spec = JOINTS[name]
+        if spec.parent:
+            R0, p0 = frame(spec.parent)
+        else:
+            R0, p0 = np.broadcast_to(np.eye(3), (n, 3, 3)), np.zeros((n, 3))
+        p = p0 + R0 @ np.asarray(spec.xyz)
+        q = np.deg2rad(np.broadcast_to(arrays.get(name, np.zeros(1)), (n,)))
+        R = R0 @ rpy_matrix(spec.rpy) @ _axis_rotations(spec.axis, q)
+        frames[name] = (R, p)
+        return frames[name]
+
+    out = {}
+    for name in points:
+        joint, offset = POINTS[name]
+        R, p = frame(joint)
+        out[name] = 100.0 * (p + R @ np.asarray(offset))
+    return out

@@ -1,0 +1,32 @@
+"""The typer app behind ``nico-life``."""
+
+from __future__ import annotations
+
+import typer
+
+from nico_life import __version__
+
+app = typer.Typer(
+    name="nico-life",
+    help="A simulated NICO humanoid that keeps learning to reach, with a persistent memory.",
+    no_args_is_help=True,
+    add_completion=False,
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"nico-life {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                 help="Print the version and exit."),
+) -> None:
+    """A simulated NICO humanoid that keeps learning to reach, with a persistent memory."""
+
+
+def main() -> None:
+    app()
