@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["JOINTS", "HEAD", "RIGHT_ARM", "JointSpec", "POINTS", "forward_cm", "rpy_matrix"]
+__all__ = ["JOINTS", "HEAD", "RIGHT_ARM", "JointSpec", "POINTS", "forward_cm", "frames", "rpy_matrix"]
 
 
 @dataclass(frozen=True)
@@ -86,6 +86,34 @@ def _axis_rotations(axis, q_rad: np.ndarray) -> np.ndarray:
     return np.eye(3)[None] + s * K[None] + (1 - c) * (K @ K)[None]
 
 
+def _as_angle_arrays(angles_deg) -> tuple[dict[str, np.ndarray], int]:
+    arrays = {k: np.atleast_1d(np.asarray(v, np.float64)) for k, v in angles_deg.items()}
+    unknown = set(arrays) - set(JOINTS)
+    if unknown:
+        raise ValueError(f"unknown joint(s) {sorted(unknown)}; known: {sorted(JOINTS)}")
+    return arrays, max((len(v) for v in arrays.values()), default=1)
+
+
+def frames(angles_deg: dict[str, np.ndarray | float]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Every joint's frame in the torso frame after its rotation: name -> (R (N,3,3), p (N,3) m).
+
+    Args:
+        angles_deg: joint name -> angle(s) in degrees (scalars or arrays of one length N);
+            missing joints are 0.
+    """
+    arrays, n = _as_angle_arrays(angles_deg)
+    out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    for name, spec in JOINTS.items():  # parents come before their children
+        if spec.parent:
+            R0, p0 = out[spec.parent]
+        else:
+            R0, p0 = np.broadcast_to(np.eye(3), (n, 3, 3)), np.zeros((n, 3))
+        p = p0 + R0 @ np.asarray(spec.xyz)
+        q = np.deg2rad(np.broadcast_to(arrays.get(name, np.zeros(1)), (n,)))
+        out[name] = (R0 @ rpy_matrix(spec.rpy) @ _axis_rotations(spec.axis, q), p)
+    return out
+
+
 def forward_cm(angles_deg: dict[str, np.ndarray | float], points=tuple(POINTS)) -> dict[str, np.ndarray]:
     """Forward kinematics of NICO's head and right arm.
 
@@ -97,30 +125,10 @@ def forward_cm(angles_deg: dict[str, np.ndarray | float], points=tuple(POINTS)) 
     Returns:
         point name -> (N, 3) positions in the torso frame, in centimetres.
     """
-    arrays = {k: np.atleast_1d(np.asarray(v, np.float64)) for k, v in angles_deg.items()}
-    unknown = set(arrays) - set(JOINTS)
-    if unknown:
-        raise ValueError(f"forward_cm: unknown joint(s) {sorted(unknown)}; known: {sorted(JOINTS)}")
-    n = max((len(v) for v in arrays.values()), default=1)
-    frames: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-
-    def frame(name: str):
-        if name in frames:
-            return frames[name]
-        spec = JOINTS[name]
-        if spec.parent:
-            R0, p0 = frame(spec.parent)
-        else:
-            R0, p0 = np.broadcast_to(np.eye(3), (n, 3, 3)), np.zeros((n, 3))
-        p = p0 + R0 @ np.asarray(spec.xyz)
-        q = np.deg2rad(np.broadcast_to(arrays.get(name, np.zeros(1)), (n,)))
-        R = R0 @ rpy_matrix(spec.rpy) @ _axis_rotations(spec.axis, q)
-        frames[name] = (R, p)
-        return frames[name]
-
+    tf = frames(angles_deg)
     out = {}
     for name in points:
         joint, offset = POINTS[name]
-        R, p = frame(joint)
+        R, p = tf[joint]
         out[name] = 100.0 * (p + R @ np.asarray(offset))
     return out

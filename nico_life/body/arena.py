@@ -1,0 +1,76 @@
+"""The scene NICO sits in: floor, a 25 cm seat, even lighting, an optional table and the red ball.
+
+The arena's frame is NICO's torso frame (the robot is attached at its origin): a position in the
+world is a position relative to NICO's torso, and the seat top lies 0.405 m above that origin.
+"""
+
+from __future__ import annotations
+
+from dm_control import mjcf
+
+from nico_life.body.entity import EYE_HEIGHT, EYE_WIDTH, NicoEntity
+
+__all__ = ["Arena", "BALL_RADIUS_M", "SEAT_TOP_Z", "TABLE_TOP_Z"]
+
+BALL_RADIUS_M = 0.025
+# r_shoulder_z sits 0.749 m above the torso origin and 0.344 m above the seat (NICO.md)
+SEAT_TOP_Z = 0.749 - 0.344
+SEAT_HEIGHT = 0.25
+FLOOR_Z = SEAT_TOP_Z - SEAT_HEIGHT
+# The table top: 0.16 m above the seat, about elbow height, where the right hand reaches the
+# widest area in front of NICO (the table workspace of the evaluation).
+TABLE_TOP_Z = SEAT_TOP_Z + 0.16
+TABLE_CENTER = (0.40, -0.15)
+TABLE_HALF = (0.20, 0.30, 0.01)
+
+
+class Arena:
+    """The scene, with NICO attached.
+
+    Args:
+        table: add the table in front of NICO (its top at :data:`TABLE_TOP_Z`).
+    """
+
+    def __init__(self, *, table: bool = True):
+        self.mjcf_model = mjcf.RootElement(model="nico_arena")
+        root = self.mjcf_model
+        root.compiler.angle = "radian"
+        root.option.timestep = 0.002
+        root.option.integrator = "implicitfast"
+        root.option.gravity = [0, 0, -9.81]
+        glob = getattr(root.visual, "global")
+        glob.offwidth, glob.offheight = EYE_WIDTH, EYE_HEIGHT
+        root.visual.quality.shadowsize = 0
+        # even light: a strong ambient headlight, no specular highlights to bias the ball's centroid
+        root.visual.headlight.ambient = [0.55, 0.55, 0.55]
+        root.visual.headlight.diffuse = [0.35, 0.35, 0.35]
+        root.visual.headlight.specular = [0, 0, 0]
+        root.visual.map.znear = 0.005
+        root.asset.add("texture", name="sky", type="skybox", builtin="flat", rgb1=[0.78, 0.8, 0.84],
+                       rgb2=[0.78, 0.8, 0.84], width=16, height=16)
+        root.asset.add("material", name="ball", specular=0, shininess=0, reflectance=0,
+                       rgba=[0.85, 0.05, 0.05, 1])
+        root.asset.add("material", name="matte", specular=0, shininess=0, reflectance=0)
+        wb = root.worldbody
+        for pos, direction in (((0.5, -1.0, 2.0), (-0.25, 0.5, -1)), ((0.5, 1.0, 2.0), (-0.25, -0.5, -1))):
+            wb.add("light", pos=pos, dir=direction, directional=True, castshadow=False,
+                   diffuse=[0.25, 0.25, 0.25], specular=[0, 0, 0])
+        wb.add("geom", name="floor", type="plane", size=[3, 3, 0.1], pos=[0, 0, FLOOR_Z],
+               rgba=[0.55, 0.56, 0.58, 1], material="matte", contype=0, conaffinity=0)
+        wb.add("geom", name="seat", type="box", size=[0.15, 0.15, SEAT_HEIGHT / 2],
+               pos=[0.0, 0.0, FLOOR_Z + SEAT_HEIGHT / 2], rgba=[0.3, 0.32, 0.36, 1],
+               material="matte", contype=0, conaffinity=0)
+        if table:
+            cx, cy = TABLE_CENTER
+            wb.add("geom", name="table", type="box", size=TABLE_HALF,
+                   pos=[cx, cy, TABLE_TOP_Z - TABLE_HALF[2]], rgba=[0.62, 0.68, 0.74, 1],
+                   material="matte", contype=0, conaffinity=0)
+        # The ball is a mocap body: it goes exactly where it is put (or follows the open hand).
+        ball = wb.add("body", name="ball", mocap=True, pos=[0.35, -0.15, SEAT_TOP_Z + 0.3])
+        ball.add("geom", name="ball", type="sphere", size=[BALL_RADIUS_M], material="ball",
+                 contype=0, conaffinity=0)
+        self.nico = NicoEntity()
+        wb.attach(self.nico.mjcf_model)
+
+    def to_xml(self) -> str:
+        return self.mjcf_model.to_xml_string()

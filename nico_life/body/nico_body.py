@@ -1,0 +1,288 @@
+"""``NicoBody``: the simulated NICO behind a motor API that mirrors NICO's own (degrees).
+
+Joints are driven by position servos; :meth:`NicoBody.move_to` steps the physics until the arm and
+head have settled. A locked joint (a damaged servo) is held by an equality constraint at its lock
+angle whatever is commanded. The right-eye camera renders headless through EGL.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import warnings
+from typing import Mapping
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # headless by default; must precede the mujoco import
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from nico_life.body.arena import BALL_RADIUS_M, Arena  # noqa: E402
+from nico_life.body.entity import ALL_JOINTS, EYE_HEIGHT, EYE_WIDTH  # noqa: E402
+from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM  # noqa: E402
+
+__all__ = ["NicoBody", "NotSettledWarning"]
+
+PREFIX = "nico/"
+_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+class NotSettledWarning(RuntimeWarning):
+    """A move ended at the step limit before the joints came to rest."""
+
+
+def _finite_position(position_cm, what: str) -> np.ndarray:
+    try:
+        p = np.asarray(position_cm, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what}: expected 3 finite numbers (x, y, z in cm), got {position_cm!r}")
+    if p.shape != (3,) or not np.all(np.isfinite(p)):
+        raise ValueError(f"{what}: expected 3 finite numbers (x, y, z in cm), got {position_cm!r}")
+    return p
+
+
+class NicoBody:
+    """The simulated NICO: head (head_z, head_y), right arm (4 joints), right-eye camera, red ball.
+
+    Args:
+        seed: seeds :attr:`rng`, the body's own generator (used by :meth:`random_angles`).
+        table: put the table of the table workspace in front of NICO.
+        max_settle_steps: physics steps (2 ms each) a move may take before it gives up settling.
+
+    Positions are in cm in NICO's torso frame (x forward, y left, z up), angles in degrees.
+    """
+
+    HEAD = HEAD
+    RIGHT_ARM = RIGHT_ARM
+    JOINTS = ALL_JOINTS
+    POINTS = tuple(POINTS)
+
+    def __init__(self, *, seed: int | None = None, table: bool = True, max_settle_steps: int = 1500):
+        self.rng = np.random.default_rng(seed)
+        self.max_settle_steps = int(max_settle_steps)
+        arena = Arena(table=table)
+        self.model = mujoco.MjModel.from_xml_string(arena.to_xml(), arena.mjcf_model.get_assets())
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._qadr = np.array([m.joint(PREFIX + j).qposadr[0] for j in ALL_JOINTS])
+        self._vadr = np.array([m.joint(PREFIX + j).dofadr[0] for j in ALL_JOINTS])
+        self._act = np.array([m.actuator(PREFIX + j).id for j in ALL_JOINTS])
+        self._eq = np.array([m.equality(PREFIX + "lock_" + j).id for j in ALL_JOINTS])
+        self._index = {j: i for i, j in enumerate(ALL_JOINTS)}
+        self._sites = {p: m.site(PREFIX + p).id for p in POINTS}
+        self._camera = m.camera(PREFIX + "right_eye").id
+        self._ball = m.body("ball").mocapid[0]
+        self._lo = np.array([JOINTS[j].lower_deg for j in ALL_JOINTS])
+        self._hi = np.array([JOINTS[j].upper_deg for j in ALL_JOINTS])
+        self._locks: dict[str, float] = {}
+        self._ball_in_hand = False
+        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        self.last_move_settled = True
+        self.last_move_steps = 0
+        mujoco.mj_forward(m, self.data)
+        self.move_to({})
+
+    # ------------------------------------------------------------------------------ motor API
+    def limits(self) -> dict[str, tuple[float, float]]:
+        """Practical range of every joint, degrees."""
+        return {j: (float(lo), float(hi)) for j, lo, hi in zip(ALL_JOINTS, self._lo, self._hi)}
+
+    def angles(self) -> dict[str, float]:
+        """Current joint angles, degrees."""
+        q = np.rad2deg(self.data.qpos[self._qadr])
+        return {j: float(v) for j, v in zip(ALL_JOINTS, q)}
+
+    def _check(self, targets: Mapping[str, float], what: str) -> dict[str, float]:
+        if not isinstance(targets, Mapping):
+            raise ValueError(f"{what}: expected a mapping {{joint: degrees}}, got {type(targets).__name__}")
+        out = {}
+        for name, value in targets.items():
+            if name not in self._index:
+                raise ValueError(f"{what}: unknown joint {name!r}; NICO's joints here are "
+                                 f"{', '.join(ALL_JOINTS)}")
+            try:
+                v = float(value)
+            except (TypeError, ValueError):
+                raise ValueError(f"{what}: joint {name!r} got {value!r}, not a number of degrees")
+            if not math.isfinite(v):
+                raise ValueError(f"{what}: joint {name!r} got {value!r}; angles must be finite")
+            out[name] = v
+        return out
+
+    def move_to(self, targets: Mapping[str, float]) -> dict[str, float]:
+        """Command joint angles (degrees, clipped to the limits) and step until settled.
+
+        Joints not named keep their current command; a locked joint stays at its lock angle.
+
+        Returns:
+            The angles reached. ``last_move_settled`` says whether the joints came to rest within
+            ``max_settle_steps`` (a :class:`NotSettledWarning` is issued when they did not).
+        """
+        targets = self._check(targets, "move_to")
+        ctrl = self.data.ctrl
+        for name, deg in targets.items():
+            i = self._index[name]
+            ctrl[self._act[i]] = math.radians(min(max(deg, self._lo[i]), self._hi[i]))
+        for name, deg in self._locks.items():
+            ctrl[self._act[self._index[name]]] = math.radians(deg)
+        self._settle()
+        return self.angles()
+
+    def change_angles(self, deltas: Mapping[str, float]) -> dict[str, float]:
+        """Move joints by ``deltas`` degrees from where they are now (NICO's changeAngle)."""
+        deltas = self._check(deltas, "change_angles")
+        now = self.angles()
+        return self.move_to({j: now[j] + d for j, d in deltas.items()})
+
+    def _settle(self) -> None:
+        m, d = self.model, self.data
+        target = d.ctrl[self._act]
+        steps = 0
+        settled = False
+        while steps < self.max_settle_steps:
+            mujoco.mj_step(m, d, nstep=5)
+            steps += 5
+            if np.max(np.abs(d.qvel[self._vadr])) < 0.005 and \
+                    np.max(np.abs(d.qpos[self._qadr] - target)) < math.radians(0.5):
+                settled = True
+                break
+        self.last_move_settled = settled
+        self.last_move_steps = steps
+        # positions computed inside mj_step are those before its last integration: refresh them
+        mujoco.mj_kinematics(m, d)
+        self._sync_ball()
+        if not settled:
+            warnings.warn(f"NicoBody: the joints did not settle within {self.max_settle_steps} "
+                          "physics steps", NotSettledWarning, stacklevel=3)
+
+    def random_angles(self, group=RIGHT_ARM, *, rng: np.random.Generator | None = None) -> dict[str, float]:
+        """Uniform random angles within the practical limits of ``group``."""
+        rng = self.rng if rng is None else rng
+        idx = [self._index[j] for j in group]
+        values = rng.uniform(self._lo[idx], self._hi[idx])
+        return {j: float(v) for j, v in zip(group, values)}
+
+    # ------------------------------------------------------------------------------- locks
+    def lock_joint(self, name: str, deg: float) -> None:
+        """Lock a joint at ``deg`` degrees (a damaged servo): it holds there whatever is commanded."""
+        deg = self._check({name: deg}, "lock_joint")[name]
+        i = self._index[name]
+        if not self._lo[i] <= deg <= self._hi[i]:
+            raise ValueError(f"lock_joint: {deg} degrees is outside {name}'s range "
+                             f"[{self._lo[i]}, {self._hi[i]}]")
+        self._locks[name] = deg
+        self._apply_lock(name)
+        self.move_to({})
+
+    def _apply_lock(self, name: str) -> None:
+        eq = self._eq[self._index[name]]
+        self.model.eq_data[eq, :5] = (math.radians(self._locks[name]), 0, 0, 0, 0)
+        self.data.eq_active[eq] = 1
+
+    def unlock_joint(self, name: str) -> None:
+        """Free a locked joint; it keeps its angle until commanded."""
+        self._check({name: 0.0}, "unlock_joint")
+        if self._locks.pop(name, None) is not None:
+            self.data.eq_active[self._eq[self._index[name]]] = 0
+
+    def locked(self) -> dict[str, float]:
+        """The locked joints and their lock angles, degrees."""
+        return dict(self._locks)
+
+    # ---------------------------------------------------------------------------- positions
+    def point_cm(self, name: str) -> np.ndarray:
+        """Position of a body point in the torso frame, cm: one of :attr:`POINTS`."""
+        if name not in self._sites:
+            raise ValueError(f"point_cm: unknown point {name!r}; known: {', '.join(POINTS)}")
+        return 100.0 * self.data.site_xpos[self._sites[name]].copy()
+
+    def hand_position_cm(self) -> np.ndarray:
+        """The grasp point in the open palm (the paper's hand position), cm."""
+        return self.point_cm("r_grasp")
+
+    # --------------------------------------------------------------------------------- ball
+    def place_ball(self, position_cm) -> None:
+        """Put the ball's centre at ``position_cm`` (torso frame); it stays there."""
+        p = _finite_position(position_cm, "place_ball")
+        self._ball_in_hand = False
+        self.data.mocap_pos[self._ball] = p / 100.0
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def place_ball_in_hand(self) -> None:
+        """Put the ball in the open hand; from now on it follows the hand."""
+        self._ball_in_hand = True
+        self._sync_ball()
+
+    @property
+    def ball_in_hand(self) -> bool:
+        return self._ball_in_hand
+
+    def ball_position_cm(self) -> np.ndarray:
+        return 100.0 * self.data.mocap_pos[self._ball].copy()
+
+    def _sync_ball(self) -> None:
+        if self._ball_in_hand:
+            self.data.mocap_pos[self._ball] = self.data.site_xpos[self._sites["r_grasp"]]
+            mujoco.mj_kinematics(self.model, self.data)
+
+    ball_radius_cm = 100.0 * BALL_RADIUS_M
+
+    # ------------------------------------------------------------------------------- camera
+    def render_eye(self, *, width: int = EYE_WIDTH, height: int = EYE_HEIGHT) -> np.ndarray:
+        """The right eye's view: uint8 RGB, (height, width, 3); 640 x 480 by default."""
+        key = (int(width), int(height))
+        if not (0 < key[0] <= EYE_WIDTH and 0 < key[1] <= EYE_HEIGHT):
+            raise ValueError(f"render_eye: size {key} must lie within {EYE_WIDTH}x{EYE_HEIGHT}")
+        renderer = self._renderers.get(key)
+        if renderer is None:
+            renderer = self._renderers[key] = mujoco.Renderer(self.model, key[1], key[0])
+        self._sync_ball()
+        renderer.update_scene(self.data, camera=self._camera)
+        return renderer.render()
+
+    def camera_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The eye camera's position (cm) and rotation (columns: image right, image up, backward)."""
+        return 100.0 * self.data.cam_xpos[self._camera].copy(), \
+            self.data.cam_xmat[self._camera].reshape(3, 3).copy()
+
+    # -------------------------------------------------------------------------------- state
+    def get_state(self) -> dict:
+        """Everything needed to continue bit-identically, as plain arrays and numbers."""
+        size = mujoco.mj_stateSize(self.model, _STATE)
+        physics = np.empty(size)
+        mujoco.mj_getState(self.model, self.data, physics, _STATE)
+        return {"physics": physics, "locks": dict(self._locks), "ball_in_hand": self._ball_in_hand}
+
+    def set_state(self, state: Mapping) -> None:
+        """Restore a state from :meth:`get_state`."""
+        physics = np.asarray(state["physics"], np.float64)
+        size = mujoco.mj_stateSize(self.model, _STATE)
+        if physics.shape != (size,):
+            raise ValueError(f"set_state: the physics state has {physics.size} numbers, this model "
+                             f"needs {size}; was it saved by another version of the body?")
+        locks = self._check(dict(state.get("locks", {})), "set_state")
+        mujoco.mj_setState(self.model, self.data, physics, _STATE)
+        self._locks = locks
+        for name in locks:
+            self._apply_lock(name)
+        self._ball_in_hand = bool(state.get("ball_in_hand", False))
+        mujoco.mj_forward(self.model, self.data)
+
+    # ----------------------------------------------------------------------------- lifetime
+    def close(self) -> None:
+        """Release the renderers (GL contexts)."""
+        for renderer in self._renderers.values():
+            renderer.close()
+        self._renderers.clear()
+
+    def __enter__(self) -> "NicoBody":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:  # interpreter shutdown: the GL context may already be gone
+            pass

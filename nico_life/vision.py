@@ -1,0 +1,106 @@
+"""Camera image -> the red ball's centroid, as in the paper: downscale by 8 to 80 x 60, threshold red
+in HSV, take the centroid from image moments.
+
+The moments are taken over a soft mask (the red pixels weighted by their saturation), so the
+pixels that INTER_AREA blends at the ball's rim count in proportion to how much ball they hold:
+that is what gives sub-pixel precision at 80 x 60.
+
+Pixel coordinates put the centre of the top-left pixel at (0, 0); x grows to the right, y down.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+__all__ = ["BallObservation", "find_ball", "DOWNSCALE", "SMALL_WIDTH", "SMALL_HEIGHT"]
+
+DOWNSCALE = 8
+SMALL_WIDTH, SMALL_HEIGHT = 80, 60
+# Red in OpenCV's HSV (hue 0..180 wraps around red). Saturation well above that of the white
+# robot, grey floor and blue-grey table; value above shadows.
+_HUE_BAND = 12
+_MIN_SATURATION = 60
+_MIN_VALUE = 40
+_MIN_AREA = 0.5  # pixels of the 80 x 60 image: less than half a pixel of red is no ball
+
+
+@dataclass(frozen=True)
+class BallObservation:
+    """Where the ball is in the image.
+
+    Attributes:
+        x, y: centroid in pixels of the 80 x 60 image (sub-pixel).
+        area: blob area in pixels of the 80 x 60 image (soft count).
+        x_full, y_full: centroid in pixels of the full-resolution image.
+    """
+
+    x: float
+    y: float
+    area: float
+    x_full: float
+    y_full: float
+
+    @property
+    def xy(self) -> np.ndarray:
+        return np.array([self.x, self.y])
+
+
+def red_weight(image_rgb: np.ndarray) -> np.ndarray:
+    """Per-pixel redness in [0, 1]: red hue, saturation above the floor, weighted by saturation."""
+    hsv = cv2.cvtColor(image_rgb, cv2.COLOR_RGB2HSV)
+    hue, sat, val = hsv[..., 0], hsv[..., 1].astype(np.float32), hsv[..., 2]
+    red = ((hue <= _HUE_BAND) | (hue >= 180 - _HUE_BAND)) & (sat >= _MIN_SATURATION) & (val >= _MIN_VALUE)
+    return np.where(red, sat / 255.0, 0.0).astype(np.float32)
+
+
+def _centroid(weight: np.ndarray) -> tuple[float, float, float] | None:
+    mom = cv2.moments(weight, binaryImage=False)
+    if mom["m00"] <= 0:
+        return None
+    return mom["m10"] / mom["m00"], mom["m01"] / mom["m00"], mom["m00"]
+
+
+def find_ball(image: np.ndarray) -> BallObservation | None:
+    """Find the red ball in an RGB camera image.
+
+    Args:
+        image: uint8 RGB image, (H, W, 3), e.g. 640 x 480 from :meth:`NicoBody.render_eye`.
+
+    Returns:
+        The ball's centroid at 80 x 60 (and at full resolution), or None when no ball is in view.
+    """
+    image = np.asarray(image)
+    if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
+        raise ValueError(f"find_ball: expected a uint8 RGB image (H, W, 3), got {image.dtype} "
+                         f"{image.shape}")
+    h, w = image.shape[:2]
+    small = cv2.resize(image, (w // DOWNSCALE, h // DOWNSCALE), interpolation=cv2.INTER_AREA)
+    weight = red_weight(small)
+    found = _centroid(weight)
+    if found is None or found[2] < _MIN_AREA:
+        return None
+    x, y, _ = found
+    area = float(np.count_nonzero(weight > 0.5 * weight.max()))
+    # full resolution: only the window around the blob
+    ys, xs = np.nonzero(weight)
+    x0 = max(0, (xs.min() - 1) * DOWNSCALE)
+    x1 = min(w, (xs.max() + 2) * DOWNSCALE)
+    y0 = max(0, (ys.min() - 1) * DOWNSCALE)
+    y1 = min(h, (ys.max() + 2) * DOWNSCALE)
+    full = _centroid(red_weight(np.ascontiguousarray(image[y0:y1, x0:x1])))
+    xf, yf = (x0 + full[0], y0 + full[1]) if full else ((x + 0.5) * DOWNSCALE - 0.5,
+                                                          (y + 0.5) * DOWNSCALE - 0.5)
+    return BallObservation(float(x), float(y), area, float(xf), float(yf))
+
+
+def pinhole_project(point_cam: np.ndarray, *, width: int, height: int, fovy_deg: float):
+    """Project a point given in camera coordinates (x right, y up, z backward, as MuJoCo's
+    cameras) to pixel coordinates of a width x height image; None when it is behind the camera."""
+    x, y, z = np.asarray(point_cam, np.float64)
+    if z >= 0:
+        return None
+    f = (height / 2) / np.tan(np.deg2rad(fovy_deg) / 2)
+    return np.array([(width - 1) / 2 + f * x / -z, (height - 1) / 2 - f * y / -z])

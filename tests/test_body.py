@@ -1,0 +1,198 @@
+import warnings
+
+import numpy as np
+import pytest
+
+from nico_life.body import NicoBody
+from nico_life.body.entity import EYE_FOVY_DEG
+from nico_life.body.kinematics import forward_cm, frames
+from nico_life.vision import find_ball, pinhole_project
+
+# From tools/urdf_fk.py run on NICO's complete.urdf (NICO-software 7098cce): pose (r_shoulder_z,
+# r_shoulder_y, r_arm_x, r_elbow_y in degrees), the r_elbow_y anchor and the r_wrist_x anchor in
+# the torso frame, cm.
+URDF_FK = [
+    ((0, 0, 0, 0), (5.03, -17.06, 58.98), (7.35, -15.37, 39.34)),
+    ((0, 90, 0, 0), (24.48, -17.06, 78.73), (44.12, -15.37, 81.05)),
+    ((0, 90, 0, -90), (24.48, -17.06, 78.73), (22.16, -15.37, 98.37)),
+    ((30, 45, -20, -60), (24.46, -13.02, 66.14), (40.97, -4.73, 73.39)),
+    ((-60, 80, 40, -30), (11.89, -21.69, 75.76), (28.30, -27.15, 85.49)),
+    ((50, 100, -100, -100), (22.27, -22.56, 78.19), (17.77, -19.66, 97.30)),
+    ((-75, -30, 87, 0), (9.81, -2.60, 73.67), (29.44, 0.24, 73.08)),
+    ((20, 60, 10, -45), (23.98, -6.84, 68.83), (39.55, 2.87, 76.40)),
+    ((-30, 20, -60, -80), (-5.60, -30.08, 70.30), (11.00, -39.81, 75.15)),
+    ((10, 95, 60, -10), (16.89, 1.71, 79.87), (21.26, 19.99, 86.24)),
+    ((-45, 70, -30, -95), (0.53, -31.70, 73.22), (5.92, -32.17, 92.32)),
+    ((40, 10, 20, -20), (10.91, -5.91, 59.52), (14.85, 7.35, 45.29)),
+]
+
+
+@pytest.fixture(scope="module")
+def body():
+    with NicoBody(seed=0) as b:
+        yield b
+
+
+def arm(pose):
+    return dict(zip(NicoBody.RIGHT_ARM, pose))
+
+
+@pytest.mark.parametrize("pose,elbow,wrist", URDF_FK)
+def test_forward_kinematics_matches_the_urdf(body, pose, elbow, wrist):
+    body.move_to(arm(pose))
+    assert body.last_move_settled
+    # 3 mm after settling with gravity on (the URDF figures are rounded to 0.05 mm)
+    assert np.linalg.norm(body.point_cm("r_elbow") - elbow) < 0.3
+    assert np.linalg.norm(body.point_cm("r_wrist") - wrist) < 0.3
+    # the simulator-free kinematics agrees with the URDF exactly
+    fk = forward_cm(arm(pose), points=("r_elbow", "r_wrist"))
+    np.testing.assert_allclose(fk["r_elbow"][0], elbow, atol=0.006)
+    np.testing.assert_allclose(fk["r_wrist"][0], wrist, atol=0.006)
+
+
+def test_servos_reach_every_commanded_pose(body):
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        target = body.random_angles(NicoBody.RIGHT_ARM + NicoBody.HEAD, rng=rng)
+        reached = body.move_to(target)
+        assert body.last_move_settled
+        for j, deg in target.items():
+            assert abs(reached[j] - deg) < 0.5, (j, deg, reached[j])
+
+
+def test_commands_are_clipped_to_the_limits(body):
+    lo, hi = body.limits()["r_elbow_y"]
+    assert body.move_to({"r_elbow_y": 40})["r_elbow_y"] == pytest.approx(hi, abs=0.5)
+    assert body.move_to({"r_elbow_y": -300})["r_elbow_y"] == pytest.approx(lo, abs=0.5)
+
+
+def test_locked_joint_holds_and_unlocking_frees_it():
+    with NicoBody(seed=0) as b:
+        b.move_to({"r_shoulder_z": 30, "r_shoulder_y": 60})
+        b.lock_joint("r_shoulder_z", 0.0)
+        assert b.locked() == {"r_shoulder_z": 0.0}
+        assert abs(b.angles()["r_shoulder_z"]) < 0.5
+        for cmd in (55, -75, 20):
+            reached = b.move_to({"r_shoulder_z": cmd, "r_elbow_y": -60, "r_shoulder_y": 90})
+            assert abs(reached["r_shoulder_z"]) < 0.5
+            assert abs(reached["r_elbow_y"] + 60) < 0.5  # the other joints still obey
+        for delta in (30, -30):
+            assert abs(b.change_angles({"r_shoulder_z": delta})["r_shoulder_z"]) < 0.5
+        b.unlock_joint("r_shoulder_z")
+        assert b.locked() == {}
+        assert abs(b.move_to({"r_shoulder_z": 40})["r_shoulder_z"] - 40) < 0.5
+        with pytest.raises(ValueError, match="outside"):
+            b.lock_joint("r_elbow_y", 20)
+
+
+def eye_frame(angles):
+    """Camera position (cm) and axes from the kinematics alone: right = -y, up = z of the head."""
+    R, _ = frames(angles)["head_y"]
+    eye = forward_cm(angles, points=("right_eye",))["right_eye"][0]
+    return eye, np.column_stack([-R[0][:, 1], R[0][:, 2], -R[0][:, 0]])
+
+
+@pytest.mark.parametrize("head", [{"head_z": 0, "head_y": 0}, {"head_z": -20, "head_y": 15},
+                                  {"head_z": 35, "head_y": -10}])
+def test_ball_is_found_where_a_pinhole_camera_sees_it(body, head):
+    angles = body.move_to({**head, **arm((0, 0, 0, 0))})  # the arm hangs out of view
+    eye, axes = eye_frame(angles)
+    rng = np.random.default_rng(2)
+    for _ in range(6):
+        depth = rng.uniform(25, 55)
+        cam = np.array([rng.uniform(-0.3, 0.3) * depth, rng.uniform(-0.22, 0.22) * depth, -depth])
+        body.place_ball(eye + axes @ cam)
+        obs = find_ball(body.render_eye())
+        expected = pinhole_project(cam, width=80, height=60, fovy_deg=EYE_FOVY_DEG)
+        assert obs is not None
+        assert np.linalg.norm(obs.xy - expected) < 0.5, (obs, expected)
+        full = pinhole_project(cam, width=640, height=480, fovy_deg=EYE_FOVY_DEG)
+        assert np.linalg.norm([obs.x_full - full[0], obs.y_full - full[1]]) < 3.0
+        assert obs.area > 5
+
+
+def test_no_ball_when_behind_the_head_or_out_of_view(body):
+    angles = body.move_to({"head_z": 0, "head_y": 0, **arm((0, 0, 0, 0))})
+    eye, axes = eye_frame(angles)
+    body.place_ball(eye + axes @ np.array([0.0, 0.0, 40.0]))  # behind the head
+    assert find_ball(body.render_eye()) is None
+    body.place_ball(eye + axes @ np.array([40.0, 0.0, -30.0]))  # far to the right of the view
+    assert find_ball(body.render_eye()) is None
+    body.place_ball(eye + axes @ np.array([0.0, 30.0, -30.0]))  # above the view
+    assert find_ball(body.render_eye()) is None
+
+
+def test_ball_in_hand_follows_the_hand(body):
+    body.place_ball_in_hand()
+    for pose in ((20, 90, -30, -70), (0, 60, 0, -40)):
+        body.move_to(arm(pose))
+        np.testing.assert_allclose(body.ball_position_cm(), body.hand_position_cm(), atol=1e-9)
+    body.move_to({"head_y": 20, "head_z": -20})
+    assert find_ball(body.render_eye()) is not None  # the hand is in view looking down-right
+    body.place_ball([30, -15, 60])
+    assert not body.ball_in_hand
+    np.testing.assert_allclose(body.ball_position_cm(), [30, -15, 60])
+
+
+def trajectory(b, steps=100):
+    import mujoco
+
+    out = []
+    for _ in range(steps):
+        mujoco.mj_step(b.model, b.data)
+        out.append(np.concatenate([b.data.qpos, b.data.qvel, b.data.qacc_warmstart]))
+    return np.array(out)
+
+
+def test_state_round_trip_is_bit_identical():
+    with NicoBody(seed=0) as a, NicoBody(seed=5) as b:
+        a.move_to({"r_shoulder_y": 70, "r_elbow_y": -40})
+        a.lock_joint("r_arm_x", 10)
+        a.place_ball_in_hand()
+        a.data.ctrl[:] = a.data.ctrl + 0.3  # mid-motion: velocities and warm-start matter
+        state = a.get_state()
+        first = trajectory(a)
+        a.set_state(state)
+        np.testing.assert_array_equal(trajectory(a), first)
+        b.set_state(state)  # another body, as after a restart
+        assert b.locked() == {"r_arm_x": 10.0} and b.ball_in_hand
+        np.testing.assert_array_equal(trajectory(b), first)
+
+
+def test_not_settling_is_reported():
+    with pytest.warns(Warning, match="settle"):
+        b = NicoBody(seed=0, max_settle_steps=10)
+    with b, pytest.warns(Warning, match="settle"):
+        b.move_to({"r_shoulder_y": 90})
+        assert not b.last_move_settled
+
+
+@pytest.mark.parametrize("call,match", [
+    (lambda b: b.move_to({"r_knee": 10}), "r_knee"),
+    (lambda b: b.move_to({"r_elbow_y": float("nan")}), "r_elbow_y"),
+    (lambda b: b.move_to({"head_z": "left"}), "head_z"),
+    (lambda b: b.change_angles({"head_y": float("inf")}), "head_y"),
+    (lambda b: b.lock_joint("shoulder", 0), "shoulder"),
+    (lambda b: b.place_ball([1, 2]), "3 finite numbers"),
+    (lambda b: b.place_ball([1, 2, float("nan")]), "3 finite numbers"),
+    (lambda b: b.place_ball("here"), "3 finite numbers"),
+    (lambda b: b.point_cm("r_knee"), "r_knee"),
+])
+def test_bad_input_names_the_culprit(body, call, match):
+    before = body.angles()
+    with pytest.raises(ValueError, match=match):
+        call(body)
+    assert body.angles() == before
+
+
+def test_render_shapes_and_close():
+    b = NicoBody(seed=0)
+    img = b.render_eye()
+    assert img.shape == (480, 640, 3) and img.dtype == np.uint8
+    assert b.render_eye(width=80, height=60).shape == (60, 80, 3)
+    b.close()
+    b.close()  # closing twice is harmless
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with NicoBody() as c:
+            assert set(c.angles()) == set(NicoBody.HEAD + NicoBody.RIGHT_ARM)
