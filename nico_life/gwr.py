@@ -164,6 +164,7 @@ class GWR:
                               p.tau_b, p.tau_n, p.kappa, p.max_age, p.max_neurons, 1.0])
         self._drained_next_id = 0
         self._removed_total = 0
+        self.version = 0  # bumped by every change, so that derived tables know when to rebuild
 
     # ----------------------------------------------------------------------------------- training
     def fit(self, X, epochs: int | None = None) -> "GWR":
@@ -203,6 +204,7 @@ class GWR:
         return self
 
     def _run(self, X: np.ndarray, order: np.ndarray) -> None:
+        self.version += 1
         start = 0
         while True:
             start, status = K.train(X, order, start, self._W, self._H, self._ids, self._nbr,
@@ -447,6 +449,7 @@ class GWR:
                      log=self.n_neurons + new + len(removed) + 2,
                      degree=int(self._deg.max(initial=0)) + int(incident.max()))
         self._ctr[K.C_NEXT_ID] = max(self.next_id, top)
+        self.version += 1
         K.apply(removed, ids, W, H, edges, ages, self._W, self._H, self._ids, self._nbr, self._age,
                 self._deg, self._id_slot, self._dirty, self._dlog, self._rlog, self._ctr,
                 self._gh, self._gnext, self._gprev, self._gcell, self._par[K.P_HINV])

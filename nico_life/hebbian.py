@@ -65,6 +65,7 @@ class Association:
         self._upserted: set[tuple[int, int]] = set()
         self._removed: set[tuple[int, int]] = set()
         self._seen_removals = (sensory.removed_total, motor.removed_total)
+        self._version = 0
 
     # ---------------------------------------------------------------------------------- learning
     def learn(self, S, M) -> None:
@@ -80,6 +81,7 @@ class Association:
         s_ids, s_dist = self.sensory.bmu(S2)
         m_ids, m_dist = self.motor.bmu(M2)
         self._prune()
+        self._version += 1
         gain = self.alpha * np.exp(-s_dist) * np.exp(-m_dist)
         for s, m, g in zip(s_ids.tolist(), m_ids.tolist(), gain.tolist()):
             row = self._w.setdefault(s, {})
@@ -113,6 +115,7 @@ class Association:
                         self._drop(s, m)
 
     def _drop(self, s: int, m: int) -> None:
+        self._version += 1
         row = self._w[s]
         del row[m]
         if not row:
@@ -176,6 +179,17 @@ class Association:
         return len(self._w) if side == "sensory" else len(self._motor_links)
 
     @property
+    def version(self) -> tuple[int, int, int]:
+        """Changes whenever the links or either map change."""
+        self._prune()
+        return (self._version, self.sensory.version, self.motor.version)
+
+    def table(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """All links as flat arrays: (sensory ids, motor ids, weights)."""
+        pairs, weights = self.links
+        return pairs[:, 0], pairs[:, 1], weights
+
+    @property
     def n_links(self) -> int:
         self._prune()
         return sum(len(row) for row in self._w.values())
@@ -207,6 +221,7 @@ class Association:
         for s, m in np.asarray(changes.removed_pairs, np.int64).reshape(-1, 2).tolist():
             if m in self._w.get(s, {}):
                 self._drop(s, m)
+        self._version += 1
         pairs = np.asarray(changes.pairs, np.int64).reshape(-1, 2)
         weights = np.asarray(changes.weights, np.float64).ravel()
         if len(pairs) != len(weights) or not np.all(np.isfinite(weights)):

@@ -67,7 +67,8 @@ def find_ball(image: np.ndarray) -> BallObservation | None:
     """Find the red ball in an RGB camera image.
 
     Args:
-        image: uint8 RGB image, (H, W, 3), e.g. 640 x 480 from :meth:`NicoBody.render_eye`.
+        image: uint8 RGB image, (H, W, 3): 640 x 480 from :meth:`NicoBody.render_eye` (downscaled
+            here by 8 with INTER_AREA), or an image rendered at 80 x 60 directly.
 
     Returns:
         The ball's centroid at 80 x 60 (and at full resolution), or None when no ball is in view.
@@ -77,13 +78,19 @@ def find_ball(image: np.ndarray) -> BallObservation | None:
         raise ValueError(f"find_ball: expected a uint8 RGB image (H, W, 3), got {image.dtype} "
                          f"{image.shape}")
     h, w = image.shape[:2]
-    small = cv2.resize(image, (w // DOWNSCALE, h // DOWNSCALE), interpolation=cv2.INTER_AREA)
+    if (w, h) == (SMALL_WIDTH, SMALL_HEIGHT):
+        small = image  # rendered at 80 x 60 directly (multisampled: its rims blend like INTER_AREA)
+    else:
+        small = cv2.resize(image, (w // DOWNSCALE, h // DOWNSCALE), interpolation=cv2.INTER_AREA)
     weight = red_weight(small)
     found = _centroid(weight)
     if found is None or found[2] < _MIN_AREA:
         return None
     x, y, _ = found
     area = float(np.count_nonzero(weight > 0.5 * weight.max()))
+    if small is image:  # no full-resolution image: scale the centroid up
+        return BallObservation(float(x), float(y), area, (x + 0.5) * DOWNSCALE - 0.5,
+                               (y + 0.5) * DOWNSCALE - 0.5)
     # full resolution: only the window around the blob
     ys, xs = np.nonzero(weight)
     x0 = max(0, (xs.min() - 1) * DOWNSCALE)

@@ -11,6 +11,7 @@ app = typer.Typer(
     help="A simulated NICO humanoid that keeps learning to reach, with a persistent memory.",
     no_args_is_help=True,
     add_completion=False,
+    pretty_exceptions_enable=False,
 )
 
 
@@ -26,6 +27,11 @@ def _root(
                                  help="Print the version and exit."),
 ) -> None:
     """A simulated NICO humanoid that keeps learning to reach, with a persistent memory."""
+
+
+from nico_life.cli.eval_cmd import eval_command  # noqa: E402
+
+app.command("eval")(eval_command)
 
 
 def main() -> None:

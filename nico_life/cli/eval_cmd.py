@@ -1,0 +1,76 @@
+"""``nico-life eval``: the paper's Table II, reproduced in the simulator."""
+
+from __future__ import annotations
+
+import json
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from nico_life.cli.errors import fail
+
+err = Console(stderr=True)
+
+
+@contextmanager
+def progress_bars(enabled: bool):
+    if not enabled:
+        yield lambda name, total: (lambda n=1: None)
+        return
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), console=err, transient=True) as bars:
+        def task(name: str, total: int):
+            tid = bars.add_task(name, total=total)
+            done = [0]
+
+            def tick(n: int = 1):
+                bars.advance(tid, n)
+                done[0] += n
+                if done[0] >= total:
+                    bars.remove_task(tid)
+            return tick
+
+        yield task
+
+
+def eval_command(
+    stage: str = typer.Option("all", help="all | gaze | arm | eye-hand | env-change"),
+    workspace: str = typer.Option("table", help="Where targets lie: table | free."),
+    method: str = typer.Option("paper", help="Readout: paper (the reference) | local."),
+    trials: Optional[int] = typer.Option(None, min=1, help="Test trials per stage (paper: 1000; "
+                                         "env-change gets half)."),
+    repeats: Optional[int] = typer.Option(None, min=1, help="Repeats, each from scratch (paper: 5)."),
+    seed: int = typer.Option(0, help="Seed of the first repeat; repeat r uses seed + r."),
+    quick: bool = typer.Option(False, "--quick", help="A small protocol (150 iterations per "
+                               "stage, 10 epochs, 200 trials, 1 repeat) for first contact."),
+    json_path: Optional[Path] = typer.Option(None, "--json", help="Write the results as JSON."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress bars."),
+) -> None:
+    """Train the curriculum and test every stage as the paper does; print Table II."""
+    from dataclasses import replace
+
+    from nico_life.evaluation import (PAPER_PROTOCOL, QUICK_PROTOCOL, STAGES, evaluate,
+                                      format_table)
+    from nico_life.skills.readout import METHODS
+    from nico_life.skills.workspace import WORKSPACES
+
+    for name, value, allowed in (("--stage", stage, STAGES), ("--workspace", workspace, WORKSPACES),
+                                 ("--method", method, METHODS)):
+        if value not in allowed:
+            fail(f"{name}: {value!r} is not one of {', '.join(allowed)}")
+    protocol = QUICK_PROTOCOL if quick else PAPER_PROTOCOL
+    if trials is not None:
+        protocol = replace(protocol, trials=trials, env_change_trials=max(1, trials // 2))
+    if repeats is not None:
+        protocol = replace(protocol, repeats=repeats)
+    with progress_bars(not quiet) as task:
+        result = evaluate(stage=stage, workspace=workspace, method=method, protocol=protocol,
+                          seed=seed, progress=task)
+    typer.echo(format_table(result))
+    if json_path is not None:
+        json_path.write_text(json.dumps(result, indent=2))
+        err.print(f"results written to {json_path}")

@@ -1,0 +1,142 @@
+"""How a trained association turns a sensory vector into a motor vector.
+
+- ``paper``: the paper's readout: the sensory BMU, then the motor neuron it is most strongly linked
+  to; that neuron's weights are the answer.
+- ``local``: the answer is interpolated between neighbouring neurons instead of snapped to one.
+  For a one-to-one mapping (gaze: pixels -> head change; eye-hand: head angles -> hand position) it
+  blends the link-weighted motor means of the few nearest linked sensory neurons. For the redundant
+  arm (3-D hand position -> 4 joints) blending joint vectors could mix different arm postures, so
+  it starts from the paper's answer and corrects it with a local linear forward model fitted, as
+  locally weighted regression does, to the motor neurons around it and the hand positions they are
+  linked to.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nico_life.hebbian import Association
+
+__all__ = ["METHODS", "Blend", "LocalInverse", "check_method"]
+
+METHODS = ("paper", "local")
+
+
+def check_method(method: str) -> str:
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
+    return method
+
+
+def _link_means(assoc: Association, *, forward: bool):
+    """Per linked neuron of one side, the link-weighted mean of the other side's weights.
+
+    forward=True: for each linked sensory neuron, the mean motor vector; False: for each linked
+    motor neuron, the mean sensory vector.
+    """
+    s_ids, m_ids, w = assoc.table()
+    key, other, other_map = (s_ids, m_ids, assoc.motor) if forward else (m_ids, s_ids, assoc.sensory)
+    ids, inverse = np.unique(key, return_inverse=True)
+    vectors = other_map.weights_of(other)
+    total = np.zeros((len(ids), vectors.shape[1]))
+    np.add.at(total, inverse, w[:, None] * vectors)
+    norm = np.bincount(inverse, weights=w, minlength=len(ids))
+    return ids, total / norm[:, None]
+
+
+class Blend:
+    """Locally weighted linear regression over the k nearest linked sensory neurons, each standing
+    for the link-weighted mean of its motor vectors (a one-to-one mapping's interpolating readout).
+    """
+
+    def __init__(self, assoc: Association, *, k: int | None = None):
+        self.assoc = assoc
+        self.k = k
+        self._version = None
+
+    def _refresh(self) -> None:
+        if self._version != self.assoc.version:
+            ids, self._means = _link_means(self.assoc, forward=True)
+            self._points = self.assoc.sensory.weights_of(ids)
+            self._version = self.assoc.version
+
+    def __call__(self, X) -> np.ndarray:
+        self._refresh()
+        X = np.atleast_2d(np.asarray(X, np.float64))
+        dim = X.shape[1]
+        k = min(self.k or 4 * (dim + 1), len(self._points))
+        d2 = ((X[:, None, :] - self._points[None]) ** 2).sum(-1)
+        near = np.argpartition(d2, k - 1, axis=1)[:, :k]
+        out = np.empty((len(X), self._means.shape[1]))
+        for i, idx in enumerate(near):
+            dd = d2[i, idx]
+            w = np.exp(-dd / (2 * max(float(np.median(dd)), 1e-9)))
+            if k <= dim + 1:  # too few neighbours for a linear fit: weighted mean
+                out[i] = (w[:, None] * self._means[idx]).sum(0) / w.sum()
+                continue
+            A = np.column_stack([np.ones(k), self._points[idx] - X[i]])
+            AtW = A.T * w
+            # ridge on the slope only: with nearly collinear neighbours this falls back to the mean
+            reg = 1e-6 * np.diag([0.0] + [float(np.median(dd))] * dim)
+            out[i] = np.linalg.solve(AtW @ A + reg + 1e-12 * np.eye(dim + 1), AtW @ self._means[idx])[0]
+        return out
+
+
+class LocalInverse:
+    """Inverse of the arm from a local forward model (joints -> hand) around the paper's answer.
+
+    Args:
+        assoc: the hand (sensory) -> joints (motor) association.
+        lower, upper: joint limits, degrees.
+        neighbours: motor neurons in each local fit.
+        iterations: Gauss-Newton steps.
+    """
+
+    def __init__(self, assoc: Association, lower, upper, *, neighbours: int = 16,
+                 iterations: int = 3, samples=None):
+        self.assoc = assoc
+        self.lower = np.asarray(lower, np.float64)
+        self.upper = np.asarray(upper, np.float64)
+        self.neighbours = neighbours
+        self.iterations = iterations
+        self.samples = samples  # callable -> (hands, joints) of the experience, or None
+        self._version = None
+
+    def _refresh(self) -> None:
+        if self.samples is not None:
+            self._hands, self._joints = self.samples()
+            return
+        if self._version != self.assoc.version:
+            ids, self._hands = _link_means(self.assoc, forward=False)
+            self._joints = self.assoc.motor.weights_of(ids)
+            self._version = self.assoc.version
+
+    def __call__(self, targets) -> np.ndarray:
+        self._refresh()
+        targets = np.atleast_2d(np.asarray(targets, np.float64))
+        start = self.assoc.predict(targets)
+        return np.array([self._solve(p, q) for p, q in zip(targets, start)])
+
+    def _solve(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+        Q, H = self._joints, self._hands
+        k = min(self.neighbours, len(Q))
+        if k < Q.shape[1] + 2:
+            return q
+        for _ in range(self.iterations):
+            d2 = ((Q - q) ** 2).sum(1)
+            near = np.argpartition(d2, k - 1)[:k]
+            dq = Q[near] - q
+            sigma2 = max(float(np.median(d2[near])), 1e-6)
+            w = np.exp(-d2[near] / (2 * sigma2))
+            X = np.column_stack([np.ones(k), dq])
+            XtW = X.T * w
+            B = np.linalg.solve(XtW @ X + 1e-6 * np.eye(X.shape[1]), XtW @ H[near])
+            offset, J = B[0], B[1:].T  # hand ~ offset + J (q' - q)
+            err = p - offset
+            step = J.T @ np.linalg.solve(J @ J.T + 1e-3 * np.eye(3), err)
+            limit = 2.0 * np.sqrt(sigma2)  # trust region: stay where the local model was fitted
+            norm = np.linalg.norm(step)
+            if norm > limit:
+                step *= limit / norm
+            q = np.clip(q + step, self.lower, self.upper)
+        return q

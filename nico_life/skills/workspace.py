@@ -1,0 +1,106 @@
+"""Where targets may lie, and which head pose centres a point in the right eye.
+
+Targets are reachable by construction: the hand positions of random arm configurations within the
+practical limits, kept only when the eye can centre them within the head's range and when they lie
+in the chosen workspace:
+
+- ``table``: on the table's surface (the ball resting on it, within +-1 cm of that height);
+- ``free``: anywhere reachable and visible in front of NICO.
+
+Everything here is vectorised forward kinematics; no simulator is needed to draw targets.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nico_life.body.arena import BALL_RADIUS_M, TABLE_CENTER, TABLE_HALF, TABLE_TOP_Z
+from nico_life.body.kinematics import HEAD, JOINTS, RIGHT_ARM, forward_cm, frames
+
+__all__ = ["WORKSPACES", "centring_head_angles", "sample_arm_configs", "joint_bounds",
+           "TABLE_BALL_Z_CM"]
+
+WORKSPACES = ("table", "free")
+TABLE_BALL_Z_CM = 100.0 * (TABLE_TOP_Z + BALL_RADIUS_M)
+_TABLE_BAND_CM = 1.0
+_MIN_EYE_DISTANCE_CM = 18.0  # closer than this the ball fills the view
+
+
+def joint_bounds(group=RIGHT_ARM) -> tuple[np.ndarray, np.ndarray]:
+    return (np.array([JOINTS[j].lower_deg for j in group]),
+            np.array([JOINTS[j].upper_deg for j in group]))
+
+
+def centring_head_angles(points_cm: np.ndarray, *, iterations: int = 8) -> tuple[np.ndarray, np.ndarray]:
+    """Head angles that put each point on the right eye's optical axis.
+
+    Args:
+        points_cm: (N, 3) points in the torso frame.
+
+    Returns:
+        (angles, ok): (N, 2) head_z, head_y in degrees, and whether that pose is within the head's
+        practical range with the point in front of the eye.
+    """
+    P = np.atleast_2d(np.asarray(points_cm, np.float64)) / 100.0
+    n = len(P)
+    ang = np.zeros((n, 2))
+    for _ in range(iterations):
+        tf = frames({"head_z": ang[:, 0], "head_y": ang[:, 1]})
+        R, _ = tf["head_y"]
+        eye = forward_cm({"head_z": ang[:, 0], "head_y": ang[:, 1]}, points=("right_eye",))
+        d = np.einsum("nji,nj->ni", R, P - eye["right_eye"] / 100.0)  # in the head frame
+        ang[:, 0] += np.degrees(np.arctan2(d[:, 1], d[:, 0]))
+        ang[:, 1] -= np.degrees(np.arctan2(d[:, 2], np.hypot(d[:, 0], d[:, 1])))
+    lo, hi = joint_bounds(HEAD)
+    ok = np.all((ang >= lo) & (ang <= hi), axis=1) & (d[:, 0] > 0)
+    ok &= np.abs(np.degrees(np.arctan2(d[:, 1], d[:, 0]))) < 0.05
+    ok &= np.abs(np.degrees(np.arctan2(d[:, 2], d[:, 0]))) < 0.05
+    return ang, ok
+
+
+def _in_workspace(hand_cm: np.ndarray, workspace: str) -> np.ndarray:
+    eye = forward_cm({}, points=("right_eye",))["right_eye"][0]
+    ok = (hand_cm[:, 0] > 12.0) & (np.linalg.norm(hand_cm - eye, axis=1) > _MIN_EYE_DISTANCE_CM)
+    if workspace == "table":
+        cx, cy = 100.0 * np.asarray(TABLE_CENTER)
+        hx, hy = 100.0 * np.asarray(TABLE_HALF[:2])
+        ok &= np.abs(hand_cm[:, 2] - TABLE_BALL_Z_CM) < _TABLE_BAND_CM
+        ok &= (np.abs(hand_cm[:, 0] - cx) < hx) & (np.abs(hand_cm[:, 1] - cy) < hy)
+    elif workspace != "free":
+        raise ValueError(f"unknown workspace {workspace!r}; choose one of {', '.join(WORKSPACES)}")
+    return ok
+
+
+def sample_arm_configs(rng: np.random.Generator, n: int, workspace: str, *,
+                       locked: dict[str, float] | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Random arm configurations whose hand lies in ``workspace`` and can be centred by the eye.
+
+    Args:
+        rng: the generator the configurations are drawn from.
+        n: how many.
+        workspace: ``table`` or ``free``.
+        locked: joints held at a fixed angle (degrees), e.g. a locked shoulder.
+
+    Returns:
+        (joints (n, 4) degrees, hand positions (n, 3) cm, centring head angles (n, 2) degrees).
+    """
+    lo, hi = joint_bounds(RIGHT_ARM)
+    out_q, out_h, out_a = [], [], []
+    have = 0
+    for _ in range(1000):
+        q = rng.uniform(lo, hi, (max(4 * n, 4096), 4))
+        for name, deg in (locked or {}).items():
+            q[:, RIGHT_ARM.index(name)] = deg
+        hand = forward_cm(dict(zip(RIGHT_ARM, q.T)), points=("r_grasp",))["r_grasp"]
+        keep = _in_workspace(hand, workspace)
+        q, hand = q[keep], hand[keep]
+        ang, ok = centring_head_angles(hand)
+        out_q.append(q[ok])
+        out_h.append(hand[ok])
+        out_a.append(ang[ok])
+        have += int(ok.sum())
+        if have >= n:
+            break
+    else:  # pragma: no cover - every shipped workspace has a large reachable area
+        raise RuntimeError(f"workspace {workspace!r}: too few reachable, visible targets")
+    return (np.concatenate(out_q)[:n], np.concatenate(out_h)[:n], np.concatenate(out_a)[:n])
