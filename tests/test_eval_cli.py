@@ -1,0 +1,50 @@
+"""``nico-life eval`` end to end from the command line."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXE = Path(sys.executable).parent / "nico-life"
+
+
+def cli(*args, timeout=600):
+    cmd = [str(EXE)] if EXE.exists() else [sys.executable, "-m", "nico_life"]
+    return subprocess.run(cmd + list(args), capture_output=True, text=True, timeout=timeout)
+
+
+def test_quick_eval_writes_every_key(tmp_path):
+    out = tmp_path / "table2.json"
+    run = cli("eval", "--quick", "--quiet", "--json", str(out))
+    assert run.returncode == 0, run.stderr
+    assert "eye-hand (cm)" in run.stdout and "paper median" in run.stdout
+    res = json.loads(out.read_text())
+    stat = {"mean", "std"}
+    for key in ("median_px", "min_px", "max_px"):
+        assert set(res["gaze"][key]) == stat
+    for key in ("median_cm", "min_cm", "max_cm"):
+        assert set(res["arm"][key]) == stat
+        assert set(res["eye_hand"][key]) == stat
+    assert 0 <= res["eye_hand"]["success_rate"]["mean"] <= 1
+    for side in ("original", "adapted"):
+        assert set(res["env_change"][side]["median_cm"]) == stat
+        assert 0 <= res["env_change"][side]["success_rate"]["mean"] <= 1
+    assert res["workspace"] == "table" and res["method"] == "paper" and res["seeds"] == [0]
+    maps = res["maps"]
+    for name in ("gaze_sensory", "gaze_motor", "arm_sensory", "arm_motor", "eye_hand_head"):
+        assert maps[name]["neurons"]["mean"] >= maps[name]["connected"]["mean"] > 0
+    assert maps["eye_hand_cartesian"]["connected"]["mean"] > 0
+    assert res["seconds"]["total"] < 180  # --quick is for first contact
+
+
+@pytest.mark.parametrize("args,needle", [
+    (("--stage", "legs"), "--stage"),
+    (("--workspace", "moon"), "--workspace"),
+    (("--method", "magic"), "--method"),
+])
+def test_bad_options_exit_2(args, needle):
+    run = cli("eval", "--quick", *args)
+    assert run.returncode == 2
+    assert needle in run.stderr and "Traceback" not in run.stderr
