@@ -35,8 +35,8 @@ def world():
         gaze = GazeSkill(rng=rng, epochs=EPOCHS)
         gaze.learn(*gaze_data)
         body.move_to(REST_POSE)
-        arm_data = ArmSkill.collect(body, rng, ITER)
         arm = ArmSkill(rng=rng, epochs=EPOCHS)
+        arm_data = arm.collect(body, rng, ITER)
         arm.learn(*arm_data)
         yield rng, body, eye, gaze, gaze_data, arm, arm_data
 
@@ -64,14 +64,13 @@ def test_eye_hand_learns(world, method):
     rng, body, eye, gaze, _, arm, arm_data = world
     gaze.method = arm.method = method
     try:
-        eh_data = EyeHandSkill.collect(body, eye, gaze, rng, ITER, "table")
-        H, Q, A, cancelled = eh_data
+        trained = EyeHandSkill(arm, rng=rng, epochs=EPOCHS, method=method)
+        H, Q, A, cancelled = trained.collect(body, eye, gaze, rng, ITER, "table")
         assert len(H) + cancelled == ITER and len(H) > 0.7 * ITER
         # every kept sample has the hand centred in the eye: its head angles centre the hand, up to
         # the centring tolerance (2.25 px = 1.9 degrees) and the fingers hiding part of the ball
         ang, ok = centring_head_angles(H[:20])
         assert ok.all() and np.abs(ang - A[:20]).max() < 3.0
-        trained = EyeHandSkill(arm, rng=rng, epochs=EPOCHS, method=method)
         trained.learn(H, Q, A)
         raw = EyeHandSkill(arm, rng=rng, epochs=1, method=method)
         raw.head.fit(A[:2])

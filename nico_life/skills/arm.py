@@ -15,8 +15,10 @@ from nico_life.body import RIGHT_ARM, NicoBody
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
 from nico_life.skills.gaze import Tick, _spread
+from nico_life.skills.health import JointHealth
 from nico_life.skills.readout import LocalInverse, check_method
 from nico_life.skills.workspace import joint_bounds
+from nico_life.store.experience import ExperienceBuffer
 
 __all__ = ["ArmSkill", "SENSORY_PARAMS", "MOTOR_PARAMS", "ARM_SAMPLES", "REST_POSE"]
 
@@ -46,19 +48,22 @@ class ArmSkill:
         self.motor = GWR(4, replace(MOTOR_PARAMS, epochs=epochs), rng=rng)
         self.assoc = Association(self.sensory, self.motor)
         self.method = check_method(method)
-        self.rng = rng
         # the local readout corrects from neighbouring samples: keep a bounded reservoir of them
-        self.experience_capacity = int(experience_capacity)
-        self._hands = np.zeros((0, 3))
-        self._joints = np.zeros((0, 4))
-        self._seen = 0
-        self._inverse = LocalInverse(self.assoc, *joint_bounds(RIGHT_ARM), neighbours=12,
-                                     iterations=5, samples=lambda: (self._hands, self._joints))
+        self.memory = ExperienceBuffer(7, capacity=experience_capacity, rng=rng)
+        self.health = JointHealth(RIGHT_ARM)
+        self.rebind()
 
-    @staticmethod
-    def collect(body: NicoBody, rng: np.random.Generator, iterations: int, *,
+    def rebind(self) -> None:
+        """Point the readout at the current association (after maps were restored)."""
+        self._inverse = LocalInverse(self.assoc, *joint_bounds(RIGHT_ARM), neighbours=12,
+                                     iterations=5, samples=lambda: self.experience)
+
+    def collect(self, body: NicoBody, rng: np.random.Generator, iterations: int, *,
                 samples: int | None = None, tick: Tick = None) -> tuple[np.ndarray, np.ndarray]:
-        """Babble the arm; return (hand positions cm (N, 3), joint angles degrees (N, 4))."""
+        """Babble the arm; return (hand positions cm (N, 3), joint angles degrees (N, 4)).
+
+        Every move is also proprioceptive evidence of which joints obey (:attr:`health`).
+        """
         samples = round(ARM_SAMPLES * iterations / 1000) if samples is None else samples
         lo, hi = joint_bounds(RIGHT_ARM)
         H, Q = [], []
@@ -66,44 +71,36 @@ class ArmSkill:
         for k in _spread(samples, iterations):
             goal = rng.uniform(lo, hi)
             for t in np.arange(1, k + 1) / k:
-                body.move_to(dict(zip(RIGHT_ARM, start + t * (goal - start))))
+                before = arm_angles(body)
+                command = start + t * (goal - start)
+                body.move_to(dict(zip(RIGHT_ARM, command)))
                 H.append(body.hand_position_cm())
                 Q.append(arm_angles(body))
+                self.health.observe(before, command, Q[-1])
             start = Q[-1]
             if tick:
                 tick(1)
         return np.array(H).reshape(-1, 3), np.array(Q).reshape(-1, 4)
 
-    def learn(self, H: np.ndarray, Q: np.ndarray) -> None:
+    def learn(self, H: np.ndarray, Q: np.ndarray, *, epochs: int | None = None) -> None:
         """Train both maps on the samples (continuing them), then link the pairs."""
         if len(H):
-            self.sensory.fit(H)
-            self.motor.fit(Q)
+            self.sensory.fit(H, epochs)
+            self.motor.fit(Q, epochs)
             self.assoc.learn(H, Q)
-            self._remember(np.asarray(H, np.float64), np.asarray(Q, np.float64))
-
-    def _remember(self, H: np.ndarray, Q: np.ndarray) -> None:
-        """Reservoir sampling (Vitter's algorithm R) into at most ``experience_capacity`` rows."""
-        room = self.experience_capacity - len(self._hands)
-        take = min(max(room, 0), len(H))
-        self._hands = np.concatenate([self._hands, H[:take]])
-        self._joints = np.concatenate([self._joints, Q[:take]])
-        for i in range(take, len(H)):
-            j = int(self.rng.integers(0, self._seen + i + 1))
-            if j < self.experience_capacity:
-                self._hands[j], self._joints[j] = H[i], Q[i]
-        self._seen += len(H)
+            self.memory.add(np.hstack([H, Q]))
 
     @property
     def experience(self) -> tuple[np.ndarray, np.ndarray]:
         """The remembered (hand positions, joint angles) samples."""
-        return self._hands, self._joints
+        rows = self.memory.rows
+        return rows[:, :3], rows[:, 3:]
 
     def command(self, target_cm: np.ndarray) -> np.ndarray:
         """Joint angles (degrees) that put the hand at ``target_cm``."""
         target = np.asarray(target_cm, np.float64)[None]
         if self.method == "local":
-            return self._inverse(target)[0]
+            return self._inverse(target, fixed=self.health.stuck())[0]
         return self.assoc.predict(target)[0]
 
     def reach(self, body: NicoBody, target_cm: np.ndarray) -> float:

@@ -37,6 +37,10 @@ class Reach:
     error_cm: float  # distance from the hand to the ball after the reach
     seen: bool  # whether the eye found and centred the ball
     gaze_error_px: float  # how far from the image centre the ball was after gazing
+    before: np.ndarray | None = None  # arm joints before the reach (degrees)
+    command: np.ndarray | None = None  # the joints commanded
+    reached: np.ndarray | None = None  # the joints reached
+    head: np.ndarray | None = None  # head joints that centred the ball
 
     @property
     def success(self) -> bool:
@@ -64,10 +68,13 @@ class EyeHandSkill:
         self.head = GWR(2, replace(HEAD_PARAMS, epochs=epochs), rng=rng)
         self.assoc = Association(self.head, arm.sensory)
         self.method = check_method(method)
+        self.rebind()
+
+    def rebind(self) -> None:
+        """Point the readout at the current association (after maps were restored)."""
         self._blend = Blend(self.assoc)
 
-    @staticmethod
-    def collect(body: NicoBody, eye: Eye, gaze: GazeSkill, rng: np.random.Generator,
+    def collect(self, body: NicoBody, eye: Eye, gaze: GazeSkill, rng: np.random.Generator,
                 iterations: int, workspace: str, *, tick: Tick = None):
         """Babble the arm in ``workspace`` and centre the hand with the gaze skill.
 
@@ -79,7 +86,9 @@ class EyeHandSkill:
         cancelled = 0
         body.place_ball_in_hand()
         for q in commands:
+            before = arm_angles(body)
             body.move_to(dict(zip(RIGHT_ARM, q)))
+            self.arm.health.observe(before, q, arm_angles(body))
             if gaze.centre(body, eye) is None:
                 cancelled += 1
             else:
@@ -91,12 +100,13 @@ class EyeHandSkill:
         return (np.array(H).reshape(-1, 3), np.array(Q).reshape(-1, 4),
                 np.array(A).reshape(-1, 2), cancelled)
 
-    def learn(self, H: np.ndarray, Q: np.ndarray, A: np.ndarray) -> None:
+    def learn(self, H: np.ndarray, Q: np.ndarray, A: np.ndarray, *,
+              epochs: int | None = None) -> None:
         """Transfer: the arm maps keep training on the new data; the head map learns the gaze
         directions; then the head -> hand links."""
         if len(H):
-            self.arm.learn(H, Q)
-            self.head.fit(A)
+            self.arm.learn(H, Q, epochs=epochs)
+            self.head.fit(A, epochs)
             self.assoc.learn(A, H)
 
     def estimate(self, head_deg: np.ndarray) -> np.ndarray:
@@ -113,7 +123,9 @@ class EyeHandSkill:
         s = gaze.centre(body, eye)
         if s is None:
             return Reach(float(np.linalg.norm(body.hand_position_cm() - ball)), False, np.nan)
-        target = self.estimate(head_angles(body))
-        body.move_to(dict(zip(RIGHT_ARM, self.arm.command(target))))
+        head = head_angles(body)
+        before = arm_angles(body)
+        command = self.arm.command(self.estimate(head))
+        body.move_to(dict(zip(RIGHT_ARM, command)))
         return Reach(float(np.linalg.norm(body.hand_position_cm() - ball)), True,
-                     float(np.linalg.norm(s - CENTRE_PX)))
+                     float(np.linalg.norm(s - CENTRE_PX)), before, command, arm_angles(body), head)

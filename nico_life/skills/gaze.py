@@ -56,6 +56,10 @@ class GazeSkill:
         self.motor = GWR(2, replace(MOTOR_PARAMS, epochs=epochs), rng=rng)
         self.assoc = Association(self.sensory, self.motor)
         self.method = check_method(method)
+        self.rebind()
+
+    def rebind(self) -> None:
+        """Point the readout at the current association (after maps were restored)."""
         self._blend = Blend(self.assoc)
 
     # ------------------------------------------------------------------------------- babbling
@@ -87,11 +91,11 @@ class GazeSkill:
                 tick(1)
         return np.array(S).reshape(-1, 2), np.array(M).reshape(-1, 2)
 
-    def learn(self, S: np.ndarray, M: np.ndarray) -> None:
+    def learn(self, S: np.ndarray, M: np.ndarray, *, epochs: int | None = None) -> None:
         """Train both maps on the samples (continuing them), then link the pairs."""
         if len(S):
-            self.sensory.fit(S)
-            self.motor.fit(M)
+            self.sensory.fit(S, epochs)
+            self.motor.fit(M, epochs)
             self.assoc.learn(S, M)
 
     # -------------------------------------------------------------------------------- control

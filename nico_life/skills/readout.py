@@ -111,17 +111,28 @@ class LocalInverse:
             self._joints = self.assoc.motor.weights_of(ids)
             self._version = self.assoc.version
 
-    def __call__(self, targets) -> np.ndarray:
+    def __call__(self, targets, *, fixed: dict[int, float] | None = None) -> np.ndarray:
+        """Joint vectors for the target hand positions.
+
+        Args:
+            fixed: joints (by index) known to be stuck at an angle: they keep that angle and the
+                others make up for them.
+        """
         self._refresh()
         targets = np.atleast_2d(np.asarray(targets, np.float64))
         start = self.assoc.predict(targets)
-        return np.array([self._solve(p, q) for p, q in zip(targets, start)])
+        return np.array([self._solve(p, q, fixed or {}) for p, q in zip(targets, start)])
 
-    def _solve(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    def _solve(self, p: np.ndarray, q: np.ndarray, fixed: dict[int, float]) -> np.ndarray:
         Q, H = self._joints, self._hands
         k = min(self.neighbours, len(Q))
         if k < Q.shape[1] + 2:
             return q
+        q = q.copy()
+        free = np.ones(len(q), bool)
+        for j, angle in fixed.items():
+            q[j] = angle
+            free[j] = False
         for _ in range(self.iterations):
             d2 = ((Q - q) ** 2).sum(1)
             near = np.argpartition(d2, k - 1)[:k]
@@ -132,6 +143,7 @@ class LocalInverse:
             XtW = X.T * w
             B = np.linalg.solve(XtW @ X + 1e-6 * np.eye(X.shape[1]), XtW @ H[near])
             offset, J = B[0], B[1:].T  # hand ~ offset + J (q' - q)
+            J = J * free  # a stuck joint cannot help
             err = p - offset
             step = J.T @ np.linalg.solve(J @ J.T + 1e-3 * np.eye(3), err)
             limit = 2.0 * np.sqrt(sigma2)  # trust region: stay where the local model was fitted

@@ -1,0 +1,167 @@
+"""What a run's memory says about it: store stats, adaptation around each event, PNG plots."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from nico_life.skills.eye_hand import SUCCESS_CM
+from nico_life.store import MemoryStore, stats
+
+__all__ = ["adaptation", "memory_report", "write_plots"]
+
+RECOVERY_MARGIN = 0.05  # "within 5 points of the plateau"
+
+
+def _window_stats(steps: np.ndarray, errors: np.ndarray, lo: int, hi: int) -> dict:
+    sel = (steps >= lo) & (steps < hi)
+    if not sel.any():
+        return {"success_rate": None, "median_cm": None, "attempts": 0, "steps": [int(lo), int(hi)]}
+    e = errors[sel]
+    return {"success_rate": float(np.mean(e <= SUCCESS_CM)), "median_cm": float(np.median(e)),
+            "attempts": int(sel.sum()), "steps": [int(lo), int(hi)]}
+
+
+def adaptation(events: list[tuple[int, str, dict]], attempts: list[tuple[int, float]],
+               last_step: int, *, window: int | None = None) -> list[dict]:
+    """Success rate and median error before, just after and long after each event.
+
+    Args:
+        events: (step, kind, args) as stored.
+        attempts: (step, error cm) of every reach attempt.
+        last_step: the last step run.
+        window: steps per window (default: a quarter of the span to the next event, 5 to 100).
+
+    Returns:
+        One entry per event: {"event", "step", "before", "after", "plateau", "recovery_steps"}.
+    """
+    if not attempts:
+        steps, errors = np.zeros(0, np.int64), np.zeros(0)
+    else:
+        steps, errors = (np.array(v) for v in zip(*attempts))
+    per_step_success = {}
+    for s, e in zip(steps.tolist(), errors.tolist()):
+        ok, n = per_step_success.get(s, (0, 0))
+        per_step_success[s] = (ok + (e <= SUCCESS_CM), n + 1)
+    out = []
+    ordered = sorted(events, key=lambda e: e[0])
+    for i, (at, kind, args) in enumerate(ordered):
+        prev = ordered[i - 1][0] if i else 0
+        nxt = ordered[i + 1][0] if i + 1 < len(ordered) else last_step + 1
+        w = window or int(np.clip((nxt - at) // 4, 5, 100))
+        before = _window_stats(steps, errors, max(prev, at - w), at)
+        after = _window_stats(steps, errors, at, min(nxt, at + w))
+        plateau = _window_stats(steps, errors, max(at, nxt - w), nxt)
+        recovery = None
+        if plateau["success_rate"] is not None:
+            goal = plateau["success_rate"] - RECOVERY_MARGIN
+            ok = np.array([per_step_success.get(s, (0, 0)) for s in range(at, nxt)]).reshape(-1, 2)
+            csum = np.vstack([[0, 0], np.cumsum(ok, axis=0)])
+            for s in range(0, max(1, nxt - at - w + 1)):
+                hits, n = csum[min(s + w, len(ok))] - csum[s]
+                if n and hits / n >= goal:
+                    recovery = s
+                    break
+        label = f"{kind}(" + ", ".join(f"{k}={v}" for k, v in args.items()) + ")"
+        out.append({"event": label, "step": int(at), "before": before, "after": after,
+                    "plateau": plateau, "recovery_steps": recovery, "window_steps": w})
+    return out
+
+
+def memory_report(path) -> dict:
+    """:func:`nico_life.store.stats` plus ``adaptation`` (one entry per scenario event)."""
+    report = stats(path)
+    with MemoryStore.open(path, writer=False) as st:
+        events = st.events()
+        attempts = [(s, v) for s, _, v in st.metrics("reach_error_cm")]
+    last = report["step"] if report["step"] is not None else 0
+    report["adaptation"] = adaptation(events, attempts, max(last - 1, 0))
+    return report
+
+
+def _rolling(steps: np.ndarray, values: np.ndarray, fn, w: int):
+    order = np.argsort(steps, kind="stable")
+    steps, values = steps[order], values[order]
+    uniq = np.unique(steps)
+    xs, ys = [], []
+    for s in uniq[:: max(1, len(uniq) // 400)]:
+        sel = (steps > s - w) & (steps <= s)
+        xs.append(s)
+        ys.append(fn(values[sel]))
+    return np.array(xs), np.array(ys)
+
+
+def write_plots(path, out_dir) -> list[Path]:
+    """PNG plots of a run: success and error over steps with events, neurons per map, and the
+    paper's Figure 3 view (the arm's hand-position map over its sensorimotor samples)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with MemoryStore.open(path, writer=False) as st:
+        events = st.events()
+        attempts = np.array([(s, v) for s, _, v in st.metrics("reach_error_cm")]).reshape(-1, 2)
+        neurons = {}
+        for s, name, v in st.metrics():
+            if name.startswith("neurons:"):
+                neurons.setdefault(name.split(":", 1)[1], []).append((s, v))
+        rng = np.random.default_rng(0)  # only to construct the maps; nothing is drawn
+        arm_map = st.restore_map("arm_sensory", rng=rng) if "arm_sensory" in st.map_names() else None
+        arm_exp = st.restore_experience("arm", rng=rng).rows if arm_map is not None else None
+    written = []
+
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    if len(attempts):
+        steps, errs = attempts[:, 0], attempts[:, 1]
+        w = max(5, int((steps.max() - steps.min() + 1) // 40))
+        x, y = _rolling(steps, errs, lambda v: 100 * np.mean(v <= SUCCESS_CM), w)
+        a1.plot(x, y, color="tab:green")
+        x, y = _rolling(steps, errs, np.median, w)
+        a2.plot(x, y, color="tab:red")
+        a1.set_title(f"reaching: rolling window of {w} steps")
+    for at, kind, args in events:
+        for ax in (a1, a2):
+            ax.axvline(at, color="k", ls="--", lw=0.8)
+        a1.annotate(kind, (at, 1), xycoords=("data", "axes fraction"), rotation=90, va="top",
+                    ha="right", fontsize=8)
+    a1.set_ylabel("success within 3 cm (%)")
+    a2.set_ylabel("median error (cm)")
+    a2.set_xlabel("step")
+    fig.tight_layout()
+    written.append(out_dir / "reaching.png")
+    fig.savefig(written[-1], dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(9, 4))
+    for name, rows in sorted(neurons.items()):
+        s, v = np.array(rows).T
+        ax.plot(s, v, marker=".", label=name)
+    ax.set_xlabel("step")
+    ax.set_ylabel("neurons")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    written.append(out_dir / "neurons.png")
+    fig.savefig(written[-1], dpi=110)
+    plt.close(fig)
+
+    if arm_map is not None:
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4.5))
+        W = arm_map.weights
+        for ax, (i, j, xl, yl) in zip(axes, ((0, 1, "x (cm)", "y (cm)"), (0, 2, "x (cm)", "z (cm)"))):
+            if arm_exp is not None and len(arm_exp):
+                ax.scatter(arm_exp[:, i], arm_exp[:, j], s=1, c="0.7", label="samples")
+            ax.scatter(W[:, i], W[:, j], s=2, c="tab:blue", label="neurons")
+            ax.set_xlabel(xl)
+            ax.set_ylabel(yl)
+            ax.set_aspect("equal", adjustable="datalim")
+        axes[0].legend(fontsize=8, markerscale=4)
+        fig.suptitle(f"arm: hand-position map ({len(W)} neurons) over its sensorimotor samples")
+        fig.tight_layout()
+        written.append(out_dir / "figure3_arm_map.png")
+        fig.savefig(written[-1], dpi=110)
+        plt.close(fig)
+    return written

@@ -1,0 +1,164 @@
+"""``nico-life run`` / ``resume`` / ``scenario validate`` / ``report``: the daemon and its files."""
+
+from __future__ import annotations
+
+import logging
+import signal
+import sys
+from collections import deque
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+from nico_life.cli.errors import fail
+
+scenario_app = typer.Typer(help="Scenario files: check them before a run.", no_args_is_help=True)
+err = Console(stderr=True)
+log = logging.getLogger("nico_life")
+
+
+def _setup_logging(quiet: bool) -> None:
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s", "%H:%M:%S"))
+    root = logging.getLogger("nico_life")
+    root.handlers[:] = [handler]
+    root.setLevel(logging.ERROR if quiet else logging.INFO)
+    root.propagate = False
+
+
+def _load(path: Path):
+    from nico_life.scenario import ScenarioError, load_scenario
+
+    try:
+        return load_scenario(path)
+    except ScenarioError as exc:
+        for problem in exc.problems:
+            err.print(f"error: {problem}", markup=False, highlight=False, soft_wrap=True)
+        raise typer.Exit(2)
+
+
+@contextmanager
+def _stop_on_signals():
+    """SIGINT / SIGTERM ask the loop to stop after the current step (and checkpoint)."""
+    stop = {"requested": False}
+
+    def handler(signum, frame):
+        stop["requested"] = True
+        log.warning("signal %s: finishing the current step, then checkpointing",
+                    signal.Signals(signum).name)
+
+    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield stop
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+def _drive(agent, *, stop_at: int | None, quiet: bool) -> None:
+    with _stop_on_signals() as stop, Progress(
+            TextColumn("{task.description}"), BarColumn(), TextColumn("{task.fields[info]}"),
+            TimeElapsedColumn(), console=err, transient=True, disable=quiet) as bars:
+        if not agent.bootstrapped:
+            def task(name, total):
+                tid = bars.add_task(name, total=total, info="")
+                return lambda n=1: bars.advance(tid, n)
+            agent.bootstrap(task)
+        tid = bars.add_task(f"{agent.scenario.name}", total=stop_at, info="")
+        recent = deque(maxlen=20)
+        while (stop_at is None or agent.step < stop_at) and not stop["requested"]:
+            s = agent.run_step()
+            recent.append(s.success_rate)
+            maps = agent.maps()
+            bars.update(tid, completed=agent.step, info=(
+                f"step {agent.step}  success {100 * sum(recent) / len(recent):.0f} %  "
+                f"median {s.median_cm:.1f} cm  neurons "
+                + " ".join(f"{n.split('_')[0][0]}{n.split('_')[-1][0]}:{g.n_neurons}"
+                           for n, g in maps.items())))
+        if agent.store.last_step() != agent.step:
+            agent.checkpoint()
+    log.info("stopped at step %d; memory in %s", agent.step, agent.store.path)
+
+
+def run_command(
+    scenario: Path = typer.Argument(..., help="The scenario file (YAML)."),
+    db: Path = typer.Option(..., "--db", help="The memory file to create (SQLite)."),
+    quiet: bool = typer.Option(False, "--quiet", help="Only errors on stderr."),
+) -> None:
+    """Start a new run: bootstrap the curriculum, then keep learning step after step."""
+    from nico_life.agent import Agent
+    from nico_life.store import MemoryStore, StoreError
+
+    _setup_logging(quiet)
+    sc = _load(scenario)
+    try:
+        store = MemoryStore.create(db, scenario=sc.text, seed=sc.seed)
+    except StoreError as exc:
+        fail(str(exc))
+    with store:
+        agent = Agent(sc, store)
+        try:
+            _drive(agent, stop_at=sc.steps, quiet=quiet)
+        finally:
+            agent.close()
+
+
+def resume_command(
+    path: Path = typer.Argument(..., help="The memory file of a run."),
+    steps: Optional[int] = typer.Option(None, min=1, help="Run this many more steps (default: up "
+                                        "to the scenario's end; forever when it has none)."),
+    quiet: bool = typer.Option(False, "--quiet", help="Only errors on stderr."),
+) -> None:
+    """Continue a run from its last checkpoint, exactly where it stopped."""
+    from nico_life.agent import Agent
+    from nico_life.scenario import ScenarioError, parse_scenario
+    from nico_life.store import MemoryStore, StoreError
+
+    _setup_logging(quiet)
+    try:
+        store = MemoryStore.open(path, writer=True)
+    except StoreError as exc:
+        fail(str(exc))
+    with store:
+        try:
+            sc = parse_scenario(store.run_info()["scenario"], source=f"{path} (its scenario)")
+        except ScenarioError as exc:
+            fail(exc.problems[0])
+        agent = Agent(sc, store)
+        try:
+            stop_at = agent.step + steps if steps is not None else sc.steps
+            if stop_at is not None and agent.step >= stop_at and agent.bootstrapped:
+                log.info("%s is already at step %d of %d; use --steps N to go on", path,
+                         agent.step, stop_at)
+                return
+            _drive(agent, stop_at=stop_at, quiet=quiet)
+        finally:
+            agent.close()
+
+
+@scenario_app.command("validate")
+def validate_command(file: Path = typer.Argument(..., help="The scenario file (YAML).")) -> None:
+    """Check a scenario file; print every problem with its file and line."""
+    sc = _load(file)
+    typer.echo(f"{file}: valid: {sc.name!r}, seed {sc.seed}, "
+               f"{'unbounded' if sc.steps is None else sc.steps} steps, {len(sc.events)} event(s)")
+
+
+def report_command(
+    path: Path = typer.Argument(..., help="The memory file of a run."),
+    out: Path = typer.Option(..., "--out", help="Folder for the PNG plots."),
+) -> None:
+    """PNG plots: success and error over steps with events, neurons per map, the arm's map."""
+    from nico_life.agent.report import write_plots
+    from nico_life.store import StoreError
+
+    try:
+        files = write_plots(path, out)
+    except StoreError as exc:
+        fail(str(exc))
+    for f in files:
+        typer.echo(str(f))

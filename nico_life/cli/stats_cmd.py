@@ -1,0 +1,57 @@
+"""``nico-life stats``: what a memory holds (readable while a run writes it)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from nico_life.cli.errors import fail
+
+
+def stats_command(
+    path: Path = typer.Argument(..., help="The memory file (SQLite) of a run."),
+    as_json: bool = typer.Option(False, "--json", help="Print the stats as JSON."),
+) -> None:
+    """Neurons, edges and links of every map, experience, checkpoints, the memory's digest."""
+    from nico_life.agent.report import memory_report
+    from nico_life.store import StoreError
+
+    try:
+        report = memory_report(path)
+    except StoreError as exc:
+        fail(str(exc))
+    if as_json:
+        typer.echo(json.dumps(report, indent=2))
+        return
+    console = Console()
+    console.print(f"[bold]{path}[/bold]: step {report['step']}, {report['file_bytes'] / 1e6:.2f} MB, "
+                  f"schema {report['schema_version']}, digest {report['digest'][:16]}")
+    maps = Table("map", "neurons", "edges", "connected", title="maps")
+    for name, m in report["maps"].items():
+        maps.add_row(name, str(m["neurons"]), str(m["edges"]), str(m["connected"]))
+    console.print(maps)
+    links = Table("association", "links", "experience", "rows", title="links and experience")
+    names = list(report["associations"].items())
+    exps = list(report["experience"].items())
+    for i in range(max(len(names), len(exps))):
+        a = names[i] if i < len(names) else ("", {"links": ""})
+        e = exps[i] if i < len(exps) else ("", "")
+        links.add_row(a[0], str(a[1]["links"]), e[0], str(e[1]))
+    console.print(links)
+    cp = report["checkpoints"]
+    last = cp["last"]
+    console.print(f"checkpoints: {cp['count']}" + (f", last at step {last['step']}: "
+                  f"{last['rows_written']} rows in {1e3 * last['seconds']:.1f} ms" if last else ""))
+    if report.get("adaptation"):
+        ad = Table("event", "step", "before", "after", "plateau", "recovery steps",
+                   title="adaptation (success rate, median error)")
+        fmt = lambda w: "-" if w is None or w["success_rate"] is None else \
+            f"{100 * w['success_rate']:.1f} %, {w['median_cm']:.2f} cm"
+        for e in report["adaptation"]:
+            ad.add_row(e["event"], str(e["step"]), fmt(e["before"]), fmt(e["after"]),
+                       fmt(e["plateau"]), str(e["recovery_steps"]))
+        console.print(ad)
