@@ -166,6 +166,18 @@ class _Checker:
         return value
 
 
+_PLAIN_TAGS = {f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "map", "seq")}
+
+
+def _foreign_tags(node):
+    if node.tag not in _PLAIN_TAGS:
+        yield node
+    children = node.value if isinstance(node, (yaml.SequenceNode, yaml.MappingNode)) else []
+    for child in children:
+        for sub in (child if isinstance(child, tuple) else (child,)):
+            yield from _foreign_tags(sub)
+
+
 def _scalar(node):
     if not isinstance(node, yaml.ScalarNode):
         return node  # a mapping or sequence: the type checks report it
@@ -204,6 +216,10 @@ def parse_scenario(text: str, *, source: str = "<scenario>") -> Scenario:
         raise ScenarioError([f"{source}:{line}: (yaml): {getattr(exc, 'problem', None) or exc}"]) from None
     if root is None:
         raise ScenarioError([f"{source}:1: (file): empty scenario; it needs name, seed and steps"])
+    tags = list(_foreign_tags(root))
+    if tags:  # e.g. !!python/object: safe loading would refuse it; say so plainly
+        raise ScenarioError([f"{source}:{n.start_mark.line + 1}: (yaml): tag {n.tag!r} is not "
+                             "allowed; scenario files are plain YAML" for n in tags])
     top = ck.mapping(root, "", TOP)
     values: dict[str, Any] = {}
     for key in ("name", "seed", "steps"):

@@ -1,0 +1,147 @@
+"""The daemon end to end from the command line: run, stats, report, kill and resume."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+EXE = Path(sys.executable).parent / "nico-life"
+TINY = """\
+name: tiny
+seed: 5
+steps: 16
+checkpoint_every: 4
+workspace: table
+method: local
+bootstrap: {gaze_iterations: 40, arm_iterations: 40, eye_hand_iterations: 40, epochs: 3}
+schedule:
+  babble: {gaze: 1, arm: 2, eye_hand: 1}
+  replay_epochs: 1
+  reach_attempts: 3
+experience_capacity: 2000
+events:
+  - at: 8
+    lock_joint: {joint: r_shoulder_z, angle_deg: 0}
+"""
+
+
+def cmd(*args):
+    return ([str(EXE)] if EXE.exists() else [sys.executable, "-m", "nico_life"]) + [str(a) for a in args]
+
+
+def cli(*args, timeout=600):
+    return subprocess.run(cmd(*args), capture_output=True, text=True, timeout=timeout)
+
+
+def stats_json(db):
+    out = cli("stats", db, "--json")
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """An uninterrupted run of the tiny scenario."""
+    d = tmp_path_factory.mktemp("ref")
+    (d / "tiny.yaml").write_text(TINY)
+    run = cli("run", d / "tiny.yaml", "--db", d / "ref.db")
+    assert run.returncode == 0, run.stderr
+    return d / "tiny.yaml", d / "ref.db", stats_json(d / "ref.db"), run
+
+
+def test_run_stats_and_report(reference, tmp_path):
+    scenario, db, s, run = reference
+    assert "lock_joint" in run.stderr and "checkpoint at step 16" in run.stderr
+    assert s["step"] == 16 and s["checkpoints"]["count"] == 5
+    assert set(s["maps"]) == {"gaze_sensory", "gaze_motor", "arm_sensory", "arm_motor",
+                              "eye_hand_head"}
+    assert set(s["associations"]) == {"gaze", "arm", "eye_hand"}
+    assert all(m["neurons"] >= m["connected"] > 0 for m in s["maps"].values())
+    (entry,) = s["adaptation"]
+    assert entry["step"] == 8 and entry["event"].startswith("lock_joint")
+    for window in ("before", "after", "plateau"):
+        assert 0 <= entry[window]["success_rate"] <= 1 and entry[window]["median_cm"] > 0
+    human = cli("stats", db)
+    assert human.returncode == 0 and "arm_sensory" in human.stdout and "adaptation" in human.stdout
+    rep = cli("report", db, "--out", tmp_path / "plots")
+    assert rep.returncode == 0, rep.stderr
+    for name in ("reaching.png", "neurons.png", "figure3_arm_map.png"):
+        png = tmp_path / "plots" / name
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5000
+    quiet = cli("run", scenario, "--db", tmp_path / "q.db", "--quiet")
+    assert quiet.returncode == 0 and quiet.stderr.strip() == ""
+    assert stats_json(tmp_path / "q.db")["digest"] == s["digest"], "same seed, same memory"
+
+
+def test_kill_and_resume_gives_the_same_memory(tmp_path):
+    scenario = tmp_path / "longer.yaml"
+    scenario.write_text(TINY.replace("steps: 16", "steps: 48"))
+    ref = cli("run", scenario, "--db", tmp_path / "ref.db", "--quiet")
+    assert ref.returncode == 0, ref.stderr
+    ref = stats_json(tmp_path / "ref.db")
+    db = tmp_path / "killed.db"
+    rng = np.random.default_rng(11)
+    p = subprocess.Popen(cmd("run", scenario, "--db", db, "--quiet"), stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    # stats work while the run writes, and a second writer is refused
+    seen = []
+    while p.poll() is None and (not seen or seen[-1] < 4):
+        if db.exists():
+            out = cli("stats", db, "--json")
+            if out.returncode == 0 and json.loads(out.stdout)["step"] is not None:
+                seen.append(json.loads(out.stdout)["step"])
+        time.sleep(0.2)
+    assert p.poll() is None, "the run should still be going"
+    assert seen == sorted(seen) and seen[-1] >= 4
+    second = cli("resume", db, "--quiet")
+    assert second.returncode == 2 and "another nico-life process" in second.stderr
+    again = cli("run", scenario, "--db", db)
+    assert again.returncode == 2 and "already exists" in again.stderr
+    time.sleep(rng.uniform(0.0, 1.0))
+    assert p.poll() is None
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    killed_at = stats_json(db)["step"]
+    assert killed_at < 48
+    resumed = cli("resume", db, "--quiet")
+    assert resumed.returncode == 0, resumed.stderr
+    final = stats_json(db)
+    assert final["step"] == 48
+    assert final["digest"] == ref["digest"]
+
+
+def test_sigterm_finishes_the_step_and_checkpoints(reference, tmp_path):
+    scenario, _, ref, _ = reference
+    db = tmp_path / "term.db"
+    p = subprocess.Popen(cmd("run", scenario, "--db", db), stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    for line in p.stderr:
+        if "checkpoint at step 4" in line:
+            break
+    p.send_signal(signal.SIGTERM)
+    _, rest = p.communicate(timeout=300)
+    assert p.returncode == 0, rest
+    stopped = stats_json(db)["step"]
+    assert 4 <= stopped < 16, "stopped early, after a final checkpoint"
+    assert cli("resume", db, "--steps", 2, "--quiet").returncode == 0
+    assert stats_json(db)["step"] == stopped + 2
+    assert cli("resume", db, "--quiet").returncode == 0
+    assert stats_json(db)["digest"] == ref["digest"]
+
+
+def test_resume_and_stats_of_bad_files_exit_2(tmp_path):
+    junk = tmp_path / "junk.db"
+    junk.write_text("not a database" * 20)
+    for args in (("resume", junk), ("stats", junk), ("stats", tmp_path / "missing.db"),
+                 ("report", junk, "--out", tmp_path / "o")):
+        out = cli(*args)
+        assert out.returncode == 2, args
+        assert "error:" in out.stderr and "Traceback" not in out.stderr
+        assert len(out.stderr.strip().splitlines()) == 1
+    assert junk.read_text() == "not a database" * 20

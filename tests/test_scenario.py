@@ -1,0 +1,111 @@
+"""Scenario files: the shipped ones are valid; malformed ones get file:line errors and exit 2."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from nico_life.scenario import ScenarioError, load_scenario, parse_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+EXE = Path(sys.executable).parent / "nico-life"
+GOOD = """\
+name: ok
+seed: 1
+steps: 100
+events:
+  - at: 10
+    lock_joint: {joint: r_shoulder_z, angle_deg: 0}
+"""
+
+
+def cli(*args):
+    cmd = [str(EXE)] if EXE.exists() else [sys.executable, "-m", "nico_life"]
+    return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True, timeout=300)
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "scenarios").glob("*.yaml")), ids=lambda p: p.name)
+def test_shipped_scenarios_are_valid(path):
+    sc = load_scenario(path)
+    assert sc.name and sc.seed >= 0
+
+
+def test_shipped_scenarios_cover_the_use_cases():
+    names = {p.name for p in (ROOT / "scenarios").glob("*.yaml")}
+    assert {"quickstart.yaml", "paper.yaml", "shoulder_lock.yaml", "lifelong.yaml"} <= names
+    lifelong = load_scenario(ROOT / "scenarios" / "lifelong.yaml")
+    assert [e.kind for e in lifelong.events][:2] == ["lock_joint", "unlock_joint"]
+
+
+def test_parsed_values_and_defaults():
+    sc = parse_scenario(GOOD, source="good.yaml")
+    assert (sc.steps, sc.checkpoint_every, sc.workspace, sc.method) == (100, 25, "table", "local")
+    assert sc.events[0].args == {"joint": "r_shoulder_z", "angle_deg": 0.0}
+    assert parse_scenario("name: forever\nseed: 0\nsteps: null\n").steps is None
+
+
+BAD = [
+    ("missing_name.yaml", "seed: 1\nsteps: 5\n", 1, "name: required"),
+    ("missing_steps.yaml", "name: a\nseed: 1\n", 1, "steps: required"),
+    ("typo_key.yaml", "name: a\nseed: 1\nsteps: 5\ncheckpoint_evry: 5\n", 4, "did you mean 'checkpoint_every'"),
+    ("steps_string.yaml", "name: a\nseed: 1\nsteps: many\n", 3, "steps: expected an integer"),
+    ("steps_zero.yaml", "name: a\nseed: 1\nsteps: 0\n", 3, "steps: must be positive"),
+    ("seed_negative.yaml", "name: a\nseed: -3\nsteps: 5\n", 2, "seed: must be >= 0"),
+    ("checkpoint_zero.yaml", "name: a\nseed: 1\nsteps: 5\ncheckpoint_every: 0\n", 4, "must be positive"),
+    ("bad_workspace.yaml", "name: a\nseed: 1\nsteps: 5\nworkspace: tabel\n", 4, "did you mean 'table'"),
+    ("bad_babble.yaml", "name: a\nseed: 1\nsteps: 5\nschedule:\n  babble: {gaze: -1}\n", 5,
+     "schedule.babble.gaze: must be >= 0"),
+    ("bad_schedule_key.yaml", "name: a\nseed: 1\nsteps: 5\nschedule:\n  reach_attempt: 3\n", 5,
+     "did you mean 'reach_attempts'"),
+    ("zero_attempts.yaml", "name: a\nseed: 1\nsteps: 5\nschedule:\n  reach_attempts: 0\n", 5,
+     "schedule.reach_attempts: must be positive"),
+    ("bootstrap_float.yaml", "name: a\nseed: 1\nsteps: 5\nbootstrap: {epochs: 2.5}\n", 4,
+     "bootstrap.epochs: expected an integer"),
+    ("unknown_joint.yaml", GOOD.replace("r_shoulder_z", "r_shoulder_q"), 6, "did you mean 'r_shoulder_z'"),
+    ("angle_out_of_range.yaml", GOOD.replace("angle_deg: 0", "angle_deg: 140"), 6,
+     "outside r_shoulder_z's range"),
+    ("event_after_end.yaml", GOOD.replace("at: 10", "at: 100"), 5, "after the last step"),
+    ("event_two_kinds.yaml", GOOD + "    unlock_joint: {joint: r_shoulder_z}\n", 5, "exactly one of"),
+    ("event_unknown_kind.yaml", "name: a\nseed: 1\nsteps: 9\nevents:\n  - at: 2\n    break_arm: {}\n", 6,
+     "unknown key"),
+    ("events_not_list.yaml", "name: a\nseed: 1\nsteps: 9\nevents: {at: 3}\n", 4, "expected a list"),
+    ("region_short.yaml", "name: a\nseed: 1\nsteps: 9\nevents:\n  - at: 2\n    target_region: "
+     "{center_cm: [1, 2], radius_cm: 5}\n", 6, "expected [x, y, z]"),
+    ("noise_negative.yaml", "name: a\nseed: 1\nsteps: 9\nevents:\n  - at: 2\n    sensor_noise: "
+     "{pixels: -1}\n", 6, "must be >= 0"),
+    ("not_yaml.yaml", "name: a\nseed: [1\nsteps: 5\n", 3, "(yaml)"),
+    ("unsafe_tag.yaml", "name: !!python/object/apply:os.system ['echo hi']\nseed: 1\nsteps: 5\n", 1,
+     "(yaml)"),
+    ("a_list.yaml", "- name: a\n", 1, "expected a mapping"),
+    ("empty.yaml", "", 1, "empty scenario"),
+]
+
+
+@pytest.mark.parametrize("name,text,line,needle", BAD, ids=[b[0] for b in BAD])
+def test_malformed_scenarios_exit_2_with_file_and_line(tmp_path, name, text, line, needle):
+    path = tmp_path / name
+    path.write_text(text)
+    db = tmp_path / "never.db"
+    out = cli("run", path, "--db", db)
+    assert out.returncode == 2, out.stderr
+    assert "Traceback" not in out.stderr
+    assert f"{path}:{line}:" in out.stderr, out.stderr
+    assert needle in out.stderr, out.stderr
+    assert not db.exists() and not list(tmp_path.glob("never.db*")), "no database left behind"
+
+
+def test_every_problem_is_reported_at_once(tmp_path):
+    with pytest.raises(ScenarioError) as exc:
+        parse_scenario("name: a\nseed: x\nsteps: -1\nworkspace: moon\n", source="s.yaml")
+    assert len(exc.value.problems) == 3
+    assert [p.split(":")[1] for p in exc.value.problems] == ["2", "3", "4"]
+
+
+def test_validate_command(tmp_path):
+    good = tmp_path / "good.yaml"
+    good.write_text(GOOD)
+    out = cli("scenario", "validate", good)
+    assert out.returncode == 0 and "valid" in out.stdout
+    out = cli("scenario", "validate", tmp_path / "absent.yaml")
+    assert out.returncode == 2 and "no such scenario file" in out.stderr
