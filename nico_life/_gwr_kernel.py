@@ -7,10 +7,11 @@ Layout, all indexed by *slot* (0..n-1, packed: removal moves the last slot into 
   W (cap, dim) weights, H (cap,) habituation, ids (cap,) stable neuron ids,
   nbr/age (cap, K) adjacency lists with edge ages (every edge is stored at both ends), deg (cap,).
   id_slot (idcap,) maps a stable id to its slot (-1 once removed).
-Journal: dirty (cap,) flags, dlog (ids of touched neurons), rlog (ids of removed neurons).
+Journal: dirty (cap,) flags, dlog (ids of touched neurons), rlog (ids of removed neurons),
+  elog (pairs of ids of removed edges).
 Spatial hash grid for exact nearest-neighbour search: gh (M,) bucket heads, gnext/gprev (cap,)
   bucket chains, gcell (cap, dim) the integer cell of each neuron.
-ctr (int64): [n, next_id, dcount, rcount, n_at_grid_build, use_grid].
+ctr (int64): [n, next_id, dcount, rcount, n_at_grid_build, use_grid, ecount].
 par (float64): [a_T, h_T, eps_b, eps_n, tau_b, tau_n, kappa, max_age, max_neurons, 1/cell_size].
 
 A step never half-happens: it first checks that every array has room and otherwise returns a
@@ -31,7 +32,7 @@ NEED_IDS = 3
 NEED_LOG = 4
 NEED_REGRID = 5
 
-C_N, C_NEXT_ID, C_DCOUNT, C_RCOUNT, C_GRID_N, C_USE_GRID = range(6)
+C_N, C_NEXT_ID, C_DCOUNT, C_RCOUNT, C_GRID_N, C_USE_GRID, C_ECOUNT = range(7)
 P_AT, P_HT, P_EPS_B, P_EPS_N, P_TAU_B, P_TAU_N, P_KAPPA, P_MAX_AGE, P_MAX_N, P_HINV = range(10)
 
 # Below this many neurons a plain scan is faster than the grid.
@@ -242,6 +243,15 @@ def _mark(j, ids, dirty, dlog, ctr):
 
 
 @_jit
+def _log_edge(u, v, ids, elog, ctr):
+    e = ctr[C_ECOUNT]
+    a, b = ids[u], ids[v]
+    elog[e, 0] = min(a, b)
+    elog[e, 1] = max(a, b)
+    ctr[C_ECOUNT] = e + 1
+
+
+@_jit
 def _add_edge(u, v, nbr, age, deg):
     nbr[u, deg[u]] = v
     age[u, deg[u]] = 0
@@ -261,7 +271,7 @@ def _drop_half(u, v, nbr, age, deg):
 
 
 @_jit
-def _remove_neuron(j, W, H, ids, nbr, age, deg, id_slot, dirty, rlog, ctr,
+def _remove_neuron(j, W, H, ids, nbr, age, deg, id_slot, dirty, edirty, rlog, ctr,
                         gh, gnext, gprev, gcell, hinv):
     """Remove isolated neuron j; the last slot moves into its place (grid kept consistent)."""
     use_grid = ctr[C_USE_GRID] == 1
@@ -282,6 +292,7 @@ def _remove_neuron(j, W, H, ids, nbr, age, deg, id_slot, dirty, rlog, ctr,
         nbr[j] = nbr[last]
         age[j] = age[last]
         dirty[j] = dirty[last]
+        edirty[j] = edirty[last]
         id_slot[ids[j]] = j
         for k in range(deg[j]):
             m = nbr[j, k]
@@ -289,11 +300,12 @@ def _remove_neuron(j, W, H, ids, nbr, age, deg, id_slot, dirty, rlog, ctr,
         if use_grid:
             _grid_insert(j, W, gh, gnext, gprev, gcell, hinv)
     dirty[last] = 0
+    edirty[last] = 0
     ctr[C_N] = last
 
 
 @_jit
-def train(X, order, start, W, H, ids, nbr, age, deg, id_slot, dirty, dlog, rlog, ctr, par,
+def train(X, order, start, W, H, ids, nbr, age, deg, id_slot, dirty, edirty, dlog, rlog, elog, ctr, par,
           gh, gnext, gprev, gcell, offs, offs_lb):
     """Train on X[order[start:]]; return (index reached, status)."""
     dim = X.shape[1]
@@ -322,7 +334,8 @@ def train(X, order, start, W, H, ids, nbr, age, deg, id_slot, dirty, dlog, rlog,
             return i, NEED_NEURONS
         if ctr[C_NEXT_ID] >= id_slot.shape[0]:
             return i, NEED_IDS
-        if ctr[C_DCOUNT] + K + 4 > dlog.shape[0] or ctr[C_RCOUNT] + K + 2 > rlog.shape[0]:
+        if ctr[C_DCOUNT] + K + 4 > dlog.shape[0] or ctr[C_RCOUNT] + K + 2 > rlog.shape[0] or \
+                ctr[C_ECOUNT] + K + 2 > elog.shape[0]:
             return i, NEED_LOG
         x = X[order[i]]
         b, db, s, _ = _top2(x, W, ctr, par, gh, gnext, gcell, offs, offs_lb, qc, cell, frac)
@@ -337,6 +350,7 @@ def train(X, order, start, W, H, ids, nbr, age, deg, id_slot, dirty, dlog, rlog,
             _add_edge(b, s, nbr, age, deg)
         _mark(b, ids, dirty, dlog, ctr)
         _mark(s, ids, dirty, dlog, ctr)
+        edirty[b] = 1  # the BMU's edges are connected, re-aged or removed this step
 
         activity = math.exp(-math.sqrt(db))
         if activity < a_t and H[b] < h_t and n < max_n:
@@ -350,11 +364,13 @@ def train(X, order, start, W, H, ids, nbr, age, deg, id_slot, dirty, dlog, rlog,
             ctr[C_NEXT_ID] = new_id + 1
             deg[r] = 0
             dirty[r] = 0
+            edirty[r] = 1
             ctr[C_N] = n + 1
             _add_edge(r, b, nbr, age, deg)
             _add_edge(r, s, nbr, age, deg)
             _drop_half(b, s, nbr, age, deg)
             _drop_half(s, b, nbr, age, deg)
+            _log_edge(b, s, ids, elog, ctr)
             _mark(r, ids, dirty, dlog, ctr)
             if use_grid:
                 _grid_insert(r, W, gh, gnext, gprev, gcell, hinv)
@@ -388,22 +404,24 @@ def train(X, order, start, W, H, ids, nbr, age, deg, id_slot, dirty, dlog, rlog,
             m = expired[e]
             _drop_half(b, m, nbr, age, deg)
             _drop_half(m, b, nbr, age, deg)
+            _log_edge(b, m, ids, elog, ctr)
             expired[e] = ids[m]  # slots move as neurons are removed: keep ids from here on
         for e in range(n_exp):
             m = id_slot[expired[e]]
             if deg[m] == 0:
-                _remove_neuron(m, W, H, ids, nbr, age, deg, id_slot, dirty, rlog, ctr,
+                _remove_neuron(m, W, H, ids, nbr, age, deg, id_slot, dirty, edirty, rlog, ctr,
                                     gh, gnext, gprev, gcell, hinv)
         b = id_slot[b_id]
         if deg[b] == 0:
-            _remove_neuron(b, W, H, ids, nbr, age, deg, id_slot, dirty, rlog, ctr,
+            _remove_neuron(b, W, H, ids, nbr, age, deg, id_slot, dirty, edirty, rlog, ctr,
                                 gh, gnext, gprev, gcell, hinv)
     return order.shape[0], OK
 
 
 @_jit
-def drain(dlog, dcount, ids, nbr, age, deg, id_slot, dirty):
-    """Collect the touched neurons (alive) and the current edges incident to any of them."""
+def drain(dlog, dcount, ids, nbr, age, deg, id_slot, dirty, edirty):
+    """Collect the touched neurons (alive) and the edges that changed: those incident to a neuron
+    whose edges were touched (a BMU or a new neuron)."""
     slots = np.empty(dcount, np.int64)
     ns = 0
     for t in range(dcount):
@@ -414,16 +432,19 @@ def drain(dlog, dcount, ids, nbr, age, deg, id_slot, dirty):
     slots = slots[:ns]
     ne = 0
     for t in range(ns):
-        ne += deg[slots[t]]
+        if edirty[slots[t]]:
+            ne += deg[slots[t]]
     edges = np.empty((ne, 2), np.int64)
     ages = np.empty(ne, np.int64)
     e = 0
     for t in range(ns):
         j = slots[t]
+        if not edirty[j]:
+            continue
         for q in range(deg[j]):
             m = nbr[j, q]
-            # an edge between two touched neurons is emitted once, from its smaller id
-            if dirty[m] == 0 or ids[j] < ids[m]:
+            # an edge between two such neurons is emitted once, from its smaller id
+            if edirty[m] == 0 or ids[j] < ids[m]:
                 a = ids[j]
                 c = ids[m]
                 edges[e, 0] = min(a, c)
@@ -432,31 +453,34 @@ def drain(dlog, dcount, ids, nbr, age, deg, id_slot, dirty):
                 e += 1
     for t in range(ns):
         dirty[slots[t]] = 0
+        edirty[slots[t]] = 0
     return slots, edges[:e], ages[:e]
 
 
 @_jit
-def _drop_all_edges(j, ids, nbr, age, deg, dirty, dlog, ctr):
+def _drop_all_edges(j, ids, nbr, age, deg, dirty, dlog, elog, ctr):
     while deg[j] > 0:
         m = nbr[j, deg[j] - 1]
         _drop_half(j, m, nbr, age, deg)
         _drop_half(m, j, nbr, age, deg)
+        _log_edge(j, m, ids, elog, ctr)
         _mark(m, ids, dirty, dlog, ctr)
 
 
 @_jit
-def apply(removed, up_ids, up_W, up_H, edges, edge_ages, W, H, ids, nbr, age, deg, id_slot, dirty,
-          dlog, rlog, ctr, gh, gnext, gprev, gcell, hinv):
-    """Replay a change set: remove neurons, upsert rows, replace the edges of upserted neurons."""
+def apply(removed, up_ids, up_W, up_H, rm_edges, edges, edge_ages, W, H, ids, nbr, age, deg,
+          id_slot, dirty, edirty, dlog, rlog, elog, ctr, gh, gnext, gprev, gcell, hinv):
+    """Replay a change set: remove neurons, upsert rows, delete removed edges, upsert edges."""
     use_grid = ctr[C_USE_GRID] == 1
     for t in range(removed.shape[0]):
         rid = removed[t]
         if rid < 0 or rid >= id_slot.shape[0] or id_slot[rid] < 0:
             continue
         j = id_slot[rid]
-        _drop_all_edges(j, ids, nbr, age, deg, dirty, dlog, ctr)
-        _remove_neuron(j, W, H, ids, nbr, age, deg, id_slot, dirty, rlog, ctr,
+        _drop_all_edges(j, ids, nbr, age, deg, dirty, dlog, elog, ctr)
+        _remove_neuron(j, W, H, ids, nbr, age, deg, id_slot, dirty, edirty, rlog, ctr,
                        gh, gnext, gprev, gcell, hinv)
+    tmp = np.empty(W.shape[1], np.int64)
     for t in range(up_ids.shape[0]):
         uid = up_ids[t]
         j = id_slot[uid]
@@ -468,25 +492,41 @@ def apply(removed, up_ids, up_W, up_H, edges, edge_ages, W, H, ids, nbr, age, de
             id_slot[uid] = j
             deg[j] = 0
             dirty[j] = 0
+            edirty[j] = 0
         W[j] = up_W[t]
         H[j] = up_H[t]
         if use_grid:
             if fresh:
                 _grid_insert(j, W, gh, gnext, gprev, gcell, hinv)
             else:
-                tmp = np.empty(W.shape[1], np.int64)
                 _grid_update(j, W, gh, gnext, gprev, gcell, hinv, tmp)
         _mark(j, ids, dirty, dlog, ctr)
-    for t in range(up_ids.shape[0]):
-        _drop_all_edges(id_slot[up_ids[t]], ids, nbr, age, deg, dirty, dlog, ctr)
+    for t in range(rm_edges.shape[0]):
+        a, b = rm_edges[t, 0], rm_edges[t, 1]
+        if a >= id_slot.shape[0] or b >= id_slot.shape[0]:
+            continue
+        u = id_slot[a]
+        v = id_slot[b]
+        if u >= 0 and v >= 0 and _find(nbr, deg, u, v) >= 0:
+            _drop_half(u, v, nbr, age, deg)
+            _drop_half(v, u, nbr, age, deg)
+            _log_edge(u, v, ids, elog, ctr)
+            _mark(u, ids, dirty, dlog, ctr)
+            _mark(v, ids, dirty, dlog, ctr)
+            edirty[u] = 1
     for t in range(edges.shape[0]):
         u = id_slot[edges[t, 0]]
         v = id_slot[edges[t, 1]]
-        _add_edge(u, v, nbr, age, deg)
-        age[u, deg[u] - 1] = edge_ages[t]
-        age[v, deg[v] - 1] = edge_ages[t]
+        k = _find(nbr, deg, u, v)
+        if k < 0:
+            _add_edge(u, v, nbr, age, deg)
+            k = deg[u] - 1
+        age[u, k] = edge_ages[t]
+        age[v, _find(nbr, deg, v, u)] = edge_ages[t]
         _mark(u, ids, dirty, dlog, ctr)
         _mark(v, ids, dirty, dlog, ctr)
+        edirty[u] = 1
+        edirty[v] = 1
 
 
 def search_offsets(dim: int, max_cells: int = 1000) -> tuple[np.ndarray, np.ndarray]:

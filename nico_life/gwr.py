@@ -91,9 +91,11 @@ class MapChanges:
     """What changed in a map since the previous :meth:`GWR.drain_changes`.
 
     ``ids``/``weights``/``habituation`` are the current rows of every live neuron that was added
-    or moved (``added_ids`` names the new ones). ``removed_ids`` left the map. ``edges`` (k x 2
-    ids, smaller id first) with ``edge_ages`` are *all* current edges incident to a neuron in
-    ``ids``: to apply the change, replace every edge touching those neurons by this list.
+    or moved (``added_ids`` names the new ones). ``removed_ids`` left the map (with their edges).
+    ``removed_edges`` (k x 2 ids, smaller id first) were removed since the last drain;
+    ``edges`` with ``edge_ages`` are the current edges that were added or re-aged. To apply a
+    change: remove the neurons, upsert the rows, delete ``removed_edges``, then upsert ``edges``
+    (an edge removed and made again is in both lists).
     ``next_id`` is the id the next new neuron will get.
     """
 
@@ -105,6 +107,7 @@ class MapChanges:
     edges: np.ndarray
     edge_ages: np.ndarray
     next_id: int
+    removed_edges: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 2), np.int64))
 
     @property
     def is_empty(self) -> bool:
@@ -150,6 +153,7 @@ class GWR:
         self._age = np.zeros((cap, 8), np.int64)
         self._deg = np.zeros(cap, np.int32)
         self._dirty = np.zeros(cap, np.uint8)
+        self._edirty = np.zeros(cap, np.uint8)
         self._gnext = np.full(cap, -1, np.int32)
         self._gprev = np.full(cap, -1, np.int32)
         self._gcell = np.zeros((cap, self.dim), np.int64)
@@ -157,7 +161,8 @@ class GWR:
         self._id_slot = np.full(64, -1, np.int32)
         self._dlog = np.zeros(256, np.int64)
         self._rlog = np.zeros(256, np.int64)
-        self._ctr = np.zeros(6, np.int64)
+        self._elog = np.zeros((256, 2), np.int64)
+        self._ctr = np.zeros(7, np.int64)
         self._offs, self._offs_lb = K.search_offsets(self.dim)
         p = params
         self._par = np.array([p.activity_threshold, p.habituation_threshold, p.eps_b, p.eps_n,
@@ -208,8 +213,9 @@ class GWR:
         start = 0
         while True:
             start, status = K.train(X, order, start, self._W, self._H, self._ids, self._nbr,
-                                    self._age, self._deg, self._id_slot, self._dirty, self._dlog,
-                                    self._rlog, self._ctr, self._par, self._gh, self._gnext,
+                                    self._age, self._deg, self._id_slot, self._dirty,
+                                    self._edirty, self._dlog, self._rlog, self._elog, self._ctr,
+                                    self._par, self._gh, self._gnext,
                                     self._gprev, self._gcell, self._offs, self._offs_lb)
             if status == K.OK:
                 return
@@ -225,6 +231,7 @@ class GWR:
         elif status == K.NEED_LOG:
             self._dlog = np.concatenate([self._dlog, np.zeros_like(self._dlog)])
             self._rlog = np.concatenate([self._rlog, np.zeros_like(self._rlog)])
+            self._elog = np.concatenate([self._elog, np.zeros_like(self._elog)])
         elif status == K.NEED_REGRID:
             self._regrid()
         else:  # pragma: no cover - the kernel returns only the codes above
@@ -242,6 +249,7 @@ class GWR:
         self._W, self._H, self._ids = grow(self._W, 0), grow(self._H, 0), grow(self._ids, 0)
         self._nbr, self._age, self._deg = grow(self._nbr, -1), grow(self._age, 0), grow(self._deg, 0)
         self._dirty, self._gcell = grow(self._dirty, 0), grow(self._gcell, 0)
+        self._edirty = grow(self._edirty, 0)
         self._gnext, self._gprev = np.full(cap, -1, np.int32), np.full(cap, -1, np.int32)
         self._regrid()
 
@@ -264,7 +272,8 @@ class GWR:
         while ids_below > self._id_slot.shape[0]:
             self._grow_ids(2 * self._id_slot.shape[0])
         while self._ctr[K.C_DCOUNT] + log > self._dlog.shape[0] or \
-                self._ctr[K.C_RCOUNT] + log > self._rlog.shape[0]:
+                self._ctr[K.C_RCOUNT] + log > self._rlog.shape[0] or \
+                self._ctr[K.C_ECOUNT] + log > self._elog.shape[0]:
             self._grow(K.NEED_LOG)
         width = self._nbr.shape[1]
         while degree + 2 > width:
@@ -387,24 +396,27 @@ class GWR:
     def nbytes(self) -> int:
         """Bytes held by the map's arrays (weights, edges, journal, search grid)."""
         return sum(a.nbytes for a in (self._W, self._H, self._ids, self._nbr, self._age, self._deg,
-                                      self._dirty, self._gnext, self._gprev, self._gcell, self._gh,
-                                      self._id_slot, self._dlog, self._rlog, self._ctr, self._par))
+                                      self._dirty, self._edirty, self._gnext, self._gprev, self._gcell, self._gh,
+                                      self._id_slot, self._dlog, self._rlog, self._elog, self._ctr,
+                                      self._par))
 
     # ---------------------------------------------------------------------------------- journal
     def drain_changes(self) -> MapChanges:
         """Return what changed since the last call and clear the journal (cost ~ the change)."""
         dcount = int(self._ctr[K.C_DCOUNT])
         slots, edges, ages = K.drain(self._dlog, dcount, self._ids, self._nbr, self._age,
-                                     self._deg, self._id_slot, self._dirty)
+                                     self._deg, self._id_slot, self._dirty, self._edirty)
         ids = self._ids[slots]
         removed = self._rlog[: self._ctr[K.C_RCOUNT]].copy()
+        gone = np.unique(self._elog[: self._ctr[K.C_ECOUNT]], axis=0).reshape(-1, 2)
         changes = MapChanges(
             added_ids=ids[ids >= self._drained_next_id], ids=ids, weights=self._W[slots].copy(),
             habituation=self._H[slots].copy(), removed_ids=removed, edges=edges, edge_ages=ages,
-            next_id=self.next_id)
+            next_id=self.next_id, removed_edges=gone)
         self._removed_total += len(removed)
         self._ctr[K.C_DCOUNT] = 0
         self._ctr[K.C_RCOUNT] = 0
+        self._ctr[K.C_ECOUNT] = 0
         self._drained_next_id = self.next_id
         return changes
 
@@ -424,6 +436,7 @@ class GWR:
         H = np.asarray(changes.habituation, np.float64).ravel()
         edges = np.asarray(changes.edges, np.int64).reshape(-1, 2)
         ages = np.asarray(changes.edge_ages, np.int64).ravel()
+        rm_edges = np.asarray(changes.removed_edges, np.int64).reshape(-1, 2)
         if not (len(W) == len(H) == len(ids) and len(edges) == len(ages)):
             raise ValueError("MapChanges: ids, weights and habituation (and edges, edge_ages) "
                              "must have matching lengths")
@@ -436,22 +449,25 @@ class GWR:
             if not set(edges.ravel().tolist()) <= alive_after or np.any(edges[:, 0] == edges[:, 1]):
                 raise ValueError("MapChanges: an edge names a neuron that is not in the map, "
                                  "or joins a neuron to itself")
-        self._apply(removed, ids, W, H, edges, ages)
+        self._apply(removed, ids, W, H, edges, ages, rm_edges)
         self._ctr[K.C_NEXT_ID] = max(self.next_id, int(changes.next_id))
         self._ensure(ids_below=self.next_id + 1)
         self._regrid()
 
-    def _apply(self, removed, ids, W, H, edges, ages) -> None:
+    def _apply(self, removed, ids, W, H, edges, ages, rm_edges=None) -> None:
+        rm_edges = np.zeros((0, 2), np.int64) if rm_edges is None else rm_edges
         top = max([self.next_id] + [int(a.max()) + 1 for a in (ids, removed, edges) if a.size])
         new = int((~self.contains(ids)).sum())
         incident = np.bincount(edges.ravel(), minlength=top) if edges.size else np.zeros(1, int)
         self._ensure(neurons=self.n_neurons + new, ids_below=top + 1,
-                     log=self.n_neurons + new + len(removed) + 2,
+                     log=self.n_neurons + new + len(removed) + 2 * int(self._deg.sum())
+                     + len(rm_edges) + 2,
                      degree=int(self._deg.max(initial=0)) + int(incident.max()))
         self._ctr[K.C_NEXT_ID] = max(self.next_id, top)
         self.version += 1
-        K.apply(removed, ids, W, H, edges, ages, self._W, self._H, self._ids, self._nbr, self._age,
-                self._deg, self._id_slot, self._dirty, self._dlog, self._rlog, self._ctr,
+        K.apply(removed, ids, W, H, rm_edges, edges, ages, self._W, self._H, self._ids, self._nbr,
+                self._age, self._deg, self._id_slot, self._dirty, self._edirty, self._dlog,
+                self._rlog, self._elog, self._ctr,
                 self._gh, self._gnext, self._gprev, self._gcell, self._par[K.P_HINV])
         if self._ctr[K.C_USE_GRID] == 0 and self.n_neurons >= K.GRID_MIN_NEURONS:
             self._regrid()

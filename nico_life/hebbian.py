@@ -49,9 +49,11 @@ class Association:
         sensory: the map whose BMU is looked up at query time.
         motor: the map whose linked neuron's weights are returned.
         alpha: the Hebbian learning rate (the paper uses 0.5).
+        max_links: links kept per sensory neuron; beyond it the weakest goes. The readout uses the
+            strongest, so this bounds memory in a lifelong run without changing answers.
     """
 
-    def __init__(self, sensory: GWR, motor: GWR, *, alpha: float = 0.5):
+    def __init__(self, sensory: GWR, motor: GWR, *, alpha: float = 0.5, max_links: int = 16):
         if not (isinstance(sensory, GWR) and isinstance(motor, GWR)):
             raise ValueError("Association: sensory and motor must be GWR maps")
         if not (isinstance(alpha, (int, float)) and np.isfinite(alpha) and alpha > 0):
@@ -59,6 +61,9 @@ class Association:
         self.sensory = sensory
         self.motor = motor
         self.alpha = float(alpha)
+        if max_links < 1:
+            raise ValueError(f"Association.max_links must be positive; got {max_links!r}")
+        self.max_links = int(max_links)
         self._w: dict[int, dict[int, float]] = {}  # sensory id -> {motor id: weight}
         self._motor_links: dict[int, int] = {}  # motor id -> number of links
         self._best: dict[int, int] = {}  # cache: sensory id -> strongest motor id
@@ -93,6 +98,8 @@ class Association:
             key = (s, m)
             self._upserted.add(key)
             self._removed.discard(key)
+            if len(row) > self.max_links:
+                self._drop(s, min(row, key=lambda k: (row[k], -k)))
 
     def _prune(self) -> None:
         """Drop links whose neurons have left either map since the last look."""

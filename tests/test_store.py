@@ -241,3 +241,18 @@ def test_truncated_corrupted_and_newer_files(tmp_path):
         with pytest.raises(StoreError, match=match):
             stats(path)
         assert path.read_bytes() == before, "the file is left untouched"
+
+
+def test_old_metrics_are_thinned_so_the_file_stays_bounded(tmp_path, monkeypatch):
+    monkeypatch.setattr(MemoryStore, "KEEP_STEPS", 50)
+    with MemoryStore.create(tmp_path / "m.db", scenario="x", seed=0) as st:
+        for step in range(1, 1201):
+            st.record_metric(step, "reach_error_cm", float(step))
+            if step % 10 == 0:
+                st.checkpoint(step, state={})
+        steps = np.array([s for s, _, _ in st.metrics("reach_error_cm")])
+    recent = steps[steps >= 1200 - 50]
+    assert len(recent) >= 50, "the last KEEP_STEPS steps keep every row"
+    assert np.all(steps[steps < 1200 - 60] % 10 == 0), "older steps keep one in 10"
+    assert np.all(steps[steps < 1200 - 510] % 100 == 0), "much older ones one in 100"
+    assert len(steps) < 200

@@ -58,11 +58,11 @@ class Agent:
         self.gaze = GazeSkill(rng=self.rng, epochs=sc.epochs, method=sc.method)
         self.arm = ArmSkill(rng=self.rng, epochs=sc.epochs, method=sc.method,
                             experience_capacity=sc.experience_capacity)
-        self.eye_hand = EyeHandSkill(self.arm, rng=self.rng, epochs=sc.epochs, method=sc.method)
+        self.eye_hand = EyeHandSkill(self.arm, rng=self.rng, epochs=sc.epochs, method=sc.method,
+                                     experience_capacity=sc.experience_capacity)
+        # the skills' own memories are the experience the store keeps and the agent replays
         self.experience = {"gaze": ExperienceBuffer(4, capacity=sc.experience_capacity, rng=self.rng),
-                           "arm": self.arm.memory,
-                           "eye_hand": ExperienceBuffer(9, capacity=sc.experience_capacity,
-                                                        rng=self.rng)}
+                           "arm": self.arm.memory, "eye_hand": self.eye_hand.memory}
         self.target_region: dict | None = None
         self.step = 0  # the next step to run
         self.bootstrapped = False
@@ -106,6 +106,7 @@ class Agent:
         for skill in self.experience:
             self.experience[skill] = st.restore_experience(skill, rng=self.rng)
         self.arm.memory = self.experience["arm"]
+        self.eye_hand.memory = self.experience["eye_hand"]
         self.body.set_state({"physics": state["body"], **state["body_meta"]})
         self.eye.noise_px = state["noise_px"]
         self.target_region = state["target_region"]
@@ -145,7 +146,6 @@ class Agent:
             body, self.eye, self.gaze, rng, sc.eye_hand_iterations, sc.workspace,
             tick=task("bootstrap: eye-hand babbling", sc.eye_hand_iterations))
         self.eye_hand.learn(H, Q, A)
-        self.experience["eye_hand"].add(np.hstack([H, Q, A]), step=0)
         self.bootstrapped = True
         log.info("bootstrap done in %.1f s (%d eye-hand iterations cancelled); maps: %s",
                  time.perf_counter() - t, cancelled,
@@ -190,7 +190,7 @@ class Agent:
             k = min(len(buf), REPLAY_FACTOR * max(len(new), 16))
             replay = buf.rows[self.rng.choice(len(buf), k, replace=False)]
             self._replay(skill, replay, split)
-        if len(new):
+        if len(new) and skill == "gaze":  # the arm and eye-hand skills remember their own
             buf.add(new, step=self.step)
 
     def _replay(self, skill: str, rows: np.ndarray, split) -> None:
@@ -209,6 +209,8 @@ class Agent:
         """Events due now, babbling, learning, reach attempts; a checkpoint when due."""
         t0 = time.perf_counter()
         sc, body, rng = self.scenario, self.body, self.rng
+        for buf in self.experience.values():
+            buf.step = self.step  # rows added from here on are stamped with this step
         events = tuple(sc.events_at(self.step))
         for event in events:
             self.apply_event(event)
@@ -241,7 +243,7 @@ class Agent:
         arm_new = np.vstack([np.hstack([H, Q]), np.reshape(fb_arm, (-1, 7))])
         eh_new = np.vstack([np.hstack([He, Qe, Ae]), np.reshape(fb_eh, (-1, 9))])
         self._learn("gaze", np.hstack([S, M]), self.gaze.learn, lambda r: (r[:, :2], r[:, 2:]))
-        self._learn("arm", arm_new, self._learn_arm, lambda r: (r[:, :3], r[:, 3:]))
+        self._learn("arm", arm_new, self.arm.learn, lambda r: (r[:, :3], r[:, 3:]))
         self._learn("eye_hand", eh_new, self.eye_hand.learn,
                     lambda r: (r[:, :3], r[:, 3:7], r[:, 7:]))
         errors = np.array(errors)
@@ -251,12 +253,6 @@ class Agent:
         if self.step % sc.checkpoint_every == 0:
             self.checkpoint()
         return summary
-
-    def _learn_arm(self, H, Q, *, epochs):
-        # ArmSkill.learn also remembers its samples; the agent's buffer is that same memory
-        self.arm.sensory.fit(H, epochs)
-        self.arm.motor.fit(Q, epochs)
-        self.arm.assoc.learn(H, Q)
 
     def close(self) -> None:
         self.body.close()

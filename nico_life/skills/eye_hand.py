@@ -23,6 +23,7 @@ from nico_life.skills.gaze import GazeSkill, Tick
 from nico_life.skills.perception import CENTRE_PX, Eye
 from nico_life.skills.readout import Blend, check_method
 from nico_life.skills.workspace import sample_arm_configs
+from nico_life.store.experience import ExperienceBuffer
 
 __all__ = ["EyeHandSkill", "HEAD_PARAMS", "Reach", "SUCCESS_CM"]
 
@@ -63,16 +64,19 @@ class EyeHandSkill:
     """
 
     def __init__(self, arm: ArmSkill, *, rng: np.random.Generator, epochs: int = 40,
-                 method: str = "paper"):
+                 method: str = "paper", experience_capacity: int = 50_000):
         self.arm = arm
         self.head = GWR(2, replace(HEAD_PARAMS, epochs=epochs), rng=rng)
         self.assoc = Association(self.head, arm.sensory)
         self.method = check_method(method)
+        # (hand cm, arm joints, head joints): the local readout regresses on these samples
+        self.memory = ExperienceBuffer(9, capacity=experience_capacity, rng=rng)
         self.rebind()
 
     def rebind(self) -> None:
         """Point the readout at the current association (after maps were restored)."""
-        self._blend = Blend(self.assoc)
+        self._blend = Blend(self.assoc, k=12, samples=lambda: (self.memory.rows[:, 7:],
+                                                              self.memory.rows[:, :3]))
 
     def collect(self, body: NicoBody, eye: Eye, gaze: GazeSkill, rng: np.random.Generator,
                 iterations: int, workspace: str, *, tick: Tick = None):
@@ -108,6 +112,7 @@ class EyeHandSkill:
             self.arm.learn(H, Q, epochs=epochs)
             self.head.fit(A, epochs)
             self.assoc.learn(A, H)
+            self.memory.add(np.hstack([H, Q, A]))
 
     def estimate(self, head_deg: np.ndarray) -> np.ndarray:
         """Where the hand should go (cm) for a ball centred at these head angles."""

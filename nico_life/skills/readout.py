@@ -46,15 +46,21 @@ def _link_means(assoc: Association, *, forward: bool):
 
 class Blend:
     """Locally weighted linear regression over the k nearest linked sensory neurons, each standing
-    for the link-weighted mean of its motor vectors (a one-to-one mapping's interpolating readout).
+    for the link-weighted mean of its motor vectors (a one-to-one mapping's interpolating readout);
+    or, given ``samples``, over the nearest remembered sensorimotor samples themselves.
     """
 
-    def __init__(self, assoc: Association, *, k: int | None = None):
+    def __init__(self, assoc: Association, *, k: int | None = None, samples=None):
         self.assoc = assoc
         self.k = k
+        self.samples = samples  # callable -> (inputs, outputs) of raw experience, or None
         self._version = None
 
     def _refresh(self) -> None:
+        if self.samples is not None:
+            self._points, self._means = self.samples()
+            if len(self._points):
+                return
         if self._version != self.assoc.version:
             ids, self._means = _link_means(self.assoc, forward=True)
             self._points = self.assoc.sensory.weights_of(ids)

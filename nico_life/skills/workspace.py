@@ -4,7 +4,8 @@ Targets are reachable by construction: the hand positions of random arm configur
 practical limits, kept only when the eye can centre them within the head's range and when they lie
 in the chosen workspace:
 
-- ``table``: on the table's surface (the ball resting on it, within +-1 cm of that height);
+- ``table``: on the table's surface (the ball resting on it: its centre within 2.5 mm of that
+  height; a thicker band would hide up to 4 cm of depth along the shallow line of sight);
 - ``free``: anywhere reachable and visible in front of NICO.
 
 Everything here is vectorised forward kinematics; no simulator is needed to draw targets.
@@ -22,7 +23,7 @@ __all__ = ["WORKSPACES", "centring_head_angles", "sample_arm_configs", "joint_bo
 
 WORKSPACES = ("table", "free")
 TABLE_BALL_Z_CM = 100.0 * (TABLE_TOP_Z + BALL_RADIUS_M)
-_TABLE_BAND_CM = 1.0
+_TABLE_BAND_CM = 0.25  # the ball rests on the table: its height is known to a few mm
 _MIN_EYE_DISTANCE_CM = 18.0  # closer than this the ball fills the view
 
 

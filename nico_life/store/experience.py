@@ -42,6 +42,7 @@ class ExperienceBuffer:
         self._steps = np.zeros(0, np.int64)
         self._n = 0
         self.seen = 0
+        self.step = 0  # stamped on rows added without an explicit step
         self._dirty: dict[int, None] = {}
 
     def __len__(self) -> int:
@@ -51,7 +52,8 @@ class ExperienceBuffer:
     def rows(self) -> np.ndarray:
         return self._rows[: self._n]
 
-    def add(self, rows, *, step: int = 0) -> None:
+    def add(self, rows, *, step: int | None = None) -> None:
+        step = self.step if step is None else step
         rows = np.asarray(rows, np.float64).reshape(-1, self.width)
         for row in rows:
             if self.capacity is None or self._n < self.capacity:

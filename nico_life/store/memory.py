@@ -172,6 +172,7 @@ class MemoryStore:
                 # NORMAL is durable against a killed process (WAL frames are written before
                 # commit returns); only a power cut can lose the last checkpoints
                 conn.execute("PRAGMA synchronous = NORMAL")
+                conn.execute("PRAGMA cache_size = -65536")  # 64 MB: the whole memory stays hot
             else:
                 conn = _connect_ro(path)
         except Exception:
@@ -249,6 +250,7 @@ class MemoryStore:
                 c.execute("UPDATE experience_sets SET seen = ? WHERE skill = ?", (buf.seen, skill))
                 rows += len(ch.slots) + 1
             c.executemany("INSERT INTO metrics VALUES (?, ?, ?)", self._metrics)
+            rows += self._thin_history(int(step))
             c.executemany("INSERT INTO events VALUES (?, ?, ?)", self._events)
             c.executemany("INSERT OR REPLACE INTO agent_state VALUES (?, ?)",
                           [(k, _encode(v)) for k, v in state.items()])
@@ -270,23 +272,46 @@ class MemoryStore:
         self._events.clear()
         return CheckpointInfo(int(step), rows + 1, time.perf_counter() - t0)
 
+    # metrics older than KEEP_STEPS keep one step in 10, older than 10 * KEEP_STEPS one in 100:
+    # a lifelong run's history grows by a hundredth of its full rate
+    KEEP_STEPS = 5000
+
+    def _thin_history(self, step: int) -> int:
+        c = self._conn
+        done = 0
+        for level, (age, stride) in enumerate(((self.KEEP_STEPS, 10), (10 * self.KEEP_STEPS, 100))):
+            key = f"thinned_{level}"
+            row = c.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
+            lo, hi = int(row[0]) if row else 0, step - age
+            if hi - lo < self.KEEP_STEPS // 5:  # thin in batches, not at every checkpoint
+                continue
+            for table in ("metrics", "checkpoints"):
+                done += c.execute(f"DELETE FROM {table} WHERE step >= ? AND step < ? AND step % ? != 0",
+                                  (lo, hi, stride)).rowcount
+            c.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, str(hi)))
+        return done
+
+    def compact_wal(self) -> None:
+        """Fold the write-ahead log into the database file and truncate it."""
+        self._conn.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+
     def _write_map(self, name: str, ch: MapChanges, *, whole: bool) -> int:
         c = self._conn
         if whole:
             c.execute("DELETE FROM neurons WHERE map = ?", (name,))
             c.execute("DELETE FROM edges WHERE map = ?", (name,))
         c.execute("UPDATE maps SET next_id = ? WHERE name = ?", (ch.next_id, name))
-        gone = [(name, int(i)) for i in ch.removed_ids]
-        touched = [(name, int(i)) for i in ch.ids]
-        c.executemany("DELETE FROM neurons WHERE map = ? AND id = ?", gone)
-        for key in ("a", "b"):  # an edge touching a removed or touched neuron is rewritten
-            c.executemany(f"DELETE FROM edges WHERE map = ? AND {key} = ?", gone + touched)
+        # deletions first: an edge that was removed and made again is in both lists
+        c.executemany("DELETE FROM edges WHERE map = ? AND a = ? AND b = ?",
+                      [(name, int(a), int(b)) for a, b in ch.removed_edges])
+        c.executemany("DELETE FROM neurons WHERE map = ? AND id = ?",
+                      [(name, int(i)) for i in ch.removed_ids])
         c.executemany("INSERT OR REPLACE INTO neurons VALUES (?, ?, ?, ?)",
                       [(name, int(i), _f8(w), float(h))
                        for i, w, h in zip(ch.ids, ch.weights, ch.habituation)])
-        c.executemany("INSERT INTO edges VALUES (?, ?, ?, ?)",
+        c.executemany("INSERT OR REPLACE INTO edges VALUES (?, ?, ?, ?)",
                       [(name, int(a), int(b), int(age)) for (a, b), age in zip(ch.edges, ch.edge_ages)])
-        return 1 + len(gone) + len(touched) + len(ch.edges)
+        return 1 + len(ch.removed_edges) + len(ch.removed_ids) + len(ch.ids) + len(ch.edges)
 
     def _write_links(self, name: str, ch: AssociationChanges, *, whole: bool) -> int:
         c = self._conn

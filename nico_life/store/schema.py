@@ -31,9 +31,11 @@ CREATE TABLE experience (
     PRIMARY KEY (skill, slot)) WITHOUT ROWID;
 CREATE TABLE metrics (step INTEGER NOT NULL, name TEXT NOT NULL, value REAL NOT NULL);
 CREATE INDEX metrics_by_name ON metrics (name, step);
+CREATE INDEX metrics_by_step ON metrics (step);
 CREATE TABLE events (step INTEGER NOT NULL, kind TEXT NOT NULL, args TEXT NOT NULL);
 CREATE TABLE checkpoints (
     id INTEGER PRIMARY KEY, step INTEGER NOT NULL, wall_time REAL NOT NULL,
     rows_written INTEGER NOT NULL, seconds REAL NOT NULL);
+CREATE INDEX checkpoints_by_step ON checkpoints (step);
 CREATE TABLE agent_state (key TEXT PRIMARY KEY, value BLOB NOT NULL);
 """

@@ -1,0 +1,147 @@
+"""Memory store speed and size at the paper's scale.
+
+Run:  python benchmarks/bench_store.py [--runs 5] [--steps 300]
+Prints: full snapshot time and rows; incremental checkpoint after 100 samples of training (time,
+rows, and its ratio to the snapshot, measured in the same run); load time; and the file's growth
+per 1000 agent steps of the typical schedule (a real agent run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from nico_life.gwr import GWR, GWRParams
+from nico_life.hebbian import Association
+from nico_life.store import MemoryStore
+
+from bench_gwr import arm_babbling
+
+
+def paper_memory(rng):
+    """The paper's five maps at their reported sizes, and the three associations between them."""
+    hand, joints = arm_babbling(rng)
+    pixels = np.column_stack([rng.uniform(0, 79, 6410), rng.uniform(0, 59, 6410)])
+    change = -(pixels - [39.5, 29.5]) * 0.85 + rng.normal(0, 0.3, (6410, 2))
+    heads = rng.uniform([-40, 0], [20, 25], (1000, 2))
+    maps = {"gaze_sensory": GWR(2, GWRParams(0.5, 0.7), rng=rng).fit(pixels),
+            "gaze_motor": GWR(2, GWRParams(0.9, 0.3), rng=rng).fit(change),
+            "arm_sensory": GWR(3, GWRParams(0.5, 0.7), rng=rng).fit(hand),
+            "arm_motor": GWR(4, GWRParams(0.1, 0.5), rng=rng).fit(joints),
+            "eye_hand_head": GWR(2, GWRParams(0.5, 0.9), rng=rng).fit(heads)}
+    assocs = {"gaze": (Association(maps["gaze_sensory"], maps["gaze_motor"]), pixels, change),
+              "arm": (Association(maps["arm_sensory"], maps["arm_motor"]), hand, joints),
+              "eye_hand": (Association(maps["eye_hand_head"], maps["arm_sensory"]), heads, hand[:1000])}
+    for a, S, M in assocs.values():
+        a.learn(S, M)
+    return maps, assocs
+
+
+def track(store, maps, assocs):
+    names = {"gaze": ("gaze_sensory", "gaze_motor"), "arm": ("arm_sensory", "arm_motor"),
+             "eye_hand": ("eye_hand_head", "arm_sensory")}
+    for n, g in maps.items():
+        store.track_map(n, g)
+    for n, (a, _, _) in assocs.items():
+        store.track_association(n, a, sensory=names[n][0], motor=names[n][1])
+
+
+def file_growth(steps: int) -> tuple[float, int, int]:
+    """Run a real agent (small bootstrap, the typical schedule, experience capacity 5000 per
+    skill); bytes per 1000 steps over the second half of the run, and the file sizes."""
+    from nico_life.agent import Agent
+    from nico_life.scenario import parse_scenario
+    from nico_life.store import stats
+
+    sc = parse_scenario(f"""name: growth
+seed: 3
+steps: {steps}
+checkpoint_every: 25
+bootstrap: {{gaze_iterations: 300, arm_iterations: 300, eye_hand_iterations: 300, epochs: 10}}
+schedule: {{babble: {{gaze: 2, arm: 5, eye_hand: 2}}, replay_epochs: 1, reach_attempts: 5}}
+experience_capacity: 5000
+""")
+    with tempfile.TemporaryDirectory() as d:
+        db = Path(d) / "g.db"
+        with MemoryStore.create(db, scenario=sc.text, seed=sc.seed) as store:
+            agent = Agent(sc, store)
+            agent.bootstrap()
+            sizes = {}
+            first = steps // 2  # by then the experience reservoirs are full
+            while agent.step < steps:
+                agent.run_step()
+                if agent.step in (first, steps):
+                    agent.checkpoint()
+                    store.compact_wal()
+                    sizes[agent.step] = stats(db)["file_bytes"]
+            agent.close()
+    return (sizes[steps] - sizes[first]) * 1000 / (steps - first), sizes[first], sizes[steps]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--steps", type=int, default=400, help="agent steps for the growth figure "
+                    "(0 skips it)")
+    args = ap.parse_args()
+    rng = np.random.default_rng(0)
+    maps, assocs = paper_memory(rng)
+    print("memory: " + ", ".join(f"{n} {g.n_neurons}" for n, g in maps.items())
+          + "; links " + ", ".join(f"{n} {a.n_links}" for n, (a, _, _) in assocs.items()))
+    full_t, full_rows, inc_t, inc_rows, load_t = [], [], [], [], []
+    with tempfile.TemporaryDirectory() as d:
+        for r in range(args.runs):
+            snap = {n: g.snapshot() for n, g in maps.items()}
+            fresh = {n: GWR(g.dim, g.params, rng=rng) for n, g in maps.items()}
+            for n, g in fresh.items():
+                g.apply_changes(snap[n])  # a whole memory whose journal holds everything
+            fresh_assocs = {}
+            for n, (a, S, M) in assocs.items():
+                s_name, m_name = {"gaze": ("gaze_sensory", "gaze_motor"),
+                                  "arm": ("arm_sensory", "arm_motor"),
+                                  "eye_hand": ("eye_hand_head", "arm_sensory")}[n]
+                b = Association(fresh[s_name], fresh[m_name])
+                b.apply_changes(a.snapshot())
+                fresh_assocs[n] = (b, S, M)
+            db = Path(d) / f"m{r}.db"
+            with MemoryStore.create(db, scenario="bench", seed=0) as st:
+                track(st, fresh, fresh_assocs)
+                t = time.perf_counter()
+                info = st.checkpoint(0, state={"rng": rng.bit_generator.state})
+                full_t.append(time.perf_counter() - t)
+                full_rows.append(info.rows_written)
+                for n, g in fresh.items():
+                    g.partial_fit(g.weights[:100] + rng.normal(0, 0.3, (100, g.dim)))
+                for n, (b, S, M) in fresh_assocs.items():
+                    b.learn(S[:100], M[:100])
+                t = time.perf_counter()
+                info = st.checkpoint(1, state={"rng": rng.bit_generator.state})
+                inc_t.append(time.perf_counter() - t)
+                inc_rows.append(info.rows_written)
+            t = time.perf_counter()
+            with MemoryStore.open(db, writer=False) as st:
+                loaded = {n: st.restore_map(n, rng=rng) for n in maps}
+                for n in assocs:
+                    st.restore_association(n)
+            load_t.append(time.perf_counter() - t)
+            assert all(loaded[n].n_neurons == fresh[n].n_neurons for n in maps)
+    ft, it = np.median(full_t), np.median(inc_t)
+    print(f"full snapshot: {1e3 * ft:.1f} ms, {int(np.median(full_rows)):,} rows (median of {args.runs})")
+    print(f"incremental checkpoint after 100 samples per map: {1e3 * it:.1f} ms, "
+          f"{int(np.median(inc_rows)):,} rows; {it / ft:.3f} of the snapshot's time "
+          f"(target <= 0.05)")
+    print(f"load (open + rebuild every map and association): {1e3 * np.median(load_t):.1f} ms")
+    if args.steps <= 0:
+        return
+    per_k, a, b = file_growth(args.steps)
+    print(f"file growth with the typical schedule (babble 2/5/2, 5 reaches, checkpoint every 25): "
+          f"{per_k / 1e6:.2f} MB per 1000 steps (file {a / 1e6:.1f} MB at step {args.steps // 2}, "
+          f"{b / 1e6:.1f} MB at step {args.steps})")
+
+
+if __name__ == "__main__":
+    main()
