@@ -33,6 +33,13 @@ def body():
         yield b
 
 
+@pytest.fixture(scope="module")
+def open_body():
+    """No table: it would hide balls placed below its top."""
+    with NicoBody(seed=0, table=False) as b:
+        yield b
+
+
 def arm(pose):
     return dict(zip(NicoBody.RIGHT_ARM, pose))
 
@@ -94,7 +101,8 @@ def eye_frame(angles):
 
 @pytest.mark.parametrize("head", [{"head_z": 0, "head_y": 0}, {"head_z": -20, "head_y": 15},
                                   {"head_z": 35, "head_y": -10}])
-def test_ball_is_found_where_a_pinhole_camera_sees_it(body, head):
+def test_ball_is_found_where_a_pinhole_camera_sees_it(open_body, head):
+    body = open_body
     angles = body.move_to({**head, **arm((0, 0, 0, 0))})  # the arm hangs out of view
     eye, axes = eye_frame(angles)
     rng = np.random.default_rng(2)
@@ -111,7 +119,8 @@ def test_ball_is_found_where_a_pinhole_camera_sees_it(body, head):
         assert obs.area > 5
 
 
-def test_no_ball_when_behind_the_head_or_out_of_view(body):
+def test_no_ball_when_behind_the_head_or_out_of_view(open_body):
+    body = open_body
     angles = body.move_to({"head_z": 0, "head_y": 0, **arm((0, 0, 0, 0))})
     eye, axes = eye_frame(angles)
     body.place_ball(eye + axes @ np.array([0.0, 0.0, 40.0]))  # behind the head
@@ -122,7 +131,8 @@ def test_no_ball_when_behind_the_head_or_out_of_view(body):
     assert find_ball(body.render_eye()) is None
 
 
-def test_ball_in_hand_follows_the_hand(body):
+def test_ball_in_hand_follows_the_hand(open_body):
+    body = open_body
     body.place_ball_in_hand()
     for pose in ((20, 90, -30, -70), (0, 60, 0, -40)):
         body.move_to(arm(pose))

@@ -27,7 +27,7 @@ def stats_command(
     if as_json:
         typer.echo(json.dumps(report, indent=2))
         return
-    console = Console()
+    console = Console(width=max(Console().width, 120))
     console.print(f"[bold]{path}[/bold]: step {report['step']}, {report['file_bytes'] / 1e6:.2f} MB, "
                   f"schema {report['schema_version']}, digest {report['digest'][:16]}")
     maps = Table("map", "neurons", "edges", "connected", title="maps")

@@ -58,10 +58,12 @@ class Blend:
 
     def _refresh(self) -> None:
         if self.samples is not None:
-            self._points, self._means = self.samples()
-            if len(self._points):
+            points, values = self.samples()
+            if len(points):
+                self._points, self._means = points, values
+                self._version = None
                 return
-        if self._version != self.assoc.version:
+        if self._version != self.assoc.version:  # no samples yet: the neurons stand in
             ids, self._means = _link_means(self.assoc, forward=True)
             self._points = self.assoc.sensory.weights_of(ids)
             self._version = self.assoc.version
