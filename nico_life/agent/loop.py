@@ -30,6 +30,7 @@ ASSOCIATIONS = {"gaze": ("gaze_sensory", "gaze_motor"), "arm": ("arm_sensory", "
                 "eye_hand": ("eye_hand_head", "arm_sensory")}
 EXPERIENCE_WIDTH = {"gaze": 4, "eye_hand": 9}  # (S, -dM) and (hand, joints, head)
 REPLAY_FACTOR = 4  # replayed samples per new sample
+TOUCH_CM = 1.0  # a reach this close counts as the hand being where the eye looked
 
 
 @dataclass(frozen=True)
@@ -237,7 +238,10 @@ class Agent:
             self.arm.health.observe(r.before, r.command, r.reached)
             hand = body.hand_position_cm()
             fb_arm.append(np.concatenate([hand, r.reached]))
-            if r.error_cm <= SUCCESS_CM:  # the eye was on the ball, and the hand is at it
+            # the head centred the ball, not the hand: only a hand that touches the ball makes an
+            # eye-hand sample (a 3 cm miss recorded as "here is where I looked" would teach
+            # the head -> hand map a 3 cm error)
+            if r.error_cm <= TOUCH_CM:
                 fb_eh.append(np.concatenate([hand, r.reached, r.head]))
         # growth, replay and links
         arm_new = np.vstack([np.hstack([H, Q]), np.reshape(fb_arm, (-1, 7))])
