@@ -24,8 +24,10 @@ __all__ = ["GWR", "GWRParams", "MapChanges"]
 
 
 def _check_range(name: str, value: float, lo: float, hi: float, *, lo_open: bool, hi_open: bool):
-    ok = (value > lo if lo_open else value >= lo) and (value < hi if hi_open else value <= hi)
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and ok):
+    number = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+    ok = number and math.isfinite(value) and \
+        (value > lo if lo_open else value >= lo) and (value < hi if hi_open else value <= hi)
+    if not ok:
         lb = "(" if lo_open else "["
         rb = ")" if hi_open else "]"
         raise ValueError(f"GWRParams.{name} must lie in {lb}{lo}, {hi}{rb}; got {value!r}")

@@ -8,6 +8,7 @@ babbling moves the arm freely, and a collision would make the reached angle depe
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 from dm_control import mjcf
 
@@ -48,9 +49,7 @@ ARMATURE = 0.01  # rotor inertia of the Dynamixel servos, also keeps small links
 def _quat(rpy) -> np.ndarray:
     """URDF roll-pitch-yaw as a MuJoCo quaternion (w, x, y, z)."""
     q = np.zeros(4)
-    from mujoco import mju_mat2Quat  # local: keep module import light
-
-    mju_mat2Quat(q, rpy_matrix(rpy).ravel())
+    mujoco.mju_mat2Quat(q, rpy_matrix(rpy).ravel())
     return q
 
 
@@ -99,8 +98,7 @@ class NicoEntity:
 
     def _child(self, parent, name: str, link: str):
         spec = JOINTS[name]
-        body = parent.add("body", name=link, pos=spec.xyz, quat=_quat(spec.rpy))
-        return body
+        return parent.add("body", name=link, pos=spec.xyz, quat=_quat(spec.rpy))
 
     def _build_torso(self, torso) -> None:
         _geom(torso, name="torso", type="box", size=[0.06, 0.075, 0.12], pos=[0.0, 0.0, 0.63],

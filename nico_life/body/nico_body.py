@@ -8,18 +8,15 @@ angle whatever is commanded. The right-eye camera renders headless through EGL.
 from __future__ import annotations
 
 import math
-import os
 import warnings
 from typing import Mapping
 
-os.environ.setdefault("MUJOCO_GL", "egl")  # headless by default; must precede the mujoco import
+import mujoco  # headless: nico_life/__init__ has set MUJOCO_GL=egl unless it was set
+import numpy as np
 
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-
-from nico_life.body.arena import BALL_RADIUS_M, Arena  # noqa: E402
-from nico_life.body.entity import ALL_JOINTS, EYE_HEIGHT, EYE_WIDTH  # noqa: E402
-from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM  # noqa: E402
+from nico_life.body.arena import BALL_RADIUS_M, Arena
+from nico_life.body.entity import ALL_JOINTS, EYE_HEIGHT, EYE_WIDTH
+from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM
 
 __all__ = ["NicoBody", "NotSettledWarning"]
 
