@@ -29,7 +29,7 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=200)
     args = ap.parse_args()
     rng = np.random.default_rng(0)
-    with NicoBody(seed=0) as body:
+    with NicoBody(seed=0, table=False) as body:  # the table would hide the hand in this pose
         steps = []
 
         def move():

@@ -97,6 +97,7 @@ def main() -> None:
     m4 = GWR(4, GWRParams(0.1, 0.5), rng=np.random.default_rng(2))
     while m4.n_neurons < 6000:
         m4.fit(rng.uniform(0, 60, (100_000, 4)), epochs=1)
+    m4.drain_changes()  # as after a checkpoint: the journal holds nothing
     print(f"memory of a {m4.n_neurons}-neuron 4-D map with {len(m4.edges)} edges: "
           f"{m4.nbytes() / 1e6:.2f} MB (target <= 4 MB)")
 

@@ -92,7 +92,7 @@ def main() -> None:
     maps, assocs = paper_memory(rng)
     print("memory: " + ", ".join(f"{n} {g.n_neurons}" for n, g in maps.items())
           + "; links " + ", ".join(f"{n} {a.n_links}" for n, (a, _, _) in assocs.items()))
-    full_t, full_rows, inc_t, inc_rows, load_t = [], [], [], [], []
+    full_t, full_rows, inc_t, inc_rows, tot_t, tot_rows, load_t = [], [], [], [], [], [], []
     with tempfile.TemporaryDirectory() as d:
         for r in range(args.runs):
             snap = {n: g.snapshot() for n, g in maps.items()}
@@ -114,14 +114,15 @@ def main() -> None:
                 info = st.checkpoint(0, state={"rng": rng.bit_generator.state})
                 full_t.append(time.perf_counter() - t)
                 full_rows.append(info.rows_written)
-                for n, g in fresh.items():
-                    g.partial_fit(g.weights[:100] + rng.normal(0, 0.3, (100, g.dim)))
-                for n, (b, S, M) in fresh_assocs.items():
-                    b.learn(S[:100], M[:100])
-                t = time.perf_counter()
-                info = st.checkpoint(1, state={"rng": rng.bit_generator.state})
-                inc_t.append(time.perf_counter() - t)
-                inc_rows.append(info.rows_written)
+                for per_map, times, rows in ((100, inc_t, inc_rows), (20, tot_t, tot_rows)):
+                    for n, g in fresh.items():
+                        g.partial_fit(g.weights[:per_map] + rng.normal(0, 0.3, (per_map, g.dim)))
+                    for n, (b, S, M) in fresh_assocs.items():
+                        b.learn(S[:per_map], M[:per_map])
+                    t = time.perf_counter()
+                    info = st.checkpoint(1, state={"rng": rng.bit_generator.state})
+                    times.append(time.perf_counter() - t)
+                    rows.append(info.rows_written)
             t = time.perf_counter()
             with MemoryStore.open(db, writer=False) as st:
                 loaded = {n: st.restore_map(n, rng=rng) for n in maps}
@@ -134,6 +135,9 @@ def main() -> None:
     print(f"incremental checkpoint after 100 samples per map: {1e3 * it:.1f} ms, "
           f"{int(np.median(inc_rows)):,} rows; {it / ft:.3f} of the snapshot's time "
           f"(target <= 0.05)")
+    tt = np.median(tot_t)
+    print(f"incremental checkpoint after 100 samples in all (20 per map): {1e3 * tt:.1f} ms, "
+          f"{int(np.median(tot_rows)):,} rows; {tt / ft:.3f} of the snapshot's time")
     print(f"load (open + rebuild every map and association): {1e3 * np.median(load_t):.1f} ms")
     if args.steps <= 0:
         return

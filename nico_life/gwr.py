@@ -152,7 +152,7 @@ class GWR:
         self._H = np.zeros(cap)
         self._ids = np.zeros(cap, np.int64)
         self._nbr = np.full((cap, 8), -1, np.int32)
-        self._age = np.zeros((cap, 8), np.int64)
+        self._age = np.zeros((cap, 8), np.int32)
         self._deg = np.zeros(cap, np.int32)
         self._dirty = np.zeros(cap, np.uint8)
         self._edirty = np.zeros(cap, np.uint8)
@@ -257,7 +257,7 @@ class GWR:
 
     def _widen(self, width: int) -> None:
         nbr = np.full((self._nbr.shape[0], width), -1, np.int32)
-        age = np.zeros((self._nbr.shape[0], width), np.int64)
+        age = np.zeros((self._nbr.shape[0], width), np.int32)
         nbr[:, : self._nbr.shape[1]] = self._nbr
         age[:, : self._nbr.shape[1]] = self._age
         self._nbr, self._age = nbr, age
@@ -420,6 +420,11 @@ class GWR:
         self._ctr[K.C_RCOUNT] = 0
         self._ctr[K.C_ECOUNT] = 0
         self._drained_next_id = self.next_id
+        # a long stretch without a drain grew the journal: give that memory back
+        keep = max(256, 2 * self.n_neurons)
+        if len(self._dlog) > 4 * keep:
+            self._dlog, self._rlog = np.zeros(keep, np.int64), np.zeros(keep, np.int64)
+            self._elog = np.zeros((keep, 2), np.int64)
         return changes
 
     def snapshot(self) -> MapChanges:

@@ -158,7 +158,7 @@ def test_readers_never_block_the_writer_nor_see_half_a_checkpoint(tmp_path):
 
 
 def test_killed_at_random_moments_resumes_exactly(tmp_path):
-    steps = 400
+    steps = 1500
     ref = worker(tmp_path / "ref.db", steps)
     out, err = ref.communicate(timeout=300)
     assert ref.returncode == 0, err
@@ -173,7 +173,7 @@ def test_killed_at_random_moments_resumes_exactly(tmp_path):
                 time.sleep(rng.uniform(0.2, 1.0))
             else:  # otherwise once it is training: often inside a checkpoint's transaction
                 p.stdout.readline()
-                time.sleep(rng.uniform(0.0, 0.25))
+                time.sleep(rng.uniform(0.0, 0.2))
             if p.poll() is None:
                 p.send_signal(signal.SIGKILL)
                 kills += 1

@@ -16,6 +16,7 @@ import json
 import os
 import sqlite3
 import struct
+import threading
 import time
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -120,6 +121,7 @@ class MemoryStore:
         self._metrics: list[tuple[int, str, float]] = []
         self._events: list[tuple[int, str, str]] = []
         self._full = set()  # names whose journal was lost: write them whole next time
+        self._folder: _WalFolder | None = None
 
     # -------------------------------------------------------------------------------- opening
     @classmethod
@@ -173,16 +175,29 @@ class MemoryStore:
                 # commit returns); only a power cut can lose the last checkpoints
                 conn.execute("PRAGMA synchronous = NORMAL")
                 conn.execute("PRAGMA cache_size = -65536")  # 64 MB: the whole memory stays hot
+                # the WAL is folded into the file by a background checkpointer, not at commits
+                conn.execute("PRAGMA wal_autocheckpoint = 0")
             else:
                 conn = _connect_ro(path)
         except Exception:
             if lock_fd is not None:
                 os.close(lock_fd)
             raise
-        return cls(path, conn, writer=writer, lock_fd=lock_fd)
+        store = cls(path, conn, writer=writer, lock_fd=lock_fd)
+        if writer:
+            store._folder = _WalFolder(path)
+        return store
 
     def close(self) -> None:
+        if self._folder is not None:
+            self._folder.stop()
+            self._folder = None
         if self._conn is not None:
+            if self.writer:
+                try:
+                    self._conn.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+                except sqlite3.OperationalError:  # a reader holds a snapshot: fold it next time
+                    pass
             self._conn.close()
             self._conn = None
         if self._lock_fd is not None:
@@ -303,14 +318,17 @@ class MemoryStore:
         c.execute("UPDATE maps SET next_id = ? WHERE name = ?", (ch.next_id, name))
         # deletions first: an edge that was removed and made again is in both lists
         c.executemany("DELETE FROM edges WHERE map = ? AND a = ? AND b = ?",
-                      [(name, int(a), int(b)) for a, b in ch.removed_edges])
+                      [(name, a, b) for a, b in ch.removed_edges.tolist()])
         c.executemany("DELETE FROM neurons WHERE map = ? AND id = ?",
-                      [(name, int(i)) for i in ch.removed_ids])
+                      [(name, i) for i in ch.removed_ids.tolist()])
+        blob = _f8(ch.weights)
+        width = 8 * ch.weights.shape[1] if ch.weights.ndim == 2 else 0
         c.executemany("INSERT OR REPLACE INTO neurons VALUES (?, ?, ?, ?)",
-                      [(name, int(i), _f8(w), float(h))
-                       for i, w, h in zip(ch.ids, ch.weights, ch.habituation)])
+                      [(name, i, blob[k * width:(k + 1) * width], h) for k, (i, h) in
+                       enumerate(zip(ch.ids.tolist(), ch.habituation.tolist()))])
         c.executemany("INSERT OR REPLACE INTO edges VALUES (?, ?, ?, ?)",
-                      [(name, int(a), int(b), int(age)) for (a, b), age in zip(ch.edges, ch.edge_ages)])
+                      [(name, a, b, age) for (a, b), age in
+                       zip(ch.edges.tolist(), ch.edge_ages.tolist())])
         return 1 + len(ch.removed_edges) + len(ch.removed_ids) + len(ch.ids) + len(ch.edges)
 
     def _write_links(self, name: str, ch: AssociationChanges, *, whole: bool) -> int:
@@ -318,9 +336,9 @@ class MemoryStore:
         if whole:
             c.execute("DELETE FROM links WHERE association = ?", (name,))
         c.executemany("DELETE FROM links WHERE association = ? AND s = ? AND m = ?",
-                      [(name, int(s), int(m)) for s, m in ch.removed_pairs])
+                      [(name, s, m) for s, m in ch.removed_pairs.tolist()])
         c.executemany("INSERT OR REPLACE INTO links VALUES (?, ?, ?, ?)",
-                      [(name, int(s), int(m), float(w)) for (s, m), w in zip(ch.pairs, ch.weights)])
+                      [(name, s, m, w) for (s, m), w in zip(ch.pairs.tolist(), ch.weights.tolist())])
         return len(ch.removed_pairs) + len(ch.pairs)
 
     # -------------------------------------------------------------------------------- restore
@@ -397,6 +415,32 @@ class MemoryStore:
     def events(self) -> list[tuple[int, str, dict]]:
         return [(s, k, json.loads(a)) for s, k, a in
                 self._conn.execute("SELECT step, kind, args FROM events ORDER BY rowid")]
+
+
+class _WalFolder:
+    """Folds the write-ahead log into the database file every ``interval`` seconds, from a thread
+    with its own connection: WAL lets it run beside the writer's commits and the readers, so a
+    checkpoint's commit never waits for the copy (SQLite's own crash-safe checkpoint)."""
+
+    def __init__(self, path: Path, interval: float = 0.5):
+        self._stop = threading.Event()
+        self._conn = sqlite3.connect(path, timeout=10.0, check_same_thread=False,
+                                     isolation_level=None)
+        self._thread = threading.Thread(target=self._run, args=(interval,), daemon=True,
+                                        name="nico-life-wal")
+        self._thread.start()
+
+    def _run(self, interval: float) -> None:
+        while not self._stop.wait(interval):
+            try:
+                self._conn.execute("PRAGMA wal_checkpoint(PASSIVE)")
+            except sqlite3.Error:  # busy now: the next round will do it
+                pass
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._thread.join()
+        self._conn.close()
 
 
 def _neuron_rows(conn, name: str, dim: int):
