@@ -1,7 +1,6 @@
 """The daemon end to end from the command line: run, stats, report, kill and resume."""
 
 import json
-import os
 import signal
 import subprocess
 import sys

@@ -28,7 +28,6 @@ log = logging.getLogger("nico_life.agent")
 MAPS = ("gaze_sensory", "gaze_motor", "arm_sensory", "arm_motor", "eye_hand_head")
 ASSOCIATIONS = {"gaze": ("gaze_sensory", "gaze_motor"), "arm": ("arm_sensory", "arm_motor"),
                 "eye_hand": ("eye_hand_head", "arm_sensory")}
-EXPERIENCE_WIDTH = {"gaze": 4, "eye_hand": 9}  # (S, -dM) and (hand, joints, head)
 REPLAY_FACTOR = 4  # replayed samples per new sample
 TOUCH_CM = 1.0  # a reach this close counts as the hand being where the eye looked
 
