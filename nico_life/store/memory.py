@@ -323,10 +323,13 @@ class MemoryStore:
                       [(name, i) for i in ch.removed_ids.tolist()])
         blob = _f8(ch.weights)
         width = 8 * ch.weights.shape[1] if ch.weights.ndim == 2 else 0
-        c.executemany("INSERT OR REPLACE INTO neurons VALUES (?, ?, ?, ?)",
+        # an upsert updates a row in place; REPLACE would delete and insert it
+        c.executemany("INSERT INTO neurons VALUES (?, ?, ?, ?) ON CONFLICT (map, id) DO UPDATE "
+                      "SET weights = excluded.weights, habituation = excluded.habituation",
                       [(name, i, blob[k * width:(k + 1) * width], h) for k, (i, h) in
                        enumerate(zip(ch.ids.tolist(), ch.habituation.tolist()))])
-        c.executemany("INSERT OR REPLACE INTO edges VALUES (?, ?, ?, ?)",
+        c.executemany("INSERT INTO edges VALUES (?, ?, ?, ?) ON CONFLICT (map, a, b) DO UPDATE "
+                      "SET age = excluded.age",
                       [(name, a, b, age) for (a, b), age in
                        zip(ch.edges.tolist(), ch.edge_ages.tolist())])
         return 1 + len(ch.removed_edges) + len(ch.removed_ids) + len(ch.ids) + len(ch.edges)
@@ -337,7 +340,8 @@ class MemoryStore:
             c.execute("DELETE FROM links WHERE association = ?", (name,))
         c.executemany("DELETE FROM links WHERE association = ? AND s = ? AND m = ?",
                       [(name, s, m) for s, m in ch.removed_pairs.tolist()])
-        c.executemany("INSERT OR REPLACE INTO links VALUES (?, ?, ?, ?)",
+        c.executemany("INSERT INTO links VALUES (?, ?, ?, ?) ON CONFLICT (association, s, m) "
+                      "DO UPDATE SET weight = excluded.weight",
                       [(name, s, m, w) for (s, m), w in zip(ch.pairs.tolist(), ch.weights.tolist())])
         return len(ch.removed_pairs) + len(ch.pairs)
 
