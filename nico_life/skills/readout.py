@@ -7,8 +7,9 @@
   blends the link-weighted motor means of the few nearest linked sensory neurons. For the redundant
   arm (3-D hand position -> 4 joints) blending joint vectors could mix different arm postures, so
   it starts from the paper's answer and corrects it with a local linear forward model fitted, as
-  locally weighted regression does, to the motor neurons around it and the hand positions they are
-  linked to.
+  locally weighted regression does, to the nearest remembered samples (joints -> hand). When
+  proprioception reports a stuck joint it plans with the other joints only, starting from the
+  remembered posture with that joint where it is stuck that put the hand nearest the target.
 """
 
 from __future__ import annotations
@@ -138,6 +139,16 @@ class LocalInverse:
             return q
         q = q.copy()
         free = np.ones(len(q), bool)
+        if fixed:
+            # with a stuck joint the links (learnt mostly before it stuck) are stale starting
+            # points: start from the remembered posture that put the hand nearest the target
+            # with the joint where it is stuck
+            ok = np.ones(len(Q), bool)
+            for j, angle in fixed.items():
+                ok &= np.abs(Q[:, j] - angle) < 2.0
+            if ok.any():
+                idx = np.flatnonzero(ok)
+                q = Q[idx[np.argmin(((H[idx] - p) ** 2).sum(1))]].copy()
         for j, angle in fixed.items():
             q[j] = angle
             free[j] = False
