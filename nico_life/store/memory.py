@@ -122,6 +122,7 @@ class MemoryStore:
         self._events: list[tuple[int, str, str]] = []
         self._full = set()  # names whose journal was lost: write them whole next time
         self._folder: _WalFolder | None = None
+        self._next_ids: dict[str, int] = {}  # as last written, per map
 
     # -------------------------------------------------------------------------------- opening
     @classmethod
@@ -283,6 +284,7 @@ class MemoryStore:
             self._full.update(self._assocs)
             raise
         self._full.clear()
+        self._next_ids = {n: ch.next_id for n, (ch, _) in maps.items()}
         self._metrics.clear()
         self._events.clear()
         return CheckpointInfo(int(step), rows + 1, time.perf_counter() - t0)
@@ -315,7 +317,8 @@ class MemoryStore:
         if whole:
             c.execute("DELETE FROM neurons WHERE map = ?", (name,))
             c.execute("DELETE FROM edges WHERE map = ?", (name,))
-        c.execute("UPDATE maps SET next_id = ? WHERE name = ?", (ch.next_id, name))
+        if self._next_ids.get(name) != ch.next_id:
+            c.execute("UPDATE maps SET next_id = ? WHERE name = ?", (ch.next_id, name))
         # deletions first: an edge that was removed and made again is in both lists
         c.executemany("DELETE FROM edges WHERE map = ? AND a = ? AND b = ?",
                       [(name, a, b) for a, b in ch.removed_edges.tolist()])

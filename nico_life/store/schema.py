@@ -18,7 +18,6 @@ CREATE TABLE neurons (
 CREATE TABLE edges (
     map TEXT NOT NULL, a INTEGER NOT NULL, b INTEGER NOT NULL, age INTEGER NOT NULL,
     PRIMARY KEY (map, a, b)) WITHOUT ROWID;
-CREATE INDEX edges_by_b ON edges (map, b);
 CREATE TABLE associations (
     name TEXT PRIMARY KEY, sensory TEXT NOT NULL, motor TEXT NOT NULL, alpha REAL NOT NULL);
 CREATE TABLE links (
