@@ -144,3 +144,33 @@ def test_resume_and_stats_of_bad_files_exit_2(tmp_path):
         assert "error:" in out.stderr and "Traceback" not in out.stderr
         assert len(out.stderr.strip().splitlines()) == 1
     assert junk.read_text() == "not a database" * 20
+
+
+def test_target_region_and_sensor_noise_events(tmp_path):
+    from nico_life.agent import Agent
+    from nico_life.scenario import parse_scenario
+    from nico_life.store import MemoryStore
+
+    text = TINY.replace("steps: 16", "steps: 6").split("events:")[0] + """events:
+  - at: 2
+    target_region: {center_cm: [36, -20, 80], radius_cm: 6}
+  - at: 3
+    sensor_noise: {pixels: 0.5}
+"""
+    sc = parse_scenario(text)
+    with MemoryStore.create(tmp_path / "ev.db", scenario=text, seed=sc.seed) as store:
+        agent = Agent(sc, store)
+        agent.bootstrap()
+        while agent.step < 4:
+            agent.run_step()
+        targets = agent._targets(20)
+        assert np.all(np.linalg.norm(targets - [36, -20, 80], axis=1) <= 6)
+        assert agent.eye.noise_px == 0.5
+        agent.checkpoint()
+        agent.close()
+        assert [k for _, k, _ in store.events()] == ["target_region", "sensor_noise"]
+    with MemoryStore.open(tmp_path / "ev.db") as store:  # the region and the noise survive a resume
+        again = Agent(sc, store)
+        assert again.target_region == {"center_cm": [36.0, -20.0, 80.0], "radius_cm": 6.0}
+        assert again.eye.noise_px == 0.5 and again.step == 4
+        again.close()
