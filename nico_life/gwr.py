@@ -397,10 +397,10 @@ class GWR:
 
     def nbytes(self) -> int:
         """Bytes held by the map's arrays (weights, edges, journal, search grid)."""
-        return sum(a.nbytes for a in (self._W, self._H, self._ids, self._nbr, self._age, self._deg,
-                                      self._dirty, self._edirty, self._gnext, self._gprev, self._gcell, self._gh,
-                                      self._id_slot, self._dlog, self._rlog, self._elog, self._ctr,
-                                      self._par))
+        arrays = (self._W, self._H, self._ids, self._nbr, self._age, self._deg, self._dirty,
+                  self._edirty, self._gnext, self._gprev, self._gcell, self._gh, self._id_slot,
+                  self._dlog, self._rlog, self._elog, self._ctr, self._par)
+        return sum(a.nbytes for a in arrays)
 
     # ---------------------------------------------------------------------------------- journal
     def drain_changes(self) -> MapChanges:

@@ -39,6 +39,17 @@ def test_quick_eval_writes_every_key(tmp_path):
     assert res["seconds"]["total"] < 180  # --quick is for first contact
 
 
+def test_eval_free_workspace_with_the_local_readout(tmp_path):
+    out = tmp_path / "free.json"
+    run = cli("eval", "--quick", "--quiet", "--stage", "eye-hand", "--workspace", "free",
+              "--method", "local", "--trials", "30", "--seed", "3", "--json", str(out))
+    assert run.returncode == 0, run.stderr
+    res = json.loads(out.read_text())
+    assert (res["workspace"], res["method"], res["seeds"]) == ("free", "local", [3])
+    assert "eye_hand" in res and "gaze" not in res and "env_change" not in res
+    assert 0 <= res["eye_hand"]["success_rate"]["mean"] <= 1
+
+
 @pytest.mark.parametrize("args,needle", [
     (("--stage", "legs"), "--stage"),
     (("--workspace", "moon"), "--workspace"),
