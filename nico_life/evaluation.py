@@ -14,10 +14,12 @@ import numpy as np
 
 from nico_life.body import HEAD, RIGHT_ARM, NicoBody
 from nico_life.body.entity import EYE_FOVY_DEG
-from nico_life.skills.arm import REST_POSE, ArmSkill
-from nico_life.skills.eye_hand import EyeHandSkill
-from nico_life.skills.gaze import BALL_DEPTH_CM, MAX_CHANGE_DEG, GazeSkill
+from nico_life.skills.base import World
+from nico_life.skills.curriculum import curriculum
+from nico_life.skills.eye_hand import SUCCESS_CM
+from nico_life.skills.gaze import BALL_DEPTH_CM, MAX_CHANGE_DEG
 from nico_life.skills.perception import CENTRE_PX, Eye
+from nico_life.skills.repertoire import Repertoire
 from nico_life.skills.readout import check_method
 from nico_life.skills.workspace import WORKSPACES, joint_bounds, sample_arm_configs
 from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH, pinhole_project
@@ -78,8 +80,9 @@ def _gaze_error_px(body: NicoBody, eye: Eye) -> float:
     return float(np.linalg.norm(uv - CENTRE_PX)) if uv is not None else float(SMALL_WIDTH)
 
 
-def gaze_trials(body, eye, gaze, rng, trials, tick) -> dict:
+def gaze_trials(world: World, gaze, rng, trials, tick) -> dict:
     """One saccade from where the ball is seen; the error is the ball's distance from the centre."""
+    body, eye = world.body, world.eye
     lo, hi = joint_bounds(HEAD)
     errors = []
     while len(errors) < trials:
@@ -96,8 +99,9 @@ def gaze_trials(body, eye, gaze, rng, trials, tick) -> dict:
     return _stats(np.array(errors), "px")
 
 
-def arm_trials(body, arm, rng, trials, tick) -> dict:
+def arm_trials(world: World, arm, rng, trials, tick) -> dict:
     """Targets: hand positions of random held-out arm configurations."""
+    body = world.body
     lo, hi = joint_bounds(RIGHT_ARM)
     errors = []
     for q in rng.uniform(lo, hi, (trials, 4)):
@@ -107,25 +111,31 @@ def arm_trials(body, arm, rng, trials, tick) -> dict:
     return _stats(np.array(errors), "cm")
 
 
-def reach_trials(body, eye, gaze, eye_hand, targets, tick) -> dict:
+def reach_trials(world: World, eye_hand, targets, tick) -> dict:
     errors = []
     seen = 0
     for p in targets:
-        body.place_ball(p)
-        r = eye_hand.reach(body, eye, gaze)
+        world.body.place_ball(p)
+        r = eye_hand.reach(world)
         errors.append(r.error_cm)
         seen += r.seen
         tick(1)
     errors = np.array(errors)
     out = _stats(errors, "cm")
-    out["success_rate"] = float(np.mean(errors <= 3.0))
+    out["success_rate"] = float(np.mean(errors <= SUCCESS_CM))
     out["seen_rate"] = seen / len(errors)
     return out
 
 
+# the skills each stage trains, and the stages each skill's own test belongs to
+_STAGE_SKILLS = {"all": ("gaze", "arm", "eye_hand"), "gaze": ("gaze",), "arm": ("arm",),
+                 "eye-hand": ("gaze", "arm", "eye_hand"), "env-change": ("gaze", "arm", "eye_hand")}
+_TESTED_IN = {"gaze": ("all", "gaze"), "arm": ("all", "arm"), "eye_hand": ("all", "eye-hand")}
+
+
 def run_repeat(seed: int, protocol: Protocol, *, stage: str = "all", workspace: str = "table",
                method: str = "paper", progress: Progress = _no_progress) -> dict:
-    """Train from scratch with ``seed`` and test the stages asked for.
+    """Train from scratch with ``seed`` (the curriculum) and test the stages asked for.
 
     Returns:
         {"gaze": ..., "arm": ..., "eye_hand": ..., "env_change": ..., "maps": ..., "seconds": ...}
@@ -135,72 +145,71 @@ def run_repeat(seed: int, protocol: Protocol, *, stage: str = "all", workspace: 
     test_rng = np.random.default_rng([seed, 1])  # test targets: a stream of their own
     p = protocol
     out: dict = {"seed": seed, "seconds": {}}
+    sizes = {"gaze": p.gaze_iterations, "arm": p.arm_iterations, "eye_hand": p.eye_hand_iterations}
     with NicoBody(seed=seed, table=workspace == "table") as body:
-        eye = Eye(body, rng=rng)
-        need_arm = stage in ("all", "arm", "eye-hand", "env-change")
-        need_gaze = stage in ("all", "gaze", "eye-hand", "env-change")
-        need_reach = stage in ("all", "eye-hand", "env-change")
-        gaze = GazeSkill(rng=rng, epochs=p.epochs, method=method)
-        arm = ArmSkill(rng=rng, epochs=p.epochs, method=method)
-        eye_hand = EyeHandSkill(arm, rng=rng, epochs=p.epochs, method=method)
-        if need_gaze:
+        world = World(body, Eye(body, rng=rng), rng, workspace)
+        skills = Repertoire(rng=rng, epochs=p.epochs, method=method)
+        t = time.perf_counter()
+        for skill, got in curriculum(
+                skills, world, {k: sizes[k] for k in _STAGE_SKILLS[stage]},
+                progress=lambda name, n: progress(f"{_label(name)}: babbling", n)):
+            if skill.name == "eye_hand":
+                out["eye_hand_cancelled"] = got.cancelled
+            if stage in _TESTED_IN[skill.name]:
+                out[skill.name] = _test_stage(world, skills, skill.name, p, workspace, test_rng,
+                                              progress)
+            out["seconds"][skill.name] = time.perf_counter() - t
             t = time.perf_counter()
-            gaze.learn(*gaze.collect(body, eye, rng, p.gaze_iterations,
-                                     tick=progress("gaze: babbling", p.gaze_iterations)))
-            if stage in ("all", "gaze"):
-                out["gaze"] = gaze_trials(body, eye, gaze, test_rng, p.trials,
-                                        progress("gaze: testing", p.trials))
-            out["seconds"]["gaze"] = time.perf_counter() - t
-        if need_arm:
-            t = time.perf_counter()
-            body.move_to(REST_POSE)
-            arm.learn(*arm.collect(body, rng, p.arm_iterations,
-                                   tick=progress("arm: babbling", p.arm_iterations)))
-            if stage in ("all", "arm"):
-                out["arm"] = arm_trials(body, arm, test_rng, p.trials, progress("arm: testing", p.trials))
-            out["seconds"]["arm"] = time.perf_counter() - t
-        if need_reach:
-            t = time.perf_counter()
-            H, Q, A, cancelled = eye_hand.collect(
-                body, eye, gaze, rng, p.eye_hand_iterations, workspace,
-                tick=progress("eye-hand: babbling", p.eye_hand_iterations))
-            eye_hand.learn(H, Q, A)
-            out["eye_hand_cancelled"] = cancelled
-            if stage in ("all", "eye-hand"):
-                _, targets, _ = sample_arm_configs(test_rng, p.trials, workspace)
-                out["eye_hand"] = reach_trials(body, eye, gaze, eye_hand, targets,
-                                             progress("eye-hand: testing", p.trials))
-            out["seconds"]["eye_hand"] = time.perf_counter() - t
         if stage in ("all", "env-change"):
-            t = time.perf_counter()
-            # the same targets as before the damage: some are now out of reach (as in the paper)
-            _, targets, _ = sample_arm_configs(test_rng, p.env_change_trials, workspace)
-            body.lock_joint(LOCKED_JOINT, LOCK_DEG)
-            original = reach_trials(body, eye, gaze, eye_hand, targets,
-                                  progress("locked shoulder: original model", len(targets)))
-            H, Q, A, cancelled = eye_hand.collect(
-                body, eye, gaze, rng, p.env_change_iterations, workspace,
-                tick=progress("locked shoulder: babbling", p.env_change_iterations))
-            eye_hand.learn(H, Q, A)
-            adapted = reach_trials(body, eye, gaze, eye_hand, targets,
-                                 progress("locked shoulder: adapted model", len(targets)))
-            out["env_change"] = {"original": original, "adapted": adapted,
-                                 "cancelled": cancelled}
+            out["env_change"] = _env_change(world, skills, p, workspace, test_rng, progress)
             out["seconds"]["env_change"] = time.perf_counter() - t
-        out["maps"] = {
-            "gaze_sensory": _map_info(gaze.sensory, gaze.assoc, "sensory"),
-            "gaze_motor": _map_info(gaze.motor, gaze.assoc, "motor"),
-            "arm_sensory": _map_info(arm.sensory, arm.assoc, "sensory"),
-            "arm_motor": _map_info(arm.motor, arm.assoc, "motor"),
-            "eye_hand_head": _map_info(eye_hand.head, eye_hand.assoc, "sensory"),
-            "eye_hand_cartesian": {"connected": eye_hand.assoc.connected("motor")},
-        }
-        out["frames_rendered"] = eye.frames
+        out["maps"] = _map_info(skills)
+        out["links"] = {link.name: {"links": link.assoc.n_links,
+                                    "connected_sensory": link.assoc.connected("sensory"),
+                                    "connected_motor": link.assoc.connected("motor")}
+                        for link in skills.links()}
+        out["frames_rendered"] = world.eye.frames
     return out
 
 
-def _map_info(gwr, assoc, side: str) -> dict:
-    return {"neurons": gwr.n_neurons, "connected": assoc.connected(side)}
+def _label(skill_name: str) -> str:
+    return skill_name.replace("_", "-")
+
+
+def _test_stage(world, skills, name, p: Protocol, workspace, test_rng, progress) -> dict:
+    tick = progress(f"{_label(name)}: testing", p.trials)
+    if name == "gaze":
+        return gaze_trials(world, skills.gaze, test_rng, p.trials, tick)
+    if name == "arm":
+        return arm_trials(world, skills.arm, test_rng, p.trials, tick)
+    _, targets, _ = sample_arm_configs(test_rng, p.trials, workspace)
+    return reach_trials(world, skills.eye_hand, targets, tick)
+
+
+def _env_change(world, skills, p: Protocol, workspace, test_rng, progress) -> dict:
+    """The locked shoulder: the same targets before and after learning from the damaged body."""
+    # the same targets as before the damage: some are now out of reach (as in the paper)
+    _, targets, _ = sample_arm_configs(test_rng, p.env_change_trials, workspace)
+    world.body.lock_joint(LOCKED_JOINT, LOCK_DEG)
+    original = reach_trials(world, skills.eye_hand, targets,
+                            progress("locked shoulder: original model", len(targets)))
+    got = skills.eye_hand.collect(world, p.env_change_iterations,
+                                  tick=progress("locked shoulder: babbling", p.env_change_iterations))
+    skills.eye_hand.learn(got.rows)
+    adapted = reach_trials(world, skills.eye_hand, targets,
+                           progress("locked shoulder: adapted model", len(targets)))
+    return {"original": original, "adapted": adapted, "cancelled": got.cancelled}
+
+
+def _map_info(skills: Repertoire) -> dict:
+    """Neurons per map, and how many of them any association links."""
+    linked: dict[str, set] = {}
+    for link in skills.links():
+        s_ids, m_ids, _ = link.assoc.table()
+        linked.setdefault(link.sensory, set()).update(s_ids.tolist())
+        linked.setdefault(link.motor, set()).update(m_ids.tolist())
+    return {name: {"neurons": gwr.n_neurons, "connected": len(linked.get(name, ()))}
+            for name, gwr in skills.maps().items()}
 
 
 def _aggregate(values: list) -> dict | float:
@@ -233,6 +242,7 @@ def evaluate(*, stage: str = "all", workspace: str = "table", method: str = "pap
         result["env_change"] = {
             side: _aggregate([r["env_change"][side] for r in runs]) for side in ("original", "adapted")}
     result["maps"] = _aggregate([r["maps"] for r in runs])
+    result["links"] = _aggregate([r["links"] for r in runs])
     result["seconds"] = _aggregate([r["seconds"] for r in runs])
     result["seconds"]["total"] = time.perf_counter() - t0
     result["repeats"] = runs

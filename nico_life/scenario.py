@@ -38,8 +38,7 @@ from typing import Any
 import yaml
 
 from nico_life.body.kinematics import HEAD, JOINTS, RIGHT_ARM
-from nico_life.skills.readout import METHODS
-from nico_life.skills.workspace import WORKSPACES
+from nico_life.skills.options import METHODS, WORKSPACES
 
 __all__ = ["Scenario", "Event", "ScenarioError", "load_scenario", "parse_scenario"]
 
@@ -90,6 +89,17 @@ class Scenario:
 
     def events_at(self, step: int) -> list[Event]:
         return [e for e in self.events if e.at == step]
+
+    @property
+    def bootstrap_iterations(self) -> dict[str, int]:
+        """Babbling iterations of the bootstrap curriculum, by skill name."""
+        return {"gaze": self.gaze_iterations, "arm": self.arm_iterations,
+                "eye_hand": self.eye_hand_iterations}
+
+    @property
+    def babble(self) -> dict[str, int]:
+        """Babbling iterations per agent step, by skill name."""
+        return {"gaze": self.babble_gaze, "arm": self.babble_arm, "eye_hand": self.babble_eye_hand}
 
 
 # ------------------------------------------------------------------------------ the validator

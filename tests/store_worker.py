@@ -11,8 +11,7 @@ import numpy as np
 
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
-from nico_life.store import ExperienceBuffer, MemoryStore, digest_of
-from nico_life.store.memory import StoreError
+from nico_life.store import ExperienceBuffer, ExperienceLayout, MemoryStore, StoreError, digest_of
 
 
 def fresh(store, seed):
@@ -23,7 +22,7 @@ def fresh(store, seed):
     store.track_map("joints", b)
     assoc = Association(a, b)
     store.track_association("hand_joints", assoc, sensory="hand", motor="joints")
-    exp = ExperienceBuffer(5, capacity=300, rng=rng)
+    exp = ExperienceBuffer(ExperienceLayout(hand=3, q=2), capacity=300, rng=rng)
     store.track_experience("arm", exp)
     return rng, a, b, assoc, exp, 0
 

@@ -35,7 +35,9 @@ def test_quick_eval_writes_every_key(tmp_path):
     maps = res["maps"]
     for name in ("gaze_sensory", "gaze_motor", "arm_sensory", "arm_motor", "eye_hand_head"):
         assert maps[name]["neurons"]["mean"] >= maps[name]["connected"]["mean"] > 0
-    assert maps["eye_hand_cartesian"]["connected"]["mean"] > 0
+    links = res["links"]
+    assert set(links) == {"gaze", "arm", "eye_hand"}
+    assert links["eye_hand"]["connected_motor"]["mean"] > 0  # hand positions the head links to
     assert res["seconds"]["total"] < 180  # --quick is for first contact
 
 

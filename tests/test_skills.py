@@ -9,7 +9,8 @@ import pytest
 
 from nico_life.body import NicoBody
 from nico_life.evaluation import QUICK_PROTOCOL, Protocol, arm_trials, gaze_trials, reach_trials, run_repeat
-from nico_life.skills.arm import REST_POSE, ArmSkill
+from nico_life.skills.arm import ArmSkill
+from nico_life.skills.base import World
 from nico_life.skills.eye_hand import EyeHandSkill
 from nico_life.skills.gaze import GazeSkill
 from nico_life.skills.perception import Eye
@@ -20,64 +21,65 @@ EPOCHS = QUICK_PROTOCOL.epochs
 TRIALS = 60
 
 
-def untrained(skill_cls, *args, rng, data, **kw):
+def untrained(skill_cls, *args, rng, rows, **kw):
     skill = skill_cls(*args, rng=rng, epochs=1, **kw)
-    skill.learn(*[d[:2] for d in data])
+    skill.learn(rows[:2])
     return skill
 
 
 @pytest.fixture(scope="module")
-def world():
+def trained():
     rng = np.random.default_rng(0)
     with NicoBody(seed=0) as body:
-        eye = Eye(body, rng=rng)
-        gaze_data = GazeSkill.collect(body, eye, rng, ITER)
+        world = World(body, Eye(body, rng=rng), rng)
         gaze = GazeSkill(rng=rng, epochs=EPOCHS)
-        gaze.learn(*gaze_data)
-        body.move_to(REST_POSE)
+        gaze_rows = gaze.collect(world, ITER).rows
+        gaze.learn(gaze_rows)
         arm = ArmSkill(rng=rng, epochs=EPOCHS)
-        arm_data = arm.collect(body, rng, ITER)
-        arm.learn(*arm_data)
-        yield rng, body, eye, gaze, gaze_data, arm, arm_data
+        arm_rows = arm.collect(world, ITER).rows
+        arm.learn(arm_rows)
+        yield world, gaze, gaze_rows, arm, arm_rows
 
 
-def test_gaze_learns(world):
-    rng, body, eye, gaze, data, _, _ = world
-    assert len(data[0]) > 0.9 * 6.41 * ITER  # intermediate observations along each motion
-    raw = untrained(GazeSkill, rng=rng, data=data)
-    trained = gaze_trials(body, eye, gaze, np.random.default_rng(1), TRIALS, lambda n: None)
-    before = gaze_trials(body, eye, raw, np.random.default_rng(1), TRIALS, lambda n: None)
-    assert trained["median_px"] < 0.3 * before["median_px"], (trained, before)
+def test_gaze_learns(trained):
+    world, gaze, rows, _, _ = trained
+    assert len(rows) > 0.9 * 6.41 * ITER  # intermediate observations along each motion
+    assert len(gaze.memory) == len(rows), "what a skill learns it remembers"
+    raw = untrained(GazeSkill, rng=world.rng, rows=rows)
+    after = gaze_trials(world, gaze, np.random.default_rng(1), TRIALS, lambda n: None)
+    before = gaze_trials(world, raw, np.random.default_rng(1), TRIALS, lambda n: None)
+    assert after["median_px"] < 0.3 * before["median_px"], (after, before)
 
 
-def test_arm_learns(world):
-    rng, body, _, _, _, arm, data = world
-    assert len(data[0]) == round(14910 * ITER / 1000)
-    raw = untrained(ArmSkill, rng=rng, data=data)
-    trained = arm_trials(body, arm, np.random.default_rng(2), TRIALS, lambda n: None)
-    before = arm_trials(body, raw, np.random.default_rng(2), TRIALS, lambda n: None)
-    assert trained["median_cm"] < 0.3 * before["median_cm"], (trained, before)
+def test_arm_learns(trained):
+    world, _, _, arm, rows = trained
+    assert len(rows) == round(14910 * ITER / 1000)
+    raw = untrained(ArmSkill, rng=world.rng, rows=rows)
+    after = arm_trials(world, arm, np.random.default_rng(2), TRIALS, lambda n: None)
+    before = arm_trials(world, raw, np.random.default_rng(2), TRIALS, lambda n: None)
+    assert after["median_cm"] < 0.3 * before["median_cm"], (after, before)
 
 
 @pytest.mark.parametrize("method", ["paper", "local"])
-def test_eye_hand_learns(world, method):
-    rng, body, eye, gaze, _, arm, arm_data = world
+def test_eye_hand_learns(trained, method):
+    world, gaze, _, arm, _ = trained
     gaze.method = arm.method = method
     try:
-        trained = EyeHandSkill(arm, rng=rng, epochs=EPOCHS, method=method)
-        H, Q, A, cancelled = trained.collect(body, eye, gaze, rng, ITER, "table")
-        assert len(H) + cancelled == ITER and len(H) > 0.7 * ITER
+        skill = EyeHandSkill(arm, gaze, rng=world.rng, epochs=EPOCHS, method=method)
+        got = skill.collect(world, ITER)
+        f = skill.fields(got.rows)
+        assert len(got.rows) + got.cancelled == ITER and len(got.rows) > 0.7 * ITER
         # every kept sample has the hand centred in the eye: its head angles centre the hand, up to
         # the centring tolerance (2.25 px = 1.9 degrees) and the fingers hiding part of the ball
-        ang, ok = centring_head_angles(H[:20])
-        assert ok.all() and np.abs(ang - A[:20]).max() < 3.0
-        trained.learn(H, Q, A)
-        raw = EyeHandSkill(arm, rng=rng, epochs=1, method=method)
-        raw.head.fit(A[:2])
-        raw.assoc.learn(A[:2], H[:2])
+        ang, ok = centring_head_angles(f["hand_cm"][:20])
+        assert ok.all() and np.abs(ang - f["head_deg"][:20]).max() < 3.0
+        skill.learn(got.rows)
+        raw = EyeHandSkill(arm, gaze, rng=world.rng, epochs=1, method=method)
+        raw.head.fit(f["head_deg"][:2])
+        raw.assoc.learn(f["head_deg"][:2], f["hand_cm"][:2])
         _, targets, _ = sample_arm_configs(np.random.default_rng(3), TRIALS, "table")
-        after = reach_trials(body, eye, gaze, trained, targets, lambda n: None)
-        before = reach_trials(body, eye, gaze, raw, targets, lambda n: None)
+        after = reach_trials(world, skill, targets, lambda n: None)
+        before = reach_trials(world, raw, targets, lambda n: None)
         assert after["median_cm"] < 0.5 * before["median_cm"], (after, before)
         assert after["success_rate"] > before["success_rate"] + 0.2
         assert after["seen_rate"] >= 0.95  # the quickly trained gaze may lose a ball now and then

@@ -12,7 +12,8 @@ import pytest
 
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
-from nico_life.store import SCHEMA_VERSION, ExperienceBuffer, MemoryStore, StoreError, digest_of, stats
+from nico_life.store import (SCHEMA_VERSION, ExperienceBuffer, ExperienceLayout, MemoryStore,
+                             StoreError, digest_of, stats)
 
 WORKER = Path(__file__).with_name("store_worker.py")
 
@@ -38,7 +39,7 @@ def build(rng, n=2000):
 def test_checkpoint_and_restore_round_trip(tmp_path):
     rng = np.random.default_rng(0)
     a, b, assoc, X, Q = build(rng)
-    exp = ExperienceBuffer(7, capacity=500, rng=rng)
+    exp = ExperienceBuffer(ExperienceLayout(x=3, q=4), capacity=500, rng=rng)
     exp.add(np.hstack([X, Q]), step=1)
     with MemoryStore.create(tmp_path / "m.db", scenario="name: t", seed=0) as st:
         st.track_map("a", a)
@@ -244,7 +245,7 @@ def test_truncated_corrupted_and_newer_files(tmp_path):
 
 
 def test_old_metrics_are_thinned_so_the_file_stays_bounded(tmp_path, monkeypatch):
-    monkeypatch.setattr(MemoryStore, "KEEP_STEPS", 50)
+    monkeypatch.setattr("nico_life.store.history.KEEP_STEPS", 50)
     with MemoryStore.create(tmp_path / "m.db", scenario="x", seed=0) as st:
         for step in range(1, 1201):
             st.record_metric(step, "reach_error_cm", float(step))

@@ -1,5 +1,5 @@
 """The lifelong agent: the loop, its reports."""
 
-from nico_life.agent.loop import Agent, StepSummary
+from nico_life.agent.loop import Agent, MemoryUnwritable, StepSummary
 
-__all__ = ["Agent", "StepSummary"]
+__all__ = ["Agent", "MemoryUnwritable", "StepSummary"]

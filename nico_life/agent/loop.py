@@ -1,6 +1,19 @@
-"""The lifelong agent: bootstrap with the paper's curriculum, then step after step of scenario
-events, babbling, GWR growth with replay, Hebbian learning and reach attempts, checkpointed into
-its memory.
+"""The lifelong agent: the paper's curriculum as a bootstrap, then step after step of scenario
+events, babbling, reach attempts, and learning with replay, checkpointed into its memory.
+
+One step, in the order the code runs it:
+
+1. the scenario events due at this step (lock or unlock a joint, move the targets, eye noise);
+2. babbling: each skill in turn (gaze, arm, eye-hand) collects the iterations of the schedule;
+3. reach attempts at fresh targets: gaze at the ball, then reach; the errors are metrics, every
+   seen reach is an arm sample and a reach that touches the ball (<= 1 cm) an eye-hand sample;
+4. learning, skill by skill: one online GWR pass and Hebbian update over the new rows (which
+   the skill then remembers), then replay of remembered rows (4 per new row, at least 64);
+5. a checkpoint when one is due.
+
+A checkpoint that fails (disk full, read-only file, I/O error) is retried at the next one, with
+a warning each time, while the agent keeps learning; after three failures in a row the agent
+stops with :class:`MemoryUnwritable`, and the memory holds its last good checkpoint.
 """
 
 from __future__ import annotations
@@ -14,22 +27,26 @@ import numpy as np
 
 from nico_life.body import NicoBody
 from nico_life.scenario import Event, Scenario
-from nico_life.skills.arm import REST_POSE, ArmSkill
-from nico_life.skills.eye_hand import SUCCESS_CM, EyeHandSkill
-from nico_life.skills.gaze import GazeSkill
+from nico_life.skills.base import Skill, World
+from nico_life.skills.curriculum import curriculum
+from nico_life.skills.eye_hand import SUCCESS_CM
 from nico_life.skills.perception import Eye
+from nico_life.skills.repertoire import Repertoire
 from nico_life.skills.workspace import sample_arm_configs
-from nico_life.store import ExperienceBuffer, MemoryStore
+from nico_life.store import CheckpointError, CheckpointInfo, MemoryStore, digest_of
 
-__all__ = ["Agent", "StepSummary", "MAPS", "ASSOCIATIONS"]
+__all__ = ["Agent", "MemoryUnwritable", "StepSummary", "MAX_FAILED_CHECKPOINTS"]
 
 log = logging.getLogger("nico_life.agent")
 
-MAPS = ("gaze_sensory", "gaze_motor", "arm_sensory", "arm_motor", "eye_hand_head")
-ASSOCIATIONS = {"gaze": ("gaze_sensory", "gaze_motor"), "arm": ("arm_sensory", "arm_motor"),
-                "eye_hand": ("eye_hand_head", "arm_sensory")}
 REPLAY_FACTOR = 4  # replayed samples per new sample
 TOUCH_CM = 1.0  # a reach this close counts as the hand being where the eye looked
+MAX_FAILED_CHECKPOINTS = 3  # in a row; then the agent stops
+
+
+class MemoryUnwritable(Exception):
+    """Checkpoints keep failing; the memory holds its last good checkpoint. The message is one
+    line naming the file, the cause and the fix."""
 
 
 @dataclass(frozen=True)
@@ -55,17 +72,13 @@ class Agent:
         self.rng = np.random.default_rng(sc.seed)
         self.body = NicoBody(seed=sc.seed, table=sc.workspace == "table")
         self.eye = Eye(self.body, rng=self.rng)
-        self.gaze = GazeSkill(rng=self.rng, epochs=sc.epochs, method=sc.method)
-        self.arm = ArmSkill(rng=self.rng, epochs=sc.epochs, method=sc.method,
-                            experience_capacity=sc.experience_capacity)
-        self.eye_hand = EyeHandSkill(self.arm, rng=self.rng, epochs=sc.epochs, method=sc.method,
-                                     experience_capacity=sc.experience_capacity)
-        # the skills' own memories are the experience the store keeps and the agent replays
-        self.experience = {"gaze": ExperienceBuffer(4, capacity=sc.experience_capacity, rng=self.rng),
-                           "arm": self.arm.memory, "eye_hand": self.eye_hand.memory}
+        self.world = World(self.body, self.eye, self.rng, sc.workspace)
+        self.skills = Repertoire(rng=self.rng, epochs=sc.epochs, method=sc.method,
+                                 experience_capacity=sc.experience_capacity)
         self.target_region: dict | None = None
         self.step = 0  # the next step to run
         self.bootstrapped = False
+        self.failed_checkpoints = 0  # in a row
         if store.last_step() is not None:
             self._restore()
         else:
@@ -73,83 +86,94 @@ class Agent:
 
     # ------------------------------------------------------------------------------- memory
     def maps(self) -> dict:
-        return {"gaze_sensory": self.gaze.sensory, "gaze_motor": self.gaze.motor,
-                "arm_sensory": self.arm.sensory, "arm_motor": self.arm.motor,
-                "eye_hand_head": self.eye_hand.head}
+        return self.skills.maps()
 
-    def associations(self) -> dict:
-        return {"gaze": self.gaze.assoc, "arm": self.arm.assoc, "eye_hand": self.eye_hand.assoc}
+    def digest(self) -> str:
+        """The digest of what the agent has learnt (equals ``stats``' after a checkpoint)."""
+        return digest_of(self.skills.maps(), self.skills.associations())
 
     def _track(self) -> None:
-        for name, gwr in self.maps().items():
+        for name, gwr in self.skills.maps().items():
             self.store.track_map(name, gwr)
-        for name, assoc in self.associations().items():
-            s, m = ASSOCIATIONS[name]
-            self.store.track_association(name, assoc, sensory=s, motor=m)
-        for skill, buf in self.experience.items():
-            self.store.track_experience(skill, buf)
+        for link in self.skills.links():
+            self.store.track_association(link.name, link.assoc, sensory=link.sensory,
+                                         motor=link.motor)
+        for skill in self.skills:
+            self.store.track_experience(skill.name, skill.memory)
 
     def _restore(self) -> None:
         st = self.store
         state = st.state()
         self.rng.bit_generator.state = state["rng"]
-        maps = {name: st.restore_map(name, rng=self.rng) for name in MAPS}
-        self.gaze.sensory, self.gaze.motor = maps["gaze_sensory"], maps["gaze_motor"]
-        self.arm.sensory, self.arm.motor = maps["arm_sensory"], maps["arm_motor"]
-        self.eye_hand.head = maps["eye_hand_head"]
-        self.gaze.assoc = st.restore_association("gaze")
-        self.arm.assoc = st.restore_association("arm")
-        self.eye_hand.assoc = st.restore_association("eye_hand")
-        self.gaze.rebind()
-        self.arm.rebind()
-        self.eye_hand.rebind()
-        for skill in self.experience:
-            self.experience[skill] = st.restore_experience(skill, rng=self.rng)
-        self.arm.memory = self.experience["arm"]
-        self.eye_hand.memory = self.experience["eye_hand"]
+        for name, gwr in self.skills.maps().items():
+            st.load_map(name, into=gwr)
+        for link in self.skills.links():
+            st.load_association(link.name, into=link.assoc)
+        for skill in self.skills:
+            st.load_experience(skill.name, into=skill.memory)
+            skill.set_state(state.get("skills", {}).get(skill.name, {}))
         self.body.set_state({"physics": state["body"], **state["body_meta"]})
         self.eye.noise_px = state["noise_px"]
         self.target_region = state["target_region"]
-        self.arm.health.set_state(state["health"])
         self.step = int(state["next_step"])
         self.bootstrapped = True
 
-    def checkpoint(self):
+    def _state(self) -> dict:
         body = self.body.get_state()
-        state = {"rng": self.rng.bit_generator.state, "body": body["physics"],
-                 "body_meta": {"locks": body["locks"], "ball_in_hand": body["ball_in_hand"]},
-                 "noise_px": self.eye.noise_px, "target_region": self.target_region,
-                 "health": self.arm.health.get_state(), "next_step": self.step,
-                 "frames": self.eye.frames}
-        for name, gwr in self.maps().items():
+        return {"rng": self.rng.bit_generator.state, "body": body["physics"],
+                "body_meta": {"locks": body["locks"], "ball_in_hand": body["ball_in_hand"]},
+                "noise_px": self.eye.noise_px, "target_region": self.target_region,
+                "skills": {s.name: s.get_state() for s in self.skills},
+                "next_step": self.step, "frames": self.eye.frames}
+
+    def checkpoint(self, *, final: bool = False) -> CheckpointInfo | None:
+        """Write what changed since the last good checkpoint.
+
+        Args:
+            final: the last chance (the agent is stopping): a failure raises at once.
+
+        Returns:
+            What was written, or None when the write failed and will be retried.
+
+        Raises:
+            MemoryUnwritable: the third failure in a row, or a failed final checkpoint.
+        """
+        for name, gwr in self.skills.maps().items():
             self.store.record_metric(self.step, f"neurons:{name}", gwr.n_neurons)
-        info = self.store.checkpoint(self.step, state=state)
+        try:
+            info = self.store.checkpoint(self.step, state=self._state())
+        except CheckpointError as exc:
+            self.failed_checkpoints += 1
+            if final or self.failed_checkpoints >= MAX_FAILED_CHECKPOINTS:
+                raise self._unwritable(exc, final=final) from None
+            log.warning("step %d: %s (failure %d of %d in a row; learning goes on, the next "
+                        "checkpoint retries)", self.step, exc, self.failed_checkpoints,
+                        MAX_FAILED_CHECKPOINTS)
+            return None
+        self.failed_checkpoints = 0
         log.info("checkpoint at step %d: %d rows in %.1f ms", self.step, info.rows_written,
                  1e3 * info.seconds)
         return info
 
+    def _unwritable(self, exc: CheckpointError, *, final: bool) -> MemoryUnwritable:
+        last = self.store.last_step()
+        what = "the final checkpoint failed" if final else \
+            f"{self.failed_checkpoints} checkpoints in a row failed"
+        kept = "no checkpoint yet" if last is None else f"the checkpoint of step {last}"
+        return MemoryUnwritable(f"{exc.path}: {what}: {exc.cause}; {exc.fix} (the memory holds "
+                                f"{kept})")
+
     # ---------------------------------------------------------------------------- bootstrap
     def bootstrap(self, progress: Callable[[str, int], Callable[[int], None]] | None = None) -> None:
-        """The paper's curriculum: gaze, then arm, then eye-hand, at the scenario's sizes."""
-        sc, body, rng = self.scenario, self.body, self.rng
-        task = progress or (lambda name, total: (lambda n=1: None))
+        """The paper's curriculum (gaze, then arm, then eye-hand) at the scenario's sizes."""
         t = time.perf_counter()
-        S, M = self.gaze.collect(body, self.eye, rng, sc.gaze_iterations,
-                                 tick=task("bootstrap: gaze babbling", sc.gaze_iterations))
-        self.gaze.learn(S, M)
-        self.experience["gaze"].add(np.hstack([S, M]), step=0)
-        body.move_to(REST_POSE)
-        H, Q = self.arm.collect(body, rng, sc.arm_iterations,
-                                tick=task("bootstrap: arm babbling", sc.arm_iterations))
-        self.arm.learn(H, Q)
-        H, Q, A, cancelled = self.eye_hand.collect(
-            body, self.eye, self.gaze, rng, sc.eye_hand_iterations, sc.workspace,
-            tick=task("bootstrap: eye-hand babbling", sc.eye_hand_iterations))
-        self.eye_hand.learn(H, Q, A)
+        label = None if progress is None else \
+            (lambda name, n: progress(f"bootstrap: {name.replace('_', '-')} babbling", n))
+        cancelled = sum(got.cancelled for _, got in curriculum(
+            self.skills, self.world, self.scenario.bootstrap_iterations, progress=label))
         self.bootstrapped = True
         log.info("bootstrap done in %.1f s (%d eye-hand iterations cancelled); maps: %s",
-                 time.perf_counter() - t, cancelled,
-                 ", ".join(f"{n} {g.n_neurons}" for n, g in self.maps().items()))
+                 time.perf_counter() - t, cancelled, self.skills.describe())
         self.checkpoint()
 
     # --------------------------------------------------------------------------------- a step
@@ -181,75 +205,51 @@ class Agent:
         log.warning("target region %s holds few reachable targets; using the whole workspace", c)
         return np.vstack([picked, sample_arm_configs(self.rng, n, self.scenario.workspace)[1]])[:n]
 
-    def _learn(self, skill: str, new: np.ndarray, learn: Callable[..., None], split) -> None:
-        """Online update on the new samples, replay from stored experience, then remember them."""
-        buf = self.experience[skill]
-        if len(new):
-            learn(*split(new), epochs=1)
-        if self.scenario.replay_epochs and len(buf):
-            k = min(len(buf), REPLAY_FACTOR * max(len(new), 16))
-            replay = buf.rows[self.rng.choice(len(buf), k, replace=False)]
-            self._replay(skill, replay, split)
-        if len(new) and skill == "gaze":  # the arm and eye-hand skills remember their own
-            buf.add(new, step=self.step)
-
-    def _replay(self, skill: str, rows: np.ndarray, split) -> None:
-        e = self.scenario.replay_epochs
-        parts = split(rows)
-        if skill == "gaze":
-            self.gaze.sensory.fit(parts[0], e)
-            self.gaze.motor.fit(parts[1], e)
-        elif skill == "arm":
-            self.arm.sensory.fit(parts[0], e)
-            self.arm.motor.fit(parts[1], e)
-        else:
-            self.eye_hand.head.fit(parts[2], e)
-
-    def run_step(self) -> StepSummary:
-        """Events due now, babbling, learning, reach attempts; a checkpoint when due."""
-        t0 = time.perf_counter()
-        sc, body, rng = self.scenario, self.body, self.rng
-        for buf in self.experience.values():
-            buf.step = self.step  # rows added from here on are stamped with this step
-        events = tuple(sc.events_at(self.step))
-        for event in events:
-            self.apply_event(event)
-        # babbling
-        S, M = self.gaze.collect(body, self.eye, rng, sc.babble_gaze) if sc.babble_gaze else \
-            (np.zeros((0, 2)), np.zeros((0, 2)))
-        body.move_to(REST_POSE)
-        H, Q = self.arm.collect(body, rng, sc.babble_arm) if sc.babble_arm else \
-            (np.zeros((0, 3)), np.zeros((0, 4)))
-        He, Qe, Ae, _ = self.eye_hand.collect(body, self.eye, self.gaze, rng, sc.babble_eye_hand,
-                                              sc.workspace) if sc.babble_eye_hand else \
-            (np.zeros((0, 3)), np.zeros((0, 4)), np.zeros((0, 2)), 0)
-        # reach attempts: their outcomes are metrics and new experience
-        errors = []
-        fb_arm, fb_eh = [], []
-        for target in self._targets(sc.reach_attempts):
-            body.place_ball(target)
-            r = self.eye_hand.reach(body, self.eye, self.gaze)
+    def _reach_attempts(self) -> tuple[np.ndarray, dict[str, list]]:
+        """Reach for fresh targets; return the errors (cm) and the new rows by skill name."""
+        arm, eye_hand = self.skills.arm, self.skills.eye_hand
+        errors, rows = [], {"arm": [], "eye_hand": []}
+        for target in self._targets(self.scenario.reach_attempts):
+            self.body.place_ball(target)
+            r = eye_hand.reach(self.world)
             errors.append(r.error_cm)
             self.store.record_metric(self.step, "reach_error_cm", r.error_cm)
             if not r.seen:
                 continue
             self.store.record_metric(self.step, "gaze_error_px", r.gaze_error_px)
-            self.arm.health.observe(r.before, r.command, r.reached)
-            hand = body.hand_position_cm()
-            fb_arm.append(np.concatenate([hand, r.reached]))
+            arm.health.observe(r.before, r.command, r.reached)
+            hand = self.body.hand_position_cm()
+            rows["arm"].append(arm.layout.join(hand_cm=hand, arm_deg=r.reached))
             # the head centred the ball, not the hand: only a hand that touches the ball makes an
             # eye-hand sample (a 3 cm miss recorded as "here is where I looked" would teach
             # the head -> hand map a 3 cm error)
             if r.error_cm <= TOUCH_CM:
-                fb_eh.append(np.concatenate([hand, r.reached, r.head]))
-        # growth, replay and links
-        arm_new = np.vstack([np.hstack([H, Q]), np.reshape(fb_arm, (-1, 7))])
-        eh_new = np.vstack([np.hstack([He, Qe, Ae]), np.reshape(fb_eh, (-1, 9))])
-        self._learn("gaze", np.hstack([S, M]), self.gaze.learn, lambda r: (r[:, :2], r[:, 2:]))
-        self._learn("arm", arm_new, self.arm.learn, lambda r: (r[:, :3], r[:, 3:]))
-        self._learn("eye_hand", eh_new, self.eye_hand.learn,
-                    lambda r: (r[:, :3], r[:, 3:7], r[:, 7:]))
-        errors = np.array(errors)
+                rows["eye_hand"].append(eye_hand.layout.join(hand_cm=hand, arm_deg=r.reached,
+                                                             head_deg=r.head))
+        return np.array(errors), rows
+
+    def _learn(self, skill: Skill, new: np.ndarray) -> None:
+        """Online update on the new rows (remembered), then replay from the skill's memory."""
+        if len(new):
+            skill.learn(new, epochs=1)
+        epochs = self.scenario.replay_epochs
+        if epochs and len(skill.memory):
+            k = min(len(skill.memory), REPLAY_FACTOR * max(len(new), 16))
+            skill.replay(skill.memory.sample(k), epochs=epochs)
+
+    def run_step(self) -> StepSummary:
+        """Events due now, babbling, reach attempts, learning; a checkpoint when due."""
+        t0 = time.perf_counter()
+        sc = self.scenario
+        for skill in self.skills:
+            skill.memory.step = self.step  # rows added from here on are stamped with this step
+        events = tuple(sc.events_at(self.step))
+        for event in events:
+            self.apply_event(event)
+        babbled = {s.name: s.collect(self.world, sc.babble[s.name]).rows for s in self.skills}
+        errors, reached = self._reach_attempts()
+        for skill in self.skills:
+            self._learn(skill, np.vstack([babbled[skill.name], *reached.get(skill.name, [])]))
         summary = StepSummary(self.step, float(np.mean(errors <= SUCCESS_CM)),
                               float(np.median(errors)), events, time.perf_counter() - t0)
         self.step += 1

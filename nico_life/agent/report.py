@@ -111,7 +111,8 @@ def write_plots(path, out_dir) -> list[Path]:
                 neurons.setdefault(name.split(":", 1)[1], []).append((s, v))
         rng = np.random.default_rng(0)  # only to construct the maps; nothing is drawn
         arm_map = st.restore_map("arm_sensory", rng=rng) if "arm_sensory" in st.map_names() else None
-        arm_exp = st.restore_experience("arm", rng=rng).rows if arm_map is not None else None
+        arm_hands = st.restore_experience("arm", rng=rng).field("hand_cm") if arm_map is not None \
+            else None
     written = []
 
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
@@ -152,8 +153,8 @@ def write_plots(path, out_dir) -> list[Path]:
         fig, axes = plt.subplots(1, 2, figsize=(10, 4.5))
         W = arm_map.weights
         for ax, (i, j, xl, yl) in zip(axes, ((0, 1, "x (cm)", "y (cm)"), (0, 2, "x (cm)", "z (cm)"))):
-            if arm_exp is not None and len(arm_exp):
-                ax.scatter(arm_exp[:, i], arm_exp[:, j], s=1, c="0.7", label="samples")
+            if arm_hands is not None and len(arm_hands):
+                ax.scatter(arm_hands[:, i], arm_hands[:, j], s=1, c="0.7", label="samples")
             ax.scatter(W[:, i], W[:, j], s=2, c="tab:blue", label="neurons")
             ax.set_xlabel(xl)
             ax.set_ylabel(yl)

@@ -60,28 +60,49 @@ def _stop_on_signals():
 
 
 def _drive(agent, *, stop_at: int | None, quiet: bool) -> None:
-    with _stop_on_signals() as stop, Progress(
-            TextColumn("{task.description}"), BarColumn(), TextColumn("{task.fields[info]}"),
-            TimeElapsedColumn(), console=err, transient=True, disable=quiet) as bars:
-        if not agent.bootstrapped:
-            def task(name, total):
-                tid = bars.add_task(name, total=total, info="")
-                return lambda n=1: bars.advance(tid, n)
-            agent.bootstrap(task)
-        tid = bars.add_task(f"{agent.scenario.name}", total=stop_at, info="")
-        recent = deque(maxlen=20)
-        while (stop_at is None or agent.step < stop_at) and not stop["requested"]:
-            s = agent.run_step()
-            recent.append(s.success_rate)
-            maps = agent.maps()
-            bars.update(tid, completed=agent.step, info=(
-                f"step {agent.step}  success {100 * sum(recent) / len(recent):.0f} %  "
-                f"median {s.median_cm:.1f} cm  neurons "
-                + " ".join(f"{n.split('_')[0][0]}{n.split('_')[-1][0]}:{g.n_neurons}"
-                           for n, g in maps.items())))
-        if agent.store.last_step() != agent.step:
-            agent.checkpoint()
+    """Bootstrap when needed, then run steps until ``stop_at`` or a signal; checkpoint at the
+    end. A memory that cannot be written any more ends the run: one line, exit 3."""
+    from nico_life.agent import MemoryUnwritable
+
+    try:
+        with _stop_on_signals() as stop, Progress(
+                TextColumn("{task.description}"), BarColumn(), TextColumn("{task.fields[info]}"),
+                TimeElapsedColumn(), console=err, transient=True, disable=quiet) as bars:
+            if not agent.bootstrapped:
+                def task(name, total):
+                    tid = bars.add_task(name, total=total, info="")
+                    return lambda n=1: bars.advance(tid, n)
+                agent.bootstrap(task)
+            _steps(agent, bars, stop, stop_at)
+            if agent.store.last_step() != agent.step:
+                agent.checkpoint(final=True)
+    except MemoryUnwritable as exc:
+        fail(str(exc), code=3)
     log.info("stopped at step %d; memory in %s", agent.step, agent.store.path)
+
+
+def _steps(agent, bars, stop, stop_at: int | None) -> None:
+    tid = bars.add_task(f"{agent.scenario.name}", total=stop_at, info="")
+    recent = deque(maxlen=20)
+    while (stop_at is None or agent.step < stop_at) and not stop["requested"]:
+        s = agent.run_step()
+        recent.append(s.success_rate)
+        neurons = " ".join(f"{n.split('_')[0][0]}{n.split('_')[-1][0]}:{g.n_neurons}"
+                           for n, g in agent.maps().items())
+        bars.update(tid, completed=agent.step, info=(
+            f"step {agent.step}  success {100 * sum(recent) / len(recent):.0f} %  "
+            f"median {s.median_cm:.1f} cm  neurons {neurons}"))
+
+
+def _agent(sc, store):
+    """The agent of a memory; a memory it cannot continue is one line, exit 2."""
+    from nico_life.agent import Agent
+    from nico_life.store import StoreError
+
+    try:
+        return Agent(sc, store)
+    except StoreError as exc:
+        fail(str(exc))
 
 
 def run_command(
@@ -90,7 +111,6 @@ def run_command(
     quiet: bool = typer.Option(False, "--quiet", help="Only errors on stderr."),
 ) -> None:
     """Start a new run: bootstrap the curriculum, then keep learning step after step."""
-    from nico_life.agent import Agent
     from nico_life.store import MemoryStore, StoreError
 
     _setup_logging(quiet)
@@ -100,7 +120,7 @@ def run_command(
     except StoreError as exc:
         fail(str(exc))
     with store:
-        agent = Agent(sc, store)
+        agent = _agent(sc, store)
         try:
             _drive(agent, stop_at=sc.steps, quiet=quiet)
         finally:
@@ -114,9 +134,8 @@ def resume_command(
     quiet: bool = typer.Option(False, "--quiet", help="Only errors on stderr."),
 ) -> None:
     """Continue a run from its last checkpoint, exactly where it stopped."""
-    from nico_life.agent import Agent
     from nico_life.scenario import ScenarioError, parse_scenario
-    from nico_life.store import MemoryStore, StoreError
+    from nico_life.store import SCHEMA_VERSION, MemoryStore, StoreError
 
     _setup_logging(quiet)
     try:
@@ -128,7 +147,9 @@ def resume_command(
             sc = parse_scenario(store.run_info()["scenario"], source=f"{path} (its scenario)")
         except ScenarioError as exc:
             fail(exc.problems[0])
-        agent = Agent(sc, store)
+        if store.upgraded_from is not None:
+            log.info("%s: upgraded from schema %d to %d", path, store.upgraded_from, SCHEMA_VERSION)
+        agent = _agent(sc, store)
         try:
             stop_at = agent.step + steps if steps is not None else sc.steps
             if stop_at is not None and agent.step >= stop_at and agent.bootstrapped:

@@ -2,7 +2,18 @@
 
 Babbling (paper IV-C2): random joint values within the practical limits; each motion from one pose
 to the next passes through intermediate poses, each settled and recorded as (hand position, joint
-angles), which is how 1000 motions give about 14,910 samples.
+angles), which is how 1000 motions give about 14,910 samples. Every move is also proprioceptive
+evidence of which joints obey (:class:`~nico_life.skills.health.JointHealth`).
+
+Experience rows (:data:`ArmSkill.layout`):
+
+| field | width | unit | what |
+|---|---|---|---|
+| ``hand_cm`` | 3 | cm, torso frame (x forward, y left, z up) | the grasp point |
+| ``arm_deg`` | 4 | degrees (r_shoulder_z, r_shoulder_y, r_arm_x, r_elbow_y) | the joints reached |
+
+Maps: ``arm_sensory`` (hand_cm; a_T 0.5, h_T 0.7) and ``arm_motor`` (arm_deg; a_T 0.1, h_T 0.5),
+linked by the association ``arm``.
 """
 
 from __future__ import annotations
@@ -11,16 +22,17 @@ from dataclasses import replace
 
 import numpy as np
 
-from nico_life.body import RIGHT_ARM, NicoBody
+from nico_life.body import RIGHT_ARM
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
-from nico_life.skills.gaze import Tick, _spread
+from nico_life.skills.base import Collected, Link, Skill, Tick, World
+from nico_life.skills.gaze import spread
 from nico_life.skills.health import JointHealth
 from nico_life.skills.readout import LocalInverse, check_method
 from nico_life.skills.workspace import joint_bounds
-from nico_life.store.experience import ExperienceBuffer
+from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
 
-__all__ = ["ArmSkill", "SENSORY_PARAMS", "MOTOR_PARAMS", "ARM_SAMPLES", "REST_POSE"]
+__all__ = ["ArmSkill", "SENSORY_PARAMS", "MOTOR_PARAMS", "ARM_SAMPLES", "REST_POSE", "arm_angles"]
 
 SENSORY_PARAMS = GWRParams(0.5, 0.7)
 MOTOR_PARAMS = GWRParams(0.1, 0.5)
@@ -28,19 +40,23 @@ ARM_SAMPLES = 14910  # the paper's interpolated data set size for 1000 babbling 
 REST_POSE = dict.fromkeys(RIGHT_ARM, 0.0)  # hanging down, out of the eye's view
 
 
-def arm_angles(body: NicoBody) -> np.ndarray:
+def arm_angles(body) -> np.ndarray:
     a = body.angles()
     return np.array([a[j] for j in RIGHT_ARM])
 
 
-class ArmSkill:
+class ArmSkill(Skill):
     """Two GWR maps (hand position in cm; joints in degrees) and their Hebbian links.
 
     Args:
         rng: the generator every map draws from.
         epochs: GWR epochs per :meth:`learn`.
         method: readout, ``paper`` or ``local`` (see :mod:`nico_life.skills.readout`).
+        experience_capacity: samples remembered for the local readout and replay.
     """
+
+    name = "arm"
+    layout = ExperienceLayout(hand_cm=3, arm_deg=4)
 
     def __init__(self, *, rng: np.random.Generator, epochs: int = 40, method: str = "paper",
                  experience_capacity: int = 50_000):
@@ -49,26 +65,37 @@ class ArmSkill:
         self.assoc = Association(self.sensory, self.motor)
         self.method = check_method(method)
         # the local readout corrects from neighbouring samples: keep a bounded reservoir of them
-        self.memory = ExperienceBuffer(7, capacity=experience_capacity, rng=rng)
+        self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity, rng=rng)
         self.health = JointHealth(RIGHT_ARM)
-        self.rebind()
-
-    def rebind(self) -> None:
-        """Point the readout at the current association (after maps were restored)."""
         self._inverse = LocalInverse(self.assoc, *joint_bounds(RIGHT_ARM), neighbours=12,
-                                     iterations=5, samples=lambda: self.experience)
+                                     iterations=5, samples=self._samples)
 
-    def collect(self, body: NicoBody, rng: np.random.Generator, iterations: int, *,
-                samples: int | None = None, tick: Tick = None) -> tuple[np.ndarray, np.ndarray]:
-        """Babble the arm; return (hand positions cm (N, 3), joint angles degrees (N, 4)).
+    def maps(self) -> dict[str, GWR]:
+        return {"arm_sensory": self.sensory, "arm_motor": self.motor}
 
-        Every move is also proprioceptive evidence of which joints obey (:attr:`health`).
-        """
+    def links(self) -> tuple[Link, ...]:
+        return (Link("arm", self.assoc, "arm_sensory", "arm_motor"),)
+
+    def get_state(self) -> dict:
+        return {"health": self.health.get_state()}
+
+    def set_state(self, state: dict) -> None:
+        if "health" in state:
+            self.health.set_state(state["health"])
+
+    # ------------------------------------------------------------------------------- babbling
+    def collect(self, world: World, iterations: int, *, samples: int | None = None,
+                tick: Tick = None) -> Collected:
+        """Babble the arm from its rest pose; rows (hand_cm, arm_deg)."""
+        body, rng = world.body, world.rng
+        body.move_to(REST_POSE)
+        if iterations <= 0:
+            return Collected(self.layout.empty())
         samples = round(ARM_SAMPLES * iterations / 1000) if samples is None else samples
         lo, hi = joint_bounds(RIGHT_ARM)
         H, Q = [], []
         start = arm_angles(body)
-        for k in _spread(samples, iterations):
+        for k in spread(samples, iterations):
             goal = rng.uniform(lo, hi)
             for t in np.arange(1, k + 1) / k:
                 before = arm_angles(body)
@@ -80,22 +107,28 @@ class ArmSkill:
             start = Q[-1]
             if tick:
                 tick(1)
-        return np.array(H).reshape(-1, 3), np.array(Q).reshape(-1, 4)
+        return Collected(self.layout.join(hand_cm=H, arm_deg=Q))
 
-    def learn(self, H: np.ndarray, Q: np.ndarray, *, epochs: int | None = None) -> None:
-        """Train both maps on the samples (continuing them), then link the pairs."""
-        if len(H):
-            self.sensory.fit(H, epochs)
-            self.motor.fit(Q, epochs)
-            self.assoc.learn(H, Q)
-            self.memory.add(np.hstack([H, Q]))
+    def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
+        """Train both maps on the rows (continuing them), link the pairs, remember the rows."""
+        if len(rows):
+            f = self.fields(rows)
+            self.sensory.fit(f["hand_cm"], epochs)
+            self.motor.fit(f["arm_deg"], epochs)
+            self.assoc.learn(f["hand_cm"], f["arm_deg"])
+            self.memory.add(rows)
 
-    @property
-    def experience(self) -> tuple[np.ndarray, np.ndarray]:
-        """The remembered (hand positions, joint angles) samples."""
-        rows = self.memory.rows
-        return rows[:, :3], rows[:, 3:]
+    def replay(self, rows: np.ndarray, *, epochs: int) -> None:
+        f = self.fields(rows)
+        self.sensory.fit(f["hand_cm"], epochs)
+        self.motor.fit(f["arm_deg"], epochs)
 
+    def _samples(self) -> tuple[np.ndarray, np.ndarray]:
+        """The remembered (hand positions, joint angles), for the local readout."""
+        f = self.fields(self.memory.rows)
+        return f["hand_cm"], f["arm_deg"]
+
+    # -------------------------------------------------------------------------------- control
     def command(self, target_cm: np.ndarray) -> np.ndarray:
         """Joint angles (degrees) that put the hand at ``target_cm``."""
         target = np.asarray(target_cm, np.float64)[None]
@@ -103,7 +136,7 @@ class ArmSkill:
             return self._inverse(target, fixed=self.health.stuck())[0]
         return self.assoc.predict(target)[0]
 
-    def reach(self, body: NicoBody, target_cm: np.ndarray) -> float:
+    def reach(self, body, target_cm: np.ndarray) -> float:
         """Move the hand to the target; return the remaining distance, cm."""
         body.move_to(dict(zip(RIGHT_ARM, self.command(target_cm))))
         return float(np.linalg.norm(body.hand_position_cm() - target_cm))

@@ -2,9 +2,20 @@
 
 Babbling (paper IV-C3): a random arm command puts the hand (with the ball in its open grasp)
 somewhere in the workspace; the gaze skill centres the hand, searching when it is out of view;
-iterations whose hand cannot be centred are cancelled and counted. Each kept iteration records
-(hand position, arm joints, absolute head joints). A head map (a_T 0.5, h_T 0.9) is linked to the
-arm's Cartesian map, and the arm maps keep training on the new data (transfer learning).
+iterations whose hand cannot be centred are cancelled and counted. A head map (a_T 0.5, h_T 0.9)
+is linked to the arm's Cartesian map, and the arm maps keep training on the new data (transfer
+learning).
+
+Experience rows (:data:`EyeHandSkill.layout`):
+
+| field | width | unit | what |
+|---|---|---|---|
+| ``hand_cm`` | 3 | cm, torso frame | the grasp point (the ball's centre) |
+| ``arm_deg`` | 4 | degrees, the arm's joints | the arm pose that put it there |
+| ``head_deg`` | 2 | degrees (head_z, head_y), absolute | the head pose that centres it |
+
+Maps: ``eye_hand_head`` (head_deg), linked to the arm's ``arm_sensory`` by the association
+``eye_hand``.
 
 Reach: centre the ball -> head joints -> the linked hand position -> the arm skill -> joints.
 """
@@ -15,17 +26,18 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from nico_life.body import HEAD, RIGHT_ARM, NicoBody
+from nico_life.body import HEAD, RIGHT_ARM
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
 from nico_life.skills.arm import REST_POSE, ArmSkill, arm_angles
-from nico_life.skills.gaze import GazeSkill, Tick
-from nico_life.skills.perception import CENTRE_PX, Eye
+from nico_life.skills.base import Collected, Link, Skill, Tick, World
+from nico_life.skills.gaze import GazeSkill
+from nico_life.skills.perception import CENTRE_PX
 from nico_life.skills.readout import Blend, check_method
 from nico_life.skills.workspace import sample_arm_configs
-from nico_life.store.experience import ExperienceBuffer
+from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
 
-__all__ = ["EyeHandSkill", "HEAD_PARAMS", "Reach", "SUCCESS_CM"]
+__all__ = ["EyeHandSkill", "HEAD_PARAMS", "Reach", "SUCCESS_CM", "head_angles"]
 
 HEAD_PARAMS = GWRParams(0.5, 0.9)
 SUCCESS_CM = 3.0  # graspable: the hand within 3 cm of the ball
@@ -48,44 +60,50 @@ class Reach:
         return self.error_cm <= SUCCESS_CM
 
 
-def head_angles(body: NicoBody) -> np.ndarray:
+def head_angles(body) -> np.ndarray:
     a = body.angles()
     return np.array([a[j] for j in HEAD])
 
 
-class EyeHandSkill:
+class EyeHandSkill(Skill):
     """The head map and its links to the arm's Cartesian (hand position) map.
 
     Args:
         arm: the arm skill whose maps are transferred and whose Cartesian map is linked to.
+        gaze: the gaze skill that centres the hand and the ball.
         rng: the generator the head map draws from.
         epochs: GWR epochs per :meth:`learn`.
         method: readout, ``paper`` or ``local``.
+        experience_capacity: samples remembered for the local readout and replay.
     """
 
-    def __init__(self, arm: ArmSkill, *, rng: np.random.Generator, epochs: int = 40,
-                 method: str = "paper", experience_capacity: int = 50_000):
-        self.arm = arm
+    name = "eye_hand"
+    layout = ExperienceLayout(hand_cm=3, arm_deg=4, head_deg=2)
+
+    def __init__(self, arm: ArmSkill, gaze: GazeSkill, *, rng: np.random.Generator,
+                 epochs: int = 40, method: str = "paper", experience_capacity: int = 50_000):
+        self.arm, self.gaze = arm, gaze
         self.head = GWR(2, replace(HEAD_PARAMS, epochs=epochs), rng=rng)
         self.assoc = Association(self.head, arm.sensory)
         self.method = check_method(method)
-        # (hand cm, arm joints, head joints): the local readout regresses on these samples
-        self.memory = ExperienceBuffer(9, capacity=experience_capacity, rng=rng)
-        self.rebind()
+        # the local readout regresses on these samples
+        self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity, rng=rng)
+        self._blend = Blend(self.assoc, k=12, samples=self._samples)
 
-    def rebind(self) -> None:
-        """Point the readout at the current association (after maps were restored)."""
-        self._blend = Blend(self.assoc, k=12, samples=lambda: (self.memory.rows[:, 7:],
-                                                              self.memory.rows[:, :3]))
+    def maps(self) -> dict[str, GWR]:
+        return {"eye_hand_head": self.head}
 
-    def collect(self, body: NicoBody, eye: Eye, gaze: GazeSkill, rng: np.random.Generator,
-                iterations: int, workspace: str, *, tick: Tick = None):
-        """Babble the arm in ``workspace`` and centre the hand with the gaze skill.
+    def links(self) -> tuple[Link, ...]:
+        return (Link("eye_hand", self.assoc, "eye_hand_head", "arm_sensory"),)
 
-        Returns:
-            (hand positions cm (N, 3), arm joints deg (N, 4), head joints deg (N, 2), cancelled).
-        """
-        commands, _, _ = sample_arm_configs(rng, iterations, workspace, locked=body.locked())
+    def collect(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
+        """Babble the arm in the world's workspace and centre the hand with the gaze skill;
+        rows (hand_cm, arm_deg, head_deg) of the iterations not cancelled."""
+        if iterations <= 0:
+            return Collected(self.layout.empty())
+        body = world.body
+        commands, _, _ = sample_arm_configs(world.rng, iterations, world.workspace,
+                                            locked=body.locked())
         H, Q, A = [], [], []
         cancelled = 0
         body.place_ball_in_hand()
@@ -93,7 +111,7 @@ class EyeHandSkill:
             before = arm_angles(body)
             body.move_to(dict(zip(RIGHT_ARM, q)))
             self.arm.health.observe(before, q, arm_angles(body))
-            if gaze.centre(body, eye) is None:
+            if self.gaze.centre(world) is None:
                 cancelled += 1
             else:
                 H.append(body.hand_position_cm())
@@ -101,18 +119,27 @@ class EyeHandSkill:
                 A.append(head_angles(body))
             if tick:
                 tick(1)
-        return (np.array(H).reshape(-1, 3), np.array(Q).reshape(-1, 4),
-                np.array(A).reshape(-1, 2), cancelled)
+        return Collected(self.layout.join(hand_cm=H, arm_deg=Q, head_deg=A), cancelled)
 
-    def learn(self, H: np.ndarray, Q: np.ndarray, A: np.ndarray, *,
-              epochs: int | None = None) -> None:
-        """Transfer: the arm maps keep training on the new data; the head map learns the gaze
-        directions; then the head -> hand links."""
-        if len(H):
-            self.arm.learn(H, Q, epochs=epochs)
-            self.head.fit(A, epochs)
-            self.assoc.learn(A, H)
-            self.memory.add(np.hstack([H, Q, A]))
+    def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
+        """Transfer: the arm learns the hand positions and joints; the head map learns the gaze
+        directions; then the head -> hand links; the rows are remembered."""
+        if len(rows):
+            f = self.fields(rows)
+            self.arm.learn(self.arm.layout.join(hand_cm=f["hand_cm"], arm_deg=f["arm_deg"]),
+                           epochs=epochs)
+            self.head.fit(f["head_deg"], epochs)
+            self.assoc.learn(f["head_deg"], f["hand_cm"])
+            self.memory.add(rows)
+
+    def replay(self, rows: np.ndarray, *, epochs: int) -> None:
+        """The head map replays; the arm replays its own memory (which holds these poses)."""
+        self.head.fit(self.fields(rows)["head_deg"], epochs)
+
+    def _samples(self) -> tuple[np.ndarray, np.ndarray]:
+        """The remembered (head angles, hand positions), for the local readout."""
+        f = self.fields(self.memory.rows)
+        return f["head_deg"], f["hand_cm"]
 
     def estimate(self, head_deg: np.ndarray) -> np.ndarray:
         """Where the hand should go (cm) for a ball centred at these head angles."""
@@ -121,11 +148,12 @@ class EyeHandSkill:
             return self._blend(head)[0]
         return self.assoc.predict(head)[0]
 
-    def reach(self, body: NicoBody, eye: Eye, gaze: GazeSkill) -> Reach:
+    def reach(self, world: World) -> Reach:
         """Look for the ball, centre it, reach for it (the arm starts from its rest pose)."""
+        body = world.body
         body.move_to(REST_POSE)
         ball = body.ball_position_cm()
-        s = gaze.centre(body, eye)
+        s = self.gaze.centre(world)
         if s is None:
             return Reach(float(np.linalg.norm(body.hand_position_cm() - ball)), False, np.nan)
         head = head_angles(body)

@@ -6,23 +6,34 @@ the centre. Each babbled motion is observed at several points along the way (rea
 observations, each with its own partial change), which is how 1000 motions give about 6400
 samples: better than synthetic points, because parallax (the eye sits in front of the head's axes)
 makes the true mapping depend on more than a straight line between two observations.
+
+Experience rows (:data:`GazeSkill.layout`):
+
+| field | width | unit | what |
+|---|---|---|---|
+| ``ball_px`` | 2 | pixels of the 80 x 60 image | the ball's centroid (x right, y down) |
+| ``head_change_deg`` | 2 | degrees (head_z, head_y) | the head change that centres it |
+
+Maps: ``gaze_sensory`` (ball_px; a_T 0.5, h_T 0.7) and ``gaze_motor`` (head_change_deg; a_T 0.9,
+h_T 0.3), linked by the association ``gaze``.
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Callable
 
 import numpy as np
 
-from nico_life.body import HEAD, NicoBody
+from nico_life.body import HEAD
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
-from nico_life.skills.perception import CENTRE_PX, Eye
+from nico_life.skills.base import Collected, Link, Skill, Tick, World
+from nico_life.skills.perception import CENTRE_PX
 from nico_life.skills.readout import Blend, check_method
 from nico_life.skills.workspace import joint_bounds
+from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
 
-__all__ = ["GazeSkill", "SENSORY_PARAMS", "MOTOR_PARAMS", "GAZE_SAMPLES", "SEARCH_POSES"]
+__all__ = ["GazeSkill", "SENSORY_PARAMS", "MOTOR_PARAMS", "GAZE_SAMPLES", "SEARCH_POSES", "spread"]
 
 SENSORY_PARAMS = GWRParams(0.5, 0.7)
 MOTOR_PARAMS = GWRParams(0.9, 0.3)
@@ -33,49 +44,58 @@ BALL_DEPTH_CM = (25.0, 55.0)
 SEARCH_POSES = [(0, 0), (-30, 10), (30, 10), (-30, -15), (30, -15), (0, 20), (-55, 15), (55, 15),
                 (-55, -20), (55, -20), (0, -30)]
 
-Tick = Callable[[int], None] | None
 
-
-def _spread(total: int, parts: int) -> np.ndarray:
+def spread(total: int, parts: int) -> np.ndarray:
+    """``total`` split into ``parts`` near-equal whole numbers (samples per babbled motion)."""
     per = np.full(parts, total // parts)
     per[: total - per.sum()] += 1
     return per
 
 
-class GazeSkill:
+class GazeSkill(Skill):
     """Two GWR maps (ball centroid in pixels; head change in degrees) and their Hebbian links.
 
     Args:
         rng: the generator every map draws from.
         epochs: GWR epochs per :meth:`learn`.
         method: readout, ``paper`` or ``local`` (see :mod:`nico_life.skills.readout`).
+        experience_capacity: samples remembered for replay (reservoir sampling).
     """
 
-    def __init__(self, *, rng: np.random.Generator, epochs: int = 40, method: str = "paper"):
+    name = "gaze"
+    layout = ExperienceLayout(ball_px=2, head_change_deg=2)
+
+    def __init__(self, *, rng: np.random.Generator, epochs: int = 40, method: str = "paper",
+                 experience_capacity: int = 50_000):
         self.sensory = GWR(2, replace(SENSORY_PARAMS, epochs=epochs), rng=rng)
         self.motor = GWR(2, replace(MOTOR_PARAMS, epochs=epochs), rng=rng)
         self.assoc = Association(self.sensory, self.motor)
         self.method = check_method(method)
-        self.rebind()
-
-    def rebind(self) -> None:
-        """Point the readout at the current association (after maps were restored)."""
+        self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity, rng=rng)
         self._blend = Blend(self.assoc)
 
+    def maps(self) -> dict[str, GWR]:
+        return {"gaze_sensory": self.sensory, "gaze_motor": self.motor}
+
+    def links(self) -> tuple[Link, ...]:
+        return (Link("gaze", self.assoc, "gaze_sensory", "gaze_motor"),)
+
     # ------------------------------------------------------------------------------- babbling
-    @staticmethod
-    def collect(body: NicoBody, eye: Eye, rng: np.random.Generator, iterations: int, *,
-                samples: int | None = None, tick: Tick = None) -> tuple[np.ndarray, np.ndarray]:
-        """Babble the head ``iterations`` times; return (S pixels (N, 2), -dM degrees (N, 2)).
+    def collect(self, world: World, iterations: int, *, samples: int | None = None,
+                tick: Tick = None) -> Collected:
+        """Babble the head ``iterations`` times; rows (ball_px, head_change_deg).
 
         Args:
             samples: total observations over all motions (default: 6.41 per motion, as the
                 paper's 6410 for 1000).
         """
+        if iterations <= 0:
+            return Collected(self.layout.empty())
+        body, eye, rng = world.body, world.eye, world.rng
         samples = round(GAZE_SAMPLES * iterations / 1000) if samples is None else samples
         lo, hi = joint_bounds(HEAD)
         S, M = [], []
-        for k in _spread(samples, iterations):
+        for k in spread(samples, iterations):
             reached = body.move_to(dict(zip(HEAD, rng.uniform(lo, hi))))
             start = np.array([reached[j] for j in HEAD])
             pos, R = body.camera_pose()
@@ -89,14 +109,21 @@ class GazeSkill:
                     M.append(start - np.array([reached[j] for j in HEAD]))
             if tick:
                 tick(1)
-        return np.array(S).reshape(-1, 2), np.array(M).reshape(-1, 2)
+        return Collected(self.layout.join(ball_px=S, head_change_deg=M))
 
-    def learn(self, S: np.ndarray, M: np.ndarray, *, epochs: int | None = None) -> None:
-        """Train both maps on the samples (continuing them), then link the pairs."""
-        if len(S):
-            self.sensory.fit(S, epochs)
-            self.motor.fit(M, epochs)
-            self.assoc.learn(S, M)
+    def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
+        """Train both maps on the rows (continuing them), link the pairs, remember the rows."""
+        if len(rows):
+            f = self.fields(rows)
+            self.sensory.fit(f["ball_px"], epochs)
+            self.motor.fit(f["head_change_deg"], epochs)
+            self.assoc.learn(f["ball_px"], f["head_change_deg"])
+            self.memory.add(rows)
+
+    def replay(self, rows: np.ndarray, *, epochs: int) -> None:
+        f = self.fields(rows)
+        self.sensory.fit(f["ball_px"], epochs)
+        self.motor.fit(f["head_change_deg"], epochs)
 
     # -------------------------------------------------------------------------------- control
     def command(self, s: np.ndarray) -> np.ndarray:
@@ -105,13 +132,14 @@ class GazeSkill:
             return self._blend(s)[0]
         return self.assoc.predict(np.asarray(s, np.float64)[None])[0]
 
-    def centre(self, body: NicoBody, eye: Eye, *, max_saccades: int = 6, tol_px: float = 0.75,
+    def centre(self, world: World, *, max_saccades: int = 6, tol_px: float = 0.75,
                search: bool = True) -> np.ndarray | None:
         """Saccade until the ball is centred; search the scene when it is out of view.
 
         Returns:
             The ball's final centroid, or None when it could not be found or centred.
         """
+        body, eye = world.body, world.eye
         s = eye.look()
         if s is None and search:
             for pose in SEARCH_POSES:

@@ -17,10 +17,9 @@ from __future__ import annotations
 import numpy as np
 
 from nico_life.hebbian import Association
+from nico_life.skills.options import METHODS
 
 __all__ = ["METHODS", "Blend", "LocalInverse", "check_method"]
-
-METHODS = ("paper", "local")
 
 
 def check_method(method: str) -> str:

@@ -17,11 +17,11 @@ import numpy as np
 
 from nico_life.body.arena import BALL_RADIUS_M, TABLE_CENTER, TABLE_HALF, TABLE_TOP_Z
 from nico_life.body.kinematics import HEAD, JOINTS, RIGHT_ARM, forward_cm, frames
+from nico_life.skills.options import WORKSPACES
 
 __all__ = ["WORKSPACES", "centring_head_angles", "sample_arm_configs", "joint_bounds",
            "TABLE_BALL_Z_CM"]
 
-WORKSPACES = ("table", "free")
 TABLE_BALL_Z_CM = 100.0 * (TABLE_TOP_Z + BALL_RADIUS_M)
 _TABLE_BAND_CM = 0.25  # the ball rests on the table: its height is known to a few mm
 _MIN_EYE_DISTANCE_CM = 18.0  # closer than this the ball fills the view

@@ -1,8 +1,12 @@
-"""The SQLite memory store: schema, incremental checkpoints, exact resume, stats."""
+"""The SQLite memory store: one file per agent, incremental checkpoints, exact resume, stats."""
 
-from nico_life.store.experience import ExperienceBuffer
-from nico_life.store.memory import CheckpointInfo, MemoryStore, StoreError, digest_of, stats
+from nico_life.store.checkpoint import CheckpointInfo
+from nico_life.store.digest import digest_of
+from nico_life.store.errors import CheckpointError, StoreError
+from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
+from nico_life.store.memory import MemoryStore
 from nico_life.store.schema import SCHEMA_VERSION
+from nico_life.store.stats import stats
 
-__all__ = ["CheckpointInfo", "ExperienceBuffer", "MemoryStore", "SCHEMA_VERSION", "StoreError",
-           "digest_of", "stats"]
+__all__ = ["CheckpointError", "CheckpointInfo", "ExperienceBuffer", "ExperienceLayout",
+           "MemoryStore", "SCHEMA_VERSION", "StoreError", "digest_of", "stats"]

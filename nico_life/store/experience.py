@@ -1,4 +1,10 @@
-"""Sensorimotor experience of one skill: fixed-width rows, bounded by reservoir sampling.
+"""Sensorimotor experience of one skill: rows of named fields, bounded by reservoir sampling.
+
+A row's fields are declared once, by an :class:`ExperienceLayout`, and read by name::
+
+    layout = ExperienceLayout(hand_cm=3, arm_deg=4)
+    rows = layout.join(hand_cm=H, arm_deg=Q)      # (N, 7)
+    layout.split(rows)["arm_deg"]                 # (N, 4), a view
 
 Without a capacity every sample is kept. With one, the buffer keeps a uniform random sample of
 everything it was offered (Vitter's algorithm R), so a lifelong run's memory stays bounded while
@@ -11,7 +17,65 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ExperienceBuffer", "ExperienceChanges"]
+__all__ = ["ExperienceBuffer", "ExperienceChanges", "ExperienceLayout"]
+
+
+class ExperienceLayout:
+    """The named fields of an experience row, in order, each with its width.
+
+    Args:
+        **widths: field name -> number of values, in row order (e.g. ``hand_cm=3, arm_deg=4``).
+    """
+
+    def __init__(self, **widths: int):
+        if not widths:
+            raise ValueError("ExperienceLayout needs at least one field, e.g. values=3")
+        for name, w in widths.items():
+            if isinstance(w, bool) or not isinstance(w, int) or w < 1:
+                raise ValueError(f"ExperienceLayout.{name}: width must be a positive integer, got {w!r}")
+        self.fields: tuple[tuple[str, int], ...] = tuple(widths.items())
+        self.width = sum(widths.values())
+        starts = np.cumsum([0] + list(widths.values()))
+        self._slices = {n: slice(int(a), int(b)) for n, a, b in zip(widths, starts[:-1], starts[1:])}
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self._slices)
+
+    def split(self, rows) -> dict[str, np.ndarray]:
+        """{field name: (N, width) view} of ``rows`` (N, :attr:`width`)."""
+        rows = np.asarray(rows, np.float64).reshape(-1, self.width)
+        return {n: rows[:, s] for n, s in self._slices.items()}
+
+    def join(self, **parts) -> np.ndarray:
+        """Rows from every field, given by name: ``join(hand_cm=H, arm_deg=Q)``."""
+        if set(parts) != set(self._slices):
+            raise ValueError(f"ExperienceLayout.join: expected the fields {', '.join(self.names)}; "
+                             f"got {', '.join(parts) or 'none'}")
+        cols = [np.asarray(parts[n], np.float64).reshape(-1, w) for n, w in self.fields]
+        if len({len(c) for c in cols}) > 1:
+            raise ValueError("ExperienceLayout.join: every field needs the same number of rows; got "
+                             + ", ".join(f"{n} {len(c)}" for (n, _), c in zip(self.fields, cols)))
+        return np.hstack(cols)
+
+    def empty(self) -> np.ndarray:
+        return np.zeros((0, self.width))
+
+    def to_json(self) -> list[list]:
+        return [[n, w] for n, w in self.fields]
+
+    @classmethod
+    def from_json(cls, fields) -> "ExperienceLayout":
+        return cls(**{str(n): int(w) for n, w in fields})
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, ExperienceLayout) and self.fields == other.fields
+
+    def __hash__(self) -> int:
+        return hash(self.fields)
+
+    def __repr__(self) -> str:
+        return "ExperienceLayout(" + ", ".join(f"{n}={w}" for n, w in self.fields) + ")"
 
 
 @dataclass(frozen=True)
@@ -24,18 +88,23 @@ class ExperienceChanges:
 
 
 class ExperienceBuffer:
-    """Rows of ``width`` numbers.
+    """Rows laid out by ``layout``.
 
     Args:
-        width: numbers per sample (e.g. 3 hand + 4 joint values).
+        layout: the row's named fields.
         capacity: the most rows kept (None: unbounded).
-        rng: decides which old row a new one replaces once full.
+        rng: decides which old row a new one replaces once full, and what :meth:`sample` draws.
     """
 
-    def __init__(self, width: int, *, capacity: int | None = None, rng: np.random.Generator):
+    def __init__(self, layout: ExperienceLayout, *, capacity: int | None = None,
+                 rng: np.random.Generator):
+        if not isinstance(layout, ExperienceLayout):
+            raise ValueError("ExperienceBuffer.layout must be an ExperienceLayout, e.g. "
+                             "ExperienceLayout(hand_cm=3, arm_deg=4)")
         if capacity is not None and capacity < 1:
             raise ValueError(f"ExperienceBuffer.capacity must be positive or None, got {capacity}")
-        self.width = int(width)
+        self.layout = layout
+        self.width = layout.width
         self.capacity = capacity
         self.rng = rng
         self._rows = np.zeros((0, self.width))
@@ -51,6 +120,14 @@ class ExperienceBuffer:
     @property
     def rows(self) -> np.ndarray:
         return self._rows[: self._n]
+
+    def field(self, name: str) -> np.ndarray:
+        """One field of every remembered row, (N, width), by name."""
+        return self.layout.split(self.rows)[name]
+
+    def sample(self, k: int) -> np.ndarray:
+        """``k`` distinct remembered rows, drawn uniformly."""
+        return self.rows[self.rng.choice(self._n, k, replace=False)]
 
     def add(self, rows, *, step: int | None = None) -> None:
         step = self.step if step is None else step
@@ -85,6 +162,11 @@ class ExperienceBuffer:
         slots = np.fromiter(self._dirty, np.int64, len(self._dirty))
         self._dirty.clear()
         return ExperienceChanges(slots, self._rows[slots].copy(), self._steps[slots].copy())
+
+    def requeue(self, changes: ExperienceChanges) -> None:
+        """Mark drained slots unwritten again (their write failed): the next drain has them."""
+        for slot in changes.slots.tolist():
+            self._dirty[slot] = None
 
     def restore(self, slots, rows, steps, *, seen: int) -> None:
         """Rebuild from stored rows (slot numbers as written)."""

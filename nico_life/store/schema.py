@@ -1,8 +1,22 @@
-"""The memory store's SQLite schema (one file per agent, WAL mode)."""
+"""The memory's SQLite schema as this version writes it, and the check that a file is one.
+
+Older files are brought up to :data:`SCHEMA_VERSION` by :mod:`nico_life.store.migrations`.
+
+Version 2 (this one): ``experience_sets.layout`` names the fields of each skill's experience
+rows (JSON ``[[name, width], ...]``); the agent state keeps each skill's own state under
+``skills`` (schema 1 had the arm's joint health under ``health``).
+"""
 
 from __future__ import annotations
 
-SCHEMA_VERSION = 1
+import sqlite3
+from pathlib import Path
+
+from nico_life.store.errors import StoreError
+
+__all__ = ["SCHEMA_VERSION", "DDL", "check_memory"]
+
+SCHEMA_VERSION = 2
 
 DDL = """
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -24,7 +38,8 @@ CREATE TABLE links (
     association TEXT NOT NULL, s INTEGER NOT NULL, m INTEGER NOT NULL, weight REAL NOT NULL,
     PRIMARY KEY (association, s, m)) WITHOUT ROWID;
 CREATE TABLE experience_sets (
-    skill TEXT PRIMARY KEY, width INTEGER NOT NULL, capacity INTEGER, seen INTEGER NOT NULL);
+    skill TEXT PRIMARY KEY, width INTEGER NOT NULL, capacity INTEGER, seen INTEGER NOT NULL,
+    layout TEXT NOT NULL);
 CREATE TABLE experience (
     skill TEXT NOT NULL, slot INTEGER NOT NULL, step INTEGER NOT NULL, data BLOB NOT NULL,
     PRIMARY KEY (skill, slot)) WITHOUT ROWID;
@@ -38,3 +53,26 @@ CREATE TABLE checkpoints (
 CREATE INDEX checkpoints_by_step ON checkpoints (step);
 CREATE TABLE agent_state (key TEXT PRIMARY KEY, value BLOB NOT NULL);
 """
+
+
+def check_memory(conn: sqlite3.Connection, path: Path, *, thorough: bool = False) -> int:
+    """Check that ``conn`` holds a sound nico-life memory; return its schema version.
+
+    Raises:
+        StoreError: corrupted, not a memory, or written by a newer nico-life.
+    """
+    try:
+        check = conn.execute("PRAGMA integrity_check" if thorough else "PRAGMA quick_check").fetchone()
+        if not check or check[0] != "ok":
+            raise StoreError(f"{path}: the database is corrupted ({check[0] if check else 'no answer'}); "
+                             "restore it from a backup")
+        row = conn.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone()
+    except sqlite3.DatabaseError as exc:
+        raise StoreError(f"{path}: not a readable nico-life memory ({exc})") from None
+    if row is None:
+        raise StoreError(f"{path}: not a nico-life memory (no schema version)")
+    version = int(row[0])
+    if version > SCHEMA_VERSION:
+        raise StoreError(f"{path}: written by a newer nico-life (schema {version}, this one reads "
+                         f"up to {SCHEMA_VERSION}); upgrade nico-life to open it")
+    return version

@@ -1,0 +1,62 @@
+"""The agent's skills together, in the order the curriculum teaches them: gaze, arm, eye-hand."""
+
+from __future__ import annotations
+
+from typing import Iterator
+
+import numpy as np
+
+from nico_life.gwr import GWR
+from nico_life.hebbian import Association
+from nico_life.skills.arm import ArmSkill
+from nico_life.skills.base import Link, Skill
+from nico_life.skills.eye_hand import EyeHandSkill
+from nico_life.skills.gaze import GazeSkill
+
+__all__ = ["Repertoire"]
+
+
+class Repertoire:
+    """Every skill of one NICO, sharing one generator.
+
+    Args:
+        rng: the generator every map and memory draws from.
+        epochs: GWR epochs per learning call of the curriculum.
+        method: readout of every skill, ``paper`` or ``local``.
+        experience_capacity: samples each skill remembers.
+    """
+
+    def __init__(self, *, rng: np.random.Generator, epochs: int = 40, method: str = "paper",
+                 experience_capacity: int = 50_000):
+        kw = dict(rng=rng, epochs=epochs, method=method, experience_capacity=experience_capacity)
+        self.gaze = GazeSkill(**kw)
+        self.arm = ArmSkill(**kw)
+        self.eye_hand = EyeHandSkill(self.arm, self.gaze, **kw)
+        self._skills: tuple[Skill, ...] = (self.gaze, self.arm, self.eye_hand)
+
+    def __iter__(self) -> Iterator[Skill]:
+        return iter(self._skills)
+
+    def __getitem__(self, name: str) -> Skill:
+        for skill in self._skills:
+            if skill.name == name:
+                return skill
+        raise KeyError(f"no skill named {name!r}; skills: {', '.join(self.names)}")
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(s.name for s in self._skills)
+
+    def maps(self) -> dict[str, GWR]:
+        """Every map of every skill, by its name in the memory."""
+        return {name: gwr for s in self._skills for name, gwr in s.maps().items()}
+
+    def links(self) -> list[Link]:
+        return [link for s in self._skills for link in s.links()]
+
+    def associations(self) -> dict[str, Association]:
+        return {link.name: link.assoc for link in self.links()}
+
+    def describe(self) -> str:
+        """``gaze_sensory 812, gaze_motor 640, ...``: neurons per map."""
+        return ", ".join(f"{n} {g.n_neurons}" for n, g in self.maps().items())

@@ -1,0 +1,128 @@
+"""The checkpoint transaction: everything that changed since the last good checkpoint, at once.
+
+Maps, associations and experience keep journals of their changes; a checkpoint drains them and
+writes them, with the new metrics, events and the agent state, in one transaction. When the
+transaction fails nothing is lost: maps and associations are written whole next time (their
+journals were drained), experience slots are marked unwritten again, and metrics and events stay
+queued; so the next checkpoint that succeeds writes all that the failed ones would have.
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from nico_life.gwr import GWR
+from nico_life.hebbian import Association
+from nico_life.store.experience import ExperienceBuffer
+from nico_life.store.experience_rows import ExperienceRows
+from nico_life.store.faults import diagnose
+from nico_life.store.history import History
+from nico_life.store.link_rows import LinkRows
+from nico_life.store.map_rows import MapRows
+
+__all__ = ["CheckpointInfo", "Checkpointer"]
+
+
+@dataclass(frozen=True)
+class CheckpointInfo:
+    step: int
+    rows_written: int
+    seconds: float
+
+
+@dataclass
+class _Link:
+    assoc: Association
+    sensory: str
+    motor: str
+
+
+class Checkpointer:
+    """What a writer tracks, and the transaction that writes it.
+
+    Args:
+        conn: the writer's connection (autocommit; the transaction is explicit).
+        path: the file, for error messages.
+    """
+
+    def __init__(self, conn: sqlite3.Connection, path: Path):
+        self.conn, self.path = conn, path
+        self.maps: dict[str, GWR] = {}
+        self.links: dict[str, _Link] = {}
+        self.experience: dict[str, ExperienceBuffer] = {}
+        self._metrics: list[tuple[int, str, float]] = []
+        self._events: list[tuple[int, str, str]] = []
+        self._whole: set[str] = set()  # maps / associations whose journal was lost
+        self._next_ids: dict[str, int] = {}  # as last written, per map
+
+    def record_metric(self, step: int, name: str, value: float) -> None:
+        self._metrics.append((int(step), name, float(value)))
+
+    def record_event(self, step: int, kind: str, args: dict) -> None:
+        self._events.append((int(step), kind, json.dumps(args, sort_keys=True)))
+
+    def track_link(self, name: str, assoc: Association, sensory: str, motor: str) -> None:
+        self.links[name] = _Link(assoc, sensory, motor)
+
+    def checkpoint(self, step: int, state: dict[str, Any]) -> CheckpointInfo:
+        """Write everything that changed since the last good checkpoint, in one transaction.
+
+        Raises:
+            CheckpointError: the write failed (cause and fix in the message); nothing is lost.
+        """
+        t0 = time.perf_counter()
+        maps = {n: (g.snapshot() if n in self._whole else g.drain_changes(), n in self._whole)
+                for n, g in self.maps.items()}
+        links = {n: (k.assoc.snapshot() if n in self._whole else k.assoc.drain_changes(),
+                     n in self._whole) for n, k in self.links.items()}
+        exp = {n: b.drain_changes() for n, b in self.experience.items()}
+        try:
+            rows = self._transaction(step, state, maps, links, exp, t0)
+        except BaseException as exc:  # also e.g. KeyboardInterrupt mid-write: recover, re-raise
+            self._rollback()
+            self._whole.update(self.maps, self.links)
+            for name, ch in exp.items():
+                self.experience[name].requeue(ch)
+            if isinstance(exc, (sqlite3.Error, OSError)):
+                raise diagnose(self.path, exc) from exc
+            raise
+        self._whole.clear()
+        self._next_ids = {n: ch.next_id for n, (ch, _) in maps.items()}
+        self._metrics.clear()
+        self._events.clear()
+        return CheckpointInfo(int(step), rows, time.perf_counter() - t0)
+
+    def _transaction(self, step, state, maps, links, exp, t0) -> int:
+        c = self.conn
+        map_rows, link_rows, exp_rows, history = MapRows(c), LinkRows(c), ExperienceRows(c), History(c)
+        c.execute("BEGIN IMMEDIATE")
+        for name, gwr in self.maps.items():  # registration is part of the first checkpoint
+            map_rows.register(name, gwr)
+        for name, k in self.links.items():
+            link_rows.register(name, k.assoc, sensory=k.sensory, motor=k.motor)
+        for name, buf in self.experience.items():
+            exp_rows.register(name, buf)
+        rows = 0
+        for name, (ch, whole) in maps.items():
+            rows += map_rows.write(name, ch, whole=whole, next_id_written=self._next_ids.get(name))
+        for name, (ch, whole) in links.items():
+            rows += link_rows.write(name, ch, whole=whole)
+        for name, ch in exp.items():
+            rows += exp_rows.write(name, ch, seen=self.experience[name].seen)
+        rows += history.thin(int(step))
+        rows += history.write(self._metrics, self._events, state, step) + 1
+        history.log_checkpoint(step, rows, time.perf_counter() - t0)
+        c.execute("COMMIT")
+        return rows
+
+    def _rollback(self) -> None:
+        try:
+            if self.conn.in_transaction:
+                self.conn.execute("ROLLBACK")
+        except sqlite3.Error:  # SQLite rolled it back itself
+            pass

@@ -1,0 +1,104 @@
+"""Opening a memory file: what counts as one, the writer's lock, the pragmas, the WAL folder.
+
+One process writes a memory (an exclusive ``flock`` on the file, which the kernel drops when the
+process dies, so a killed writer leaves no stale lock); any number read it read-only, without
+blocking the writer, each in its own snapshot.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import sqlite3
+import threading
+from pathlib import Path
+
+from nico_life.store.errors import StoreError
+
+__all__ = ["check_file", "connect_reader", "connect_writer", "WriterLock", "WalFolder"]
+
+_SQLITE_MAGIC = b"SQLite format 3\x00"
+
+
+def check_file(path: Path) -> None:
+    """Refuse, with a one-line StoreError, anything that is not an SQLite file."""
+    if not path.exists():
+        raise StoreError(f"{path}: no such memory file (start a run with `nico-life run "
+                         f"SCENARIO --db {path}`)")
+    if not path.is_file():
+        raise StoreError(f"{path}: not a file")
+    with open(path, "rb") as fh:
+        head = fh.read(100)
+    if len(head) < 100 or not head.startswith(_SQLITE_MAGIC):
+        raise StoreError(f"{path}: not a nico-life memory (not an SQLite database)")
+
+
+def check_writable(path: Path) -> None:
+    """A writer needs the file and its folder (for the WAL) writable."""
+    for what, p in (("the file", path), ("its folder", path.parent)):
+        if not os.access(p, os.W_OK):
+            raise StoreError(f"{path}: {what} is read-only; make it writable (chmod u+w {p}) "
+                             f"and run `nico-life resume {path}`")
+
+
+def connect_reader(path: Path) -> sqlite3.Connection:
+    # read-only: a reader never changes the file; WAL lets it read while the writer commits
+    conn = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=10.0)
+    conn.execute("PRAGMA query_only = ON")
+    return conn
+
+
+def connect_writer(path: Path) -> sqlite3.Connection:
+    conn = sqlite3.connect(path, timeout=10.0, isolation_level=None)
+    conn.execute("PRAGMA journal_mode = WAL")
+    # NORMAL is durable against a killed process (WAL frames are written before commit
+    # returns); only a power cut can lose the last checkpoints
+    conn.execute("PRAGMA synchronous = NORMAL")
+    conn.execute("PRAGMA cache_size = -65536")  # 64 MB: the whole memory stays hot
+    # the WAL is folded into the file by the WalFolder thread, not at commits
+    conn.execute("PRAGMA wal_autocheckpoint = 0")
+    return conn
+
+
+class WriterLock:
+    """The exclusive lock that makes one process the memory's only writer."""
+
+    def __init__(self, path: Path):
+        self._fd: int | None = os.open(path, os.O_RDONLY)
+        try:
+            fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self.release()
+            raise StoreError(f"{path}: another nico-life process is writing this memory; stop "
+                             "it first (readers such as `nico-life stats` need no lock)") from None
+
+    def release(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)  # closing drops the flock
+            self._fd = None
+
+
+class WalFolder:
+    """Folds the write-ahead log into the database file every ``interval`` seconds, from a thread
+    with its own connection: WAL lets it run beside the writer's commits and the readers, so a
+    checkpoint's commit never waits for the copy (SQLite's own crash-safe checkpoint)."""
+
+    def __init__(self, path: Path, interval: float = 0.5):
+        self._stop = threading.Event()
+        self._conn = sqlite3.connect(path, timeout=10.0, check_same_thread=False,
+                                     isolation_level=None)
+        self._thread = threading.Thread(target=self._run, args=(interval,), daemon=True,
+                                        name="nico-life-wal")
+        self._thread.start()
+
+    def _run(self, interval: float) -> None:
+        while not self._stop.wait(interval):
+            try:
+                self._conn.execute("PRAGMA wal_checkpoint(PASSIVE)")
+            except sqlite3.Error:  # busy, or the disk is full: the WAL keeps the data meanwhile
+                pass
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._thread.join()
+        self._conn.close()

@@ -1,0 +1,80 @@
+"""The memory's time series: ``metrics`` (step, name, value), ``events`` (what a scenario did,
+when), ``checkpoints`` (one row a checkpoint) and ``agent_state`` (the state of the last one);
+old metrics and checkpoint rows are thinned so that a lifelong run's file stays bounded."""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+import time
+from typing import Any
+
+from nico_life.store.codec import decode, encode
+
+__all__ = ["History", "KEEP_STEPS"]
+
+# metrics older than KEEP_STEPS keep one step in 10, older than 10 * KEEP_STEPS one in 100:
+# a lifelong run's history grows by a hundredth of its full rate
+KEEP_STEPS = 5000
+
+
+class History:
+    """Reads and writes the time series of one connection."""
+
+    def __init__(self, conn: sqlite3.Connection):
+        self.conn = conn
+
+    # -------------------------------------------------------------------------------- writing
+    def write(self, metrics: list, events: list, state: dict[str, Any], step: int) -> int:
+        c = self.conn
+        c.executemany("INSERT INTO metrics VALUES (?, ?, ?)", metrics)
+        c.executemany("INSERT INTO events VALUES (?, ?, ?)", events)
+        c.executemany("INSERT OR REPLACE INTO agent_state VALUES (?, ?)",
+                      [(k, encode(v)) for k, v in state.items()])
+        c.execute("INSERT OR REPLACE INTO agent_state VALUES ('step', ?)", (encode(int(step)),))
+        return len(metrics) + len(events) + len(state) + 1
+
+    def log_checkpoint(self, step: int, rows: int, seconds: float) -> None:
+        self.conn.execute("INSERT INTO checkpoints (step, wall_time, rows_written, seconds) "
+                          "VALUES (?, ?, ?, ?)", (int(step), time.time(), rows, seconds))
+
+    def thin(self, step: int) -> int:
+        """Thin old metrics and checkpoint rows (in batches); return the rows deleted."""
+        c, keep_steps = self.conn, KEEP_STEPS
+        done = 0
+        for level, (age, stride) in enumerate(((keep_steps, 10), (10 * keep_steps, 100))):
+            key = f"thinned_{level}"
+            row = c.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
+            lo, hi = int(row[0]) if row else 0, step - age
+            if hi - lo < keep_steps // 5:  # thin in batches, not at every checkpoint
+                continue
+            for table in ("metrics", "checkpoints"):
+                done += c.execute(f"DELETE FROM {table} WHERE step >= ? AND step < ? AND step % ? != 0",
+                                  (lo, hi, stride)).rowcount
+            c.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, str(hi)))
+        return done
+
+    # -------------------------------------------------------------------------------- reading
+    def last_step(self) -> int | None:
+        row = self.conn.execute("SELECT value FROM agent_state WHERE key = 'step'").fetchone()
+        return None if row is None else int(decode(row[0]))
+
+    def state(self) -> dict[str, Any]:
+        return {k: decode(v) for k, v in self.conn.execute("SELECT key, value FROM agent_state")}
+
+    def metrics(self, name: str | None = None) -> list[tuple[int, str, float]]:
+        q, args = "SELECT step, name, value FROM metrics", ()
+        if name is not None:
+            q, args = q + " WHERE name = ?", (name,)
+        return list(self.conn.execute(q + " ORDER BY rowid", args))
+
+    def events(self) -> list[tuple[int, str, dict]]:
+        return [(s, k, json.loads(a)) for s, k, a in
+                self.conn.execute("SELECT step, kind, args FROM events ORDER BY rowid")]
+
+    def checkpoints(self) -> tuple[int, dict | None]:
+        """(how many, the last one as {"step", "rows_written", "seconds"} or None)."""
+        count = self.conn.execute("SELECT COUNT(*) FROM checkpoints").fetchone()[0]
+        last = self.conn.execute("SELECT step, rows_written, seconds FROM checkpoints "
+                                 "ORDER BY id DESC LIMIT 1").fetchone()
+        return count, None if last is None else dict(zip(("step", "rows_written", "seconds"), last))

@@ -1,0 +1,76 @@
+"""Hebbian associations as rows: ``associations`` (which maps they join) and ``links``."""
+
+from __future__ import annotations
+
+import sqlite3
+from dataclasses import dataclass
+
+import numpy as np
+
+from nico_life.hebbian import Association, AssociationChanges
+
+__all__ = ["LinkRows", "StoredAssociation"]
+
+
+@dataclass(frozen=True)
+class StoredAssociation:
+    """One association as the file holds it."""
+
+    sensory: str
+    motor: str
+    alpha: float
+    pairs: np.ndarray
+    weights: np.ndarray
+
+    def as_changes(self) -> AssociationChanges:
+        return AssociationChanges(self.pairs, self.weights, np.zeros((0, 2), np.int64))
+
+
+class LinkRows:
+    """Reads and writes the associations of one connection."""
+
+    def __init__(self, conn: sqlite3.Connection):
+        self.conn = conn
+
+    def names(self) -> list[str]:
+        return [r[0] for r in self.conn.execute("SELECT name FROM associations ORDER BY name")]
+
+    def register(self, name: str, assoc: Association, *, sensory: str, motor: str) -> None:
+        self.conn.execute("INSERT OR IGNORE INTO associations VALUES (?, ?, ?, ?)",
+                          (name, sensory, motor, assoc.alpha))
+
+    def write(self, name: str, ch: AssociationChanges, *, whole: bool) -> int:
+        """Write one association's changes (``whole``: replace its links); return rows written."""
+        c = self.conn
+        if whole:
+            c.execute("DELETE FROM links WHERE association = ?", (name,))
+        c.executemany("DELETE FROM links WHERE association = ? AND s = ? AND m = ?",
+                      [(name, s, m) for s, m in ch.removed_pairs.tolist()])
+        c.executemany("INSERT INTO links VALUES (?, ?, ?, ?) ON CONFLICT (association, s, m) "
+                      "DO UPDATE SET weight = excluded.weight",
+                      [(name, s, m, w) for (s, m), w in zip(ch.pairs.tolist(), ch.weights.tolist())])
+        return len(ch.removed_pairs) + len(ch.pairs)
+
+    def read(self, name: str) -> StoredAssociation | None:
+        row = self.conn.execute("SELECT sensory, motor, alpha FROM associations WHERE name = ?",
+                                (name,)).fetchone()
+        if row is None:
+            return None
+        pairs, weights = self.links(name)
+        return StoredAssociation(row[0], row[1], row[2], pairs, weights)
+
+    def links(self, name: str):
+        rows = self.conn.execute("SELECT s, m, weight FROM links WHERE association = ? "
+                                 "ORDER BY s, m", (name,)).fetchall()
+        if not rows:
+            return np.zeros((0, 2), np.int64), np.zeros(0)
+        s, m, w = zip(*rows)
+        return np.column_stack([s, m]).astype(np.int64), np.array(w, np.float64)
+
+    def connected(self, map_name: str) -> int:
+        """Neurons of ``map_name`` with a link in any association, on either side."""
+        return self.conn.execute(
+            "SELECT COUNT(*) FROM (SELECT l.s AS id FROM links l JOIN associations a "
+            "ON l.association = a.name WHERE a.sensory = ?1 UNION SELECT l.m FROM links l "
+            "JOIN associations a ON l.association = a.name WHERE a.motor = ?1)",
+            (map_name,)).fetchone()[0]

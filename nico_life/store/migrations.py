@@ -1,0 +1,91 @@
+"""Schema upgrades: one registered step per version, all steps of an upgrade in one transaction.
+
+A writer opening an older memory upgrades the file itself (it holds the lock); a reader gets an
+upgraded copy in memory and leaves the file as it is. A step describes the data of its own
+version and never imports the code of today: old files stay readable however the code moves on.
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+from pathlib import Path
+from typing import Callable
+
+from nico_life.store.codec import decode, encode
+from nico_life.store.errors import StoreError
+from nico_life.store.schema import SCHEMA_VERSION
+
+__all__ = ["MIGRATIONS", "migration", "upgrade", "upgraded_copy"]
+
+Step = Callable[[sqlite3.Connection], None]
+MIGRATIONS: dict[int, Step] = {}  # from-version -> the step that makes it from-version + 1
+
+
+def migration(from_version: int) -> Callable[[Step], Step]:
+    """Register ``fn`` as the upgrade from ``from_version`` to the next version."""
+    def register(fn: Step) -> Step:
+        if from_version in MIGRATIONS:
+            raise ValueError(f"two migrations from schema {from_version}")
+        MIGRATIONS[from_version] = fn
+        return fn
+    return register
+
+
+# the experience rows schema 1 wrote, by skill (schema 1 stored only their widths)
+_SCHEMA_1_LAYOUTS = {
+    "gaze": [["ball_px", 2], ["head_change_deg", 2]],
+    "arm": [["hand_cm", 3], ["arm_deg", 4]],
+    "eye_hand": [["hand_cm", 3], ["arm_deg", 4], ["head_deg", 2]],
+}
+
+
+@migration(1)
+def _name_experience_fields_and_skill_state(conn: sqlite3.Connection) -> None:
+    conn.execute("ALTER TABLE experience_sets ADD COLUMN layout TEXT NOT NULL DEFAULT ''")
+    for skill, width in conn.execute("SELECT skill, width FROM experience_sets").fetchall():
+        layout = _SCHEMA_1_LAYOUTS.get(skill)
+        if layout is None or sum(w for _, w in layout) != width:
+            layout = [["values", width]]  # not an agent's skill: one unnamed field
+        conn.execute("UPDATE experience_sets SET layout = ? WHERE skill = ?",
+                     (json.dumps(layout), skill))
+    row = conn.execute("SELECT value FROM agent_state WHERE key = 'health'").fetchone()
+    if row is not None:
+        conn.execute("DELETE FROM agent_state WHERE key = 'health'")
+        conn.execute("INSERT INTO agent_state VALUES ('skills', ?)",
+                     (encode({"arm": {"health": decode(row[0])}}),))
+
+
+def upgrade(conn: sqlite3.Connection, path: Path, version: int) -> int:
+    """Bring ``conn`` from schema ``version`` to :data:`SCHEMA_VERSION` in one transaction.
+
+    Returns:
+        The version it started from.
+    """
+    if version == SCHEMA_VERSION:
+        return version
+    missing = [v for v in range(version, SCHEMA_VERSION) if v not in MIGRATIONS]
+    if missing:
+        raise StoreError(f"{path}: no upgrade from schema {missing[0]}; open it with the "
+                         "nico-life that wrote it")
+    try:
+        conn.execute("BEGIN IMMEDIATE")
+        for v in range(version, SCHEMA_VERSION):
+            MIGRATIONS[v](conn)
+        conn.execute("UPDATE meta SET value = ? WHERE key = 'schema_version'", (str(SCHEMA_VERSION),))
+        conn.execute("COMMIT")
+    except sqlite3.Error as exc:
+        if conn.in_transaction:
+            conn.execute("ROLLBACK")
+        raise StoreError(f"{path}: upgrading from schema {version} failed ({exc}); the file is "
+                         "unchanged") from None
+    return version
+
+
+def upgraded_copy(conn: sqlite3.Connection, path: Path, version: int) -> sqlite3.Connection:
+    """An in-memory copy of ``conn``'s database, upgraded; the file is not touched."""
+    copy = sqlite3.connect(":memory:", isolation_level=None)
+    conn.backup(copy)
+    conn.close()
+    upgrade(copy, path, version)
+    return copy

@@ -1,0 +1,57 @@
+"""What a memory holds, read in one snapshot without disturbing its writer (``stats --json``)."""
+
+from __future__ import annotations
+
+import sqlite3
+from pathlib import Path
+
+from nico_life.store.connection import check_file, connect_reader
+from nico_life.store.digest import digest
+from nico_life.store.errors import StoreError
+from nico_life.store.experience_rows import ExperienceRows
+from nico_life.store.history import History
+from nico_life.store.link_rows import LinkRows
+from nico_life.store.map_rows import MapRows
+from nico_life.store.schema import check_memory
+
+__all__ = ["stats"]
+
+
+def stats(path) -> dict:
+    """Step, maps (neurons, edges, connected), links, experience, checkpoints, file size, schema
+    version and digest of the memory at ``path``."""
+    path = Path(path)
+    check_file(path)
+    conn = connect_reader(path)
+    try:
+        version = check_memory(conn, path)
+        conn.execute("BEGIN")  # one snapshot: never half of a checkpoint
+        out = _read(conn)
+        conn.execute("COMMIT")
+    except sqlite3.DatabaseError as exc:
+        raise StoreError(f"{path}: not a readable nico-life memory ({exc})") from None
+    finally:
+        conn.close()
+    out["file_bytes"] = sum(p.stat().st_size for p in (path, path.with_name(path.name + "-wal"))
+                            if p.exists())
+    out["schema_version"] = version
+    return out
+
+
+def _read(conn: sqlite3.Connection) -> dict:
+    # only tables every schema version has: a reader never needs to upgrade a file for this
+    map_rows, link_rows = MapRows(conn), LinkRows(conn)
+    maps_raw, out_maps = {}, {}
+    for name, dim in conn.execute("SELECT name, dim FROM maps ORDER BY name").fetchall():
+        ids, weights, hab = map_rows.neurons(name, dim)
+        edges, ages = map_rows.edges(name)
+        maps_raw[name] = (ids, weights, hab, edges, ages)
+        out_maps[name] = {"neurons": len(ids), "edges": len(edges),
+                          "connected": link_rows.connected(name)}
+    links_raw = {name: link_rows.links(name) for name in link_rows.names()}
+    count, last = History(conn).checkpoints()
+    return {"step": History(conn).last_step(), "maps": out_maps,
+            "associations": {n: {"links": len(w)} for n, (_, w) in links_raw.items()},
+            "experience": ExperienceRows(conn).counts(),
+            "checkpoints": {"count": count, "last": last},
+            "digest": digest(maps_raw, links_raw)}
