@@ -6,10 +6,10 @@ from pathlib import Path
 
 import pytest
 
+from conftest import cli
 from nico_life.scenario import ScenarioError, load_scenario, parse_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
-EXE = Path(sys.executable).parent / "nico-life"
 GOOD = """\
 name: ok
 seed: 1
@@ -18,11 +18,6 @@ events:
   - at: 10
     lock_joint: {joint: r_shoulder_z, angle_deg: 0}
 """
-
-
-def cli(*args):
-    cmd = [str(EXE)] if EXE.exists() else [sys.executable, "-m", "nico_life"]
-    return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True, timeout=300)
 
 
 @pytest.mark.parametrize("path", sorted((ROOT / "scenarios").glob("*.yaml")), ids=lambda p: p.name)
@@ -83,7 +78,24 @@ BAD = [
 
 
 @pytest.mark.parametrize("name,text,line,needle", BAD, ids=[b[0] for b in BAD])
-def test_malformed_scenarios_exit_2_with_file_and_line(tmp_path, name, text, line, needle):
+def test_malformed_scenarios_name_file_and_line(tmp_path, name, text, line, needle):
+    path = tmp_path / name
+    path.write_text(text)
+    with pytest.raises(ScenarioError) as exc:
+        load_scenario(path)
+    first = exc.value.problems[0]
+    assert first.startswith(f"{path}:{line}:"), exc.value.problems
+    assert needle in str(exc.value), exc.value.problems
+    assert all("\n" not in p for p in exc.value.problems)
+
+
+# a few end to end: the command line prints them, exits 2 and creates no database
+CLI_CASES = [b for b in BAD if b[0] in ("typo_key.yaml", "unsafe_tag.yaml", "angle_out_of_range.yaml",
+                                         "empty.yaml")]
+
+
+@pytest.mark.parametrize("name,text,line,needle", CLI_CASES, ids=[b[0] for b in CLI_CASES])
+def test_malformed_scenarios_exit_2_from_the_cli(tmp_path, name, text, line, needle):
     path = tmp_path / name
     path.write_text(text)
     db = tmp_path / "never.db"
@@ -109,3 +121,14 @@ def test_validate_command(tmp_path):
     assert out.returncode == 0 and "valid" in out.stdout
     out = cli("scenario", "validate", tmp_path / "absent.yaml")
     assert out.returncode == 2 and "no such scenario file" in out.stderr
+
+
+def test_validate_imports_no_simulator_and_no_compiler(tmp_path):
+    good = tmp_path / "good.yaml"
+    good.write_text(GOOD)
+    probe = ("import sys\nfrom nico_life.cli import main\nsys.argv = ['nico-life', 'scenario', "
+             f"'validate', {str(good)!r}]\ntry:\n    main()\nexcept SystemExit as e:\n    code = e.code\n"
+             "heavy = sorted({m.split('.')[0] for m in sys.modules} & {'mujoco', 'dm_control', 'numba'})\n"
+             "print('heavy:', heavy, 'code:', code)")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120)
+    assert "heavy: [] code: 0" in out.stdout, (out.stdout, out.stderr)

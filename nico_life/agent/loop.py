@@ -157,8 +157,9 @@ class Agent:
 
     def _unwritable(self, exc: CheckpointError, *, final: bool) -> MemoryUnwritable:
         last = self.store.last_step()
-        what = "the final checkpoint failed" if final else \
-            f"{self.failed_checkpoints} checkpoints in a row failed"
+        n = self.failed_checkpoints
+        what = f"{n} checkpoint{'s' if n > 1 else ''} in a row failed" + \
+            (", the last as the run stopped" if final else "")
         kept = "no checkpoint yet" if last is None else f"the checkpoint of step {last}"
         return MemoryUnwritable(f"{exc.path}: {what}: {exc.cause}; {exc.fix} (the memory holds "
                                 f"{kept})")

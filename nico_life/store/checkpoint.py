@@ -20,7 +20,8 @@ from nico_life.gwr import GWR
 from nico_life.hebbian import Association
 from nico_life.store.experience import ExperienceBuffer
 from nico_life.store.experience_rows import ExperienceRows
-from nico_life.store.faults import diagnose
+from nico_life.store.connection import read_only_part
+from nico_life.store.faults import diagnose, read_only
 from nico_life.store.history import History
 from nico_life.store.link_rows import LinkRows
 from nico_life.store.map_rows import MapRows
@@ -75,6 +76,9 @@ class Checkpointer:
         Raises:
             CheckpointError: the write failed (cause and fix in the message); nothing is lost.
         """
+        part = read_only_part(self.path)  # an open file can still be written: honour the bits
+        if part is not None:
+            raise read_only(self.path, part)
         t0 = time.perf_counter()
         maps = {n: (g.snapshot() if n in self._whole else g.drain_changes(), n in self._whole)
                 for n, g in self.maps.items()}

@@ -15,7 +15,8 @@ from pathlib import Path
 
 from nico_life.store.errors import StoreError
 
-__all__ = ["check_file", "connect_reader", "connect_writer", "WriterLock", "WalFolder"]
+__all__ = ["check_file", "check_writable", "connect_reader", "connect_writer", "read_only_part",
+           "WriterLock", "WalFolder"]
 
 _SQLITE_MAGIC = b"SQLite format 3\x00"
 
@@ -33,12 +34,27 @@ def check_file(path: Path) -> None:
         raise StoreError(f"{path}: not a nico-life memory (not an SQLite database)")
 
 
+def read_only_part(path: Path) -> Path | None:
+    """The file or folder that makes the memory read-only, or None.
+
+    Permission bits count even for root (whom the kernel lets write anyway): a memory whose
+    owner made it read-only is not to be written.
+    """
+    for p in (path, path.parent):
+        try:
+            if not os.access(p, os.W_OK) or not p.stat().st_mode & 0o222:
+                return p
+        except OSError:
+            return p
+    return None
+
+
 def check_writable(path: Path) -> None:
     """A writer needs the file and its folder (for the WAL) writable."""
-    for what, p in (("the file", path), ("its folder", path.parent)):
-        if not os.access(p, os.W_OK):
-            raise StoreError(f"{path}: {what} is read-only; make it writable (chmod u+w {p}) "
-                             f"and run `nico-life resume {path}`")
+    part = read_only_part(path)
+    if part is not None:
+        raise StoreError(f"{path}: {'the file' if part == path else 'its folder'} is read-only; "
+                         f"make it writable (chmod u+w {part}) and run `nico-life resume {path}`")
 
 
 def connect_reader(path: Path) -> sqlite3.Connection:

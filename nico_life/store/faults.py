@@ -12,9 +12,10 @@ import resource
 import sqlite3
 from pathlib import Path
 
+from nico_life.store.connection import read_only_part
 from nico_life.store.errors import CheckpointError
 
-__all__ = ["diagnose", "SPARE_BYTES"]
+__all__ = ["diagnose", "read_only", "SPARE_BYTES"]
 
 SPARE_BYTES = 4 << 20  # less free space than this, and a failed write is a full disk
 
@@ -39,11 +40,19 @@ def diagnose(path: Path, exc: BaseException) -> CheckpointError:
         free = None
     if code == errno.ENOSPC or name == "SQLITE_FULL" or (free is not None and free < SPARE_BYTES):
         return CheckpointError(path, "no space left on the device", f"free some and {resume}")
-    if code in (errno.EROFS, errno.EACCES, errno.EPERM) or name.startswith("SQLITE_READONLY") \
-            or not os.access(path, os.W_OK) or not os.access(path.parent, os.W_OK):
-        return CheckpointError(path, "the file or its folder is read-only",
-                               f"make them writable (chmod u+w) and {resume}")
+    part = read_only_part(path)
+    if part is not None:
+        return read_only(path, part)
+    if code in (errno.EROFS, errno.EACCES, errno.EPERM) or name.startswith("SQLITE_READONLY"):
+        return read_only(path, path)
     what = str(exc) or exc.__class__.__name__
     if isinstance(exc, sqlite3.Error) and name:
         what = f"{what} ({name})"
     return CheckpointError(path, f"an I/O error: {what}", f"check the disk and {resume}")
+
+
+def read_only(path: Path, part: Path) -> CheckpointError:
+    """The error for a memory whose file or folder ``part`` is read-only."""
+    what = "the file" if part == path else f"its folder {part}"
+    return CheckpointError(path, f"{what} is read-only",
+                           f"make it writable (chmod u+w {part}) and run `nico-life resume {path}`")

@@ -1,0 +1,71 @@
+"""Helpers every test file shares: the command line, a tiny scenario, its uninterrupted run."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+TESTS = Path(__file__).resolve().parent
+ROOT = TESTS.parent
+EXE = Path(sys.executable).parent / "nico-life"
+
+# a run of the whole loop in ~15 s: small bootstrap, 16 steps, a lock half-way
+TINY = """\
+name: tiny
+seed: 5
+steps: 16
+checkpoint_every: 4
+workspace: table
+method: local
+bootstrap: {gaze_iterations: 40, arm_iterations: 40, eye_hand_iterations: 40, epochs: 3}
+schedule:
+  babble: {gaze: 1, arm: 2, eye_hand: 1}
+  replay_epochs: 1
+  reach_attempts: 3
+experience_capacity: 2000
+events:
+  - at: 8
+    lock_joint: {joint: r_shoulder_z, angle_deg: 0}
+"""
+
+
+def cmd(*args) -> list[str]:
+    """The argv of ``nico-life ARGS`` (the console script, or ``python -m`` without one)."""
+    return ([str(EXE)] if EXE.exists() else [sys.executable, "-m", "nico_life"]) + [str(a) for a in args]
+
+
+def cli(*args, timeout=600, **kw) -> subprocess.CompletedProcess:
+    return subprocess.run(cmd(*args), capture_output=True, text=True, timeout=timeout, **kw)
+
+
+def helper_env(**extra) -> dict:
+    """The environment for helper scripts in tests/ (importable, and the package found)."""
+    path = os.pathsep.join([str(TESTS), os.environ.get("PYTHONPATH", "")])
+    return dict(os.environ, PYTHONPATH=path, **extra)
+
+
+def stats_json(db) -> dict:
+    out = cli("stats", db, "--json")
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
+def one_error_line(stderr: str) -> str:
+    """The single ``error:`` line a failed command must end with (no traceback)."""
+    assert "Traceback" not in stderr, stderr
+    errors = [line for line in stderr.strip().splitlines() if line.startswith("error:")]
+    assert len(errors) == 1 and stderr.strip().splitlines()[-1] == errors[0], stderr
+    return errors[0]
+
+
+@pytest.fixture(scope="session")
+def tiny(tmp_path_factory):
+    """The tiny scenario and its uninterrupted run: (scenario path, memory path, stats, run)."""
+    d = tmp_path_factory.mktemp("tiny")
+    (d / "tiny.yaml").write_text(TINY)
+    run = cli("run", d / "tiny.yaml", "--db", d / "ref.db")
+    assert run.returncode == 0, run.stderr
+    return d / "tiny.yaml", d / "ref.db", stats_json(d / "ref.db"), run

@@ -1,0 +1,116 @@
+"""Schema upgrades: a memory written by schema 1 (tests/data/schema1.db, written by nico-life
+0.1.0 before the skill shape: the scenario below, 4 steps, a shoulder lock at step 1, eye noise at
+step 3) opens, upgrades in one transaction and resumes; a newer schema is refused."""
+
+import shutil
+import sqlite3
+
+import numpy as np
+import pytest
+
+from conftest import TESTS, cli, one_error_line, stats_json
+from nico_life.store import SCHEMA_VERSION, MemoryStore, StoreError, stats
+from nico_life.store import migrations
+
+SCHEMA_1 = TESTS / "data" / "schema1.db"
+# what nico-life 0.1.0 reported for that file, and after resuming it for 3 more steps
+SCHEMA_1_DIGEST = "b0be5cd01e97a5f56270d80b7018f6df6b9d0e8b00e6df52afc341641024afbc"
+SCHEMA_1_RESUMED_DIGEST = "afa1febf2a927446146241f66f24c259ef1557d48ac6d418daa965d7ea614d43"
+
+
+def schema_of(db) -> int:
+    conn = sqlite3.connect(db)
+    try:
+        return int(conn.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone()[0])
+    finally:
+        conn.close()
+
+
+@pytest.fixture
+def old(tmp_path):
+    db = tmp_path / "old.db"
+    shutil.copy(SCHEMA_1, db)
+    return db
+
+
+def test_a_reader_sees_the_old_memory_upgraded_and_leaves_the_file_alone(old):
+    before = old.read_bytes()
+    s = stats(old)
+    assert s["schema_version"] == 1 and s["step"] == 4 and s["digest"] == SCHEMA_1_DIGEST
+    with MemoryStore.open(old, writer=False) as st:
+        assert st.upgraded_from == 1
+        exp = st.restore_experience("eye_hand", rng=np.random.default_rng(0))
+        assert exp.layout.names == ("hand_cm", "arm_deg", "head_deg") and len(exp) > 0
+        assert set(st.state()["skills"]["arm"]["health"]) == {"ratios", "angle"}
+    assert old.read_bytes() == before
+
+
+def test_a_writer_upgrades_the_file_in_one_transaction(old):
+    with MemoryStore.open(old) as st:
+        assert st.upgraded_from == 1
+        state = st.state()
+    assert schema_of(old) == SCHEMA_VERSION
+    assert "health" not in state and "ratios" in state["skills"]["arm"]["health"]
+    conn = sqlite3.connect(old)
+    layouts = dict(conn.execute("SELECT skill, layout FROM experience_sets"))
+    conn.close()
+    assert layouts == {"gaze": '[["ball_px", 2], ["head_change_deg", 2]]',
+                       "arm": '[["hand_cm", 3], ["arm_deg", 4]]',
+                       "eye_hand": '[["hand_cm", 3], ["arm_deg", 4], ["head_deg", 2]]'}
+    s = stats(old)
+    assert s["schema_version"] == SCHEMA_VERSION and s["digest"] == SCHEMA_1_DIGEST
+
+
+def test_a_failed_upgrade_leaves_the_file_as_it_was(old, monkeypatch):
+    real = migrations.MIGRATIONS[1]
+
+    def half_then_fail(conn):
+        real(conn)
+        raise sqlite3.OperationalError("disk I/O error")
+
+    monkeypatch.setitem(migrations.MIGRATIONS, 1, half_then_fail)
+    before = stats(old)
+    with pytest.raises(StoreError, match="upgrading from schema 1 failed") as exc:
+        MemoryStore.open(old)
+    assert "\n" not in str(exc.value) and str(old) in str(exc.value)
+    assert schema_of(old) == 1 and stats(old) == before
+    monkeypatch.undo()
+    MemoryStore.open(old).close()  # the lock was released; the real step upgrades it
+    assert schema_of(old) == SCHEMA_VERSION
+
+
+def test_an_unknown_step_is_refused(old, monkeypatch):
+    monkeypatch.delitem(migrations.MIGRATIONS, 1)
+    with pytest.raises(StoreError, match="no upgrade from schema 1"):
+        MemoryStore.open(old)
+    assert schema_of(old) == 1
+
+
+@pytest.mark.slow
+def test_the_old_memory_resumes_as_a_new_run_of_its_scenario_would(old, tmp_path):
+    out = cli("resume", old, "--steps", 3)
+    assert out.returncode == 0, out.stderr
+    assert "upgraded from schema 1" in out.stderr
+    resumed = stats_json(old)
+    assert resumed["step"] == 7 and resumed["schema_version"] == SCHEMA_VERSION
+    # the same scenario run from scratch by this code, stopped at 4 and resumed for 3
+    with MemoryStore.open(SCHEMA_1, writer=False) as st:
+        scenario = st.run_info()["scenario"]
+    (tmp_path / "s.yaml").write_text(scenario)
+    assert cli("run", tmp_path / "s.yaml", "--db", tmp_path / "new.db", "--quiet").returncode == 0
+    assert cli("resume", tmp_path / "new.db", "--steps", 3, "--quiet").returncode == 0
+    assert stats_json(tmp_path / "new.db")["digest"] == resumed["digest"]
+    assert resumed["digest"] == SCHEMA_1_RESUMED_DIGEST, "as nico-life 0.1.0 itself resumed it"
+
+
+def test_a_newer_schema_is_refused_in_one_line(old):
+    conn = sqlite3.connect(old)
+    conn.execute("UPDATE meta SET value = ? WHERE key = 'schema_version'", (str(SCHEMA_VERSION + 1),))
+    conn.commit()
+    conn.close()
+    before = old.read_bytes()
+    for args in (("resume", old), ("stats", old)):
+        out = cli(*args)
+        assert out.returncode == 2
+        assert "newer nico-life" in one_error_line(out.stderr)
+    assert old.read_bytes() == before
