@@ -15,39 +15,47 @@ from pathlib import Path
 
 import numpy as np
 
-from nico_life.gwr import GWR, GWRParams
-from nico_life.hebbian import Association
+from nico_life.skills.repertoire import Repertoire
 from nico_life.store import MemoryStore
 
 from bench_gwr import arm_babbling
 
 
 def paper_memory(rng):
-    """The paper's five maps at their reported sizes, and the three associations between them."""
+    """The paper's five maps at their reported sizes, wired as the agent's skills wire them, and
+    the training pairs of each association."""
     hand, joints = arm_babbling(rng)
     pixels = np.column_stack([rng.uniform(0, 79, 6410), rng.uniform(0, 59, 6410)])
     change = -(pixels - [39.5, 29.5]) * 0.85 + rng.normal(0, 0.3, (6410, 2))
     heads = rng.uniform([-40, 0], [20, 25], (1000, 2))
-    maps = {"gaze_sensory": GWR(2, GWRParams(0.5, 0.7), rng=rng).fit(pixels),
-            "gaze_motor": GWR(2, GWRParams(0.9, 0.3), rng=rng).fit(change),
-            "arm_sensory": GWR(3, GWRParams(0.5, 0.7), rng=rng).fit(hand),
-            "arm_motor": GWR(4, GWRParams(0.1, 0.5), rng=rng).fit(joints),
-            "eye_hand_head": GWR(2, GWRParams(0.5, 0.9), rng=rng).fit(heads)}
-    assocs = {"gaze": (Association(maps["gaze_sensory"], maps["gaze_motor"]), pixels, change),
-              "arm": (Association(maps["arm_sensory"], maps["arm_motor"]), hand, joints),
-              "eye_hand": (Association(maps["eye_hand_head"], maps["arm_sensory"]), heads, hand[:1000])}
-    for a, S, M in assocs.values():
-        a.learn(S, M)
-    return maps, assocs
+    data = {"gaze_sensory": pixels, "gaze_motor": change, "arm_sensory": hand, "arm_motor": joints,
+            "eye_hand_head": heads}
+    pairs = {"gaze": (pixels, change), "arm": (hand, joints), "eye_hand": (heads, hand[:1000])}
+    skills = Repertoire(rng=rng)
+    for name, gwr in skills.maps().items():
+        gwr.fit(data[name])
+    for link in skills.links():
+        link.assoc.learn(*pairs[link.name])
+    return skills, pairs
 
 
-def track(store, maps, assocs):
-    names = {"gaze": ("gaze_sensory", "gaze_motor"), "arm": ("arm_sensory", "arm_motor"),
-             "eye_hand": ("eye_hand_head", "arm_sensory")}
-    for n, g in maps.items():
-        store.track_map(n, g)
-    for n, (a, _, _) in assocs.items():
-        store.track_association(n, a, sensory=names[n][0], motor=names[n][1])
+def copy_of(skills: Repertoire, rng) -> Repertoire:
+    """Fresh skills holding the same maps and links, with every change still in their journals."""
+    fresh = Repertoire(rng=rng)
+    maps = skills.maps()
+    for name, gwr in fresh.maps().items():
+        gwr.apply_changes(maps[name].snapshot())
+    old = skills.associations()
+    for link in fresh.links():
+        link.assoc.apply_changes(old[link.name].snapshot())
+    return fresh
+
+
+def track(store, skills: Repertoire) -> None:
+    for name, gwr in skills.maps().items():
+        store.track_map(name, gwr)
+    for link in skills.links():
+        store.track_association(link.name, link.assoc, sensory=link.sensory, motor=link.motor)
 
 
 def file_growth(steps: int) -> tuple[float, int, int]:
@@ -89,47 +97,39 @@ def main() -> None:
                     "(0 skips it)")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
-    maps, assocs = paper_memory(rng)
-    print("memory: " + ", ".join(f"{n} {g.n_neurons}" for n, g in maps.items())
-          + "; links " + ", ".join(f"{n} {a.n_links}" for n, (a, _, _) in assocs.items()))
+    skills, pairs = paper_memory(rng)
+    print("memory: " + skills.describe() + "; links "
+          + ", ".join(f"{n} {a.n_links}" for n, a in skills.associations().items()))
     full_t, full_rows, inc_t, inc_rows, tot_t, tot_rows, load_t = [], [], [], [], [], [], []
     with tempfile.TemporaryDirectory() as d:
         for r in range(args.runs):
-            snap = {n: g.snapshot() for n, g in maps.items()}
-            fresh = {n: GWR(g.dim, g.params, rng=rng) for n, g in maps.items()}
-            for n, g in fresh.items():
-                g.apply_changes(snap[n])  # a whole memory whose journal holds everything
-            fresh_assocs = {}
-            for n, (a, S, M) in assocs.items():
-                s_name, m_name = {"gaze": ("gaze_sensory", "gaze_motor"),
-                                  "arm": ("arm_sensory", "arm_motor"),
-                                  "eye_hand": ("eye_hand_head", "arm_sensory")}[n]
-                b = Association(fresh[s_name], fresh[m_name])
-                b.apply_changes(a.snapshot())
-                fresh_assocs[n] = (b, S, M)
+            fresh = copy_of(skills, rng)
             db = Path(d) / f"m{r}.db"
             with MemoryStore.create(db, scenario="bench", seed=0) as st:
-                track(st, fresh, fresh_assocs)
+                track(st, fresh)
                 t = time.perf_counter()
                 info = st.checkpoint(0, state={"rng": rng.bit_generator.state})
                 full_t.append(time.perf_counter() - t)
                 full_rows.append(info.rows_written)
                 for per_map, times, rows in ((100, inc_t, inc_rows), (20, tot_t, tot_rows)):
-                    for n, g in fresh.items():
+                    for g in fresh.maps().values():
                         g.partial_fit(g.weights[:per_map] + rng.normal(0, 0.3, (per_map, g.dim)))
-                    for n, (b, S, M) in fresh_assocs.items():
-                        b.learn(S[:per_map], M[:per_map])
+                    for link in fresh.links():
+                        S, M = pairs[link.name]
+                        link.assoc.learn(S[:per_map], M[:per_map])
                     t = time.perf_counter()
                     info = st.checkpoint(1, state={"rng": rng.bit_generator.state})
                     times.append(time.perf_counter() - t)
                     rows.append(info.rows_written)
             t = time.perf_counter()
             with MemoryStore.open(db, writer=False) as st:
-                loaded = {n: st.restore_map(n, rng=rng) for n in maps}
-                for n in assocs:
-                    st.restore_association(n)
+                loaded = Repertoire(rng=rng)
+                for name, gwr in loaded.maps().items():
+                    st.load_map(name, into=gwr)
+                for link in loaded.links():
+                    st.load_association(link.name, into=link.assoc)
             load_t.append(time.perf_counter() - t)
-            assert all(loaded[n].n_neurons == fresh[n].n_neurons for n in maps)
+            assert loaded.describe() == fresh.describe()
     ft, it = np.median(full_t), np.median(inc_t)
     print(f"full snapshot: {1e3 * ft:.1f} ms, {int(np.median(full_rows)):,} rows (median of {args.runs})")
     print(f"incremental checkpoint after 100 samples per map: {1e3 * it:.1f} ms, "

@@ -1,9 +1,12 @@
 """One Grow-When-Required map (Marsland, Shapiro & Nehmzow 2002), as the paper uses it.
 
-The algorithm is exactly the one in the design notes: best and second-best neuron, connect them,
-grow a neuron halfway between the BMU and the input when the BMU is both far (activity below a_T)
-and well trained (habituation below h_T), otherwise move the BMU and its neighbours; habituate;
-age the BMU's edges; drop old edges and the neurons they leave isolated.
+The algorithm, per input x (the paper's printed formulas drop the increments; this is the
+standard form): b, s = nearest and second-nearest neuron; connect b-s (or reset that edge's age);
+activity a = exp(-|x - w_b|); if a < a_T and h_b < h_T and the map has room, add r with
+w_r = (w_b + x) / 2, h_r = 1, edges r-b and r-s, and remove b-s; otherwise w_b += eps_b h_b (x - w_b)
+and each neighbour n: w_n += eps_n h_n (x - w_n); habituate h_b += tau_b kappa (1 - h_b) - tau_b (and
+the neighbours with tau_n; kappa = 1.05); age b's edges by one, drop edges older than max_age and
+the neurons they leave isolated. A new map starts from two random samples with h = 1.
 
 The per-sample step runs compiled (:mod:`nico_life._gwr_kernel`); an exact spatial hash grid
 keeps the nearest-neighbour search cheap in maps of thousands of neurons. Every change is journaled

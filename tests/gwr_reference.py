@@ -1,4 +1,5 @@
-"""A plainly written GWR, straight from the design notes, to check the compiled map against.
+"""A plainly written GWR, straight from the algorithm in :mod:`nico_life.gwr`'s docstring, to check
+the compiled map against.
 
 It does the same arithmetic in the same order as the kernel (sequential squared distances,
 w += (eps * h) * (x - w), the same habituation expression), so results agree to rounding.

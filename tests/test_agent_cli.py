@@ -3,59 +3,18 @@
 import json
 import signal
 import subprocess
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-EXE = Path(sys.executable).parent / "nico-life"
-TINY = """\
-name: tiny
-seed: 5
-steps: 16
-checkpoint_every: 4
-workspace: table
-method: local
-bootstrap: {gaze_iterations: 40, arm_iterations: 40, eye_hand_iterations: 40, epochs: 3}
-schedule:
-  babble: {gaze: 1, arm: 2, eye_hand: 1}
-  replay_epochs: 1
-  reach_attempts: 3
-experience_capacity: 2000
-events:
-  - at: 8
-    lock_joint: {joint: r_shoulder_z, angle_deg: 0}
-"""
+from conftest import TINY, cli, cmd, one_error_line, stats_json
+
+pytestmark = pytest.mark.slow
 
 
-def cmd(*args):
-    return ([str(EXE)] if EXE.exists() else [sys.executable, "-m", "nico_life"]) + [str(a) for a in args]
-
-
-def cli(*args, timeout=600):
-    return subprocess.run(cmd(*args), capture_output=True, text=True, timeout=timeout)
-
-
-def stats_json(db):
-    out = cli("stats", db, "--json")
-    assert out.returncode == 0, out.stderr
-    return json.loads(out.stdout)
-
-
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory):
-    """An uninterrupted run of the tiny scenario."""
-    d = tmp_path_factory.mktemp("ref")
-    (d / "tiny.yaml").write_text(TINY)
-    run = cli("run", d / "tiny.yaml", "--db", d / "ref.db")
-    assert run.returncode == 0, run.stderr
-    return d / "tiny.yaml", d / "ref.db", stats_json(d / "ref.db"), run
-
-
-def test_run_stats_and_report(reference, tmp_path):
-    scenario, db, s, run = reference
+def test_run_stats_and_report(tiny, tmp_path):
+    scenario, db, s, run = tiny
     assert "lock_joint" in run.stderr and "checkpoint at step 16" in run.stderr
     assert s["step"] == 16 and s["checkpoints"]["count"] == 5
     assert set(s["maps"]) == {"gaze_sensory", "gaze_motor", "arm_sensory", "arm_motor",
@@ -115,8 +74,8 @@ def test_kill_and_resume_gives_the_same_memory(tmp_path):
     assert final["digest"] == ref["digest"]
 
 
-def test_sigterm_finishes_the_step_and_checkpoints(reference, tmp_path):
-    scenario, _, ref, _ = reference
+def test_sigterm_finishes_the_step_and_checkpoints(tiny, tmp_path):
+    scenario, _, ref, _ = tiny
     db = tmp_path / "term.db"
     p = subprocess.Popen(cmd("run", scenario, "--db", db), stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True)
@@ -141,7 +100,7 @@ def test_resume_and_stats_of_bad_files_exit_2(tmp_path):
                  ("report", junk, "--out", tmp_path / "o")):
         out = cli(*args)
         assert out.returncode == 2, args
-        assert "error:" in out.stderr and "Traceback" not in out.stderr
+        one_error_line(out.stderr)
         assert len(out.stderr.strip().splitlines()) == 1
     assert junk.read_text() == "not a database" * 20
 

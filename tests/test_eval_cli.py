@@ -1,23 +1,16 @@
 """``nico-life eval`` end to end from the command line."""
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
-EXE = Path(sys.executable).parent / "nico-life"
+from conftest import cli
 
 
-def cli(*args, timeout=600):
-    cmd = [str(EXE)] if EXE.exists() else [sys.executable, "-m", "nico_life"]
-    return subprocess.run(cmd + list(args), capture_output=True, text=True, timeout=timeout)
-
-
+@pytest.mark.slow
 def test_quick_eval_writes_every_key(tmp_path):
     out = tmp_path / "table2.json"
-    run = cli("eval", "--quick", "--quiet", "--json", str(out))
+    run = cli("eval", "--quick", "--quiet", "--json", out)
     assert run.returncode == 0, run.stderr
     assert "eye-hand (cm)" in run.stdout and "paper median" in run.stdout
     res = json.loads(out.read_text())
@@ -41,10 +34,11 @@ def test_quick_eval_writes_every_key(tmp_path):
     assert res["seconds"]["total"] < 180  # --quick is for first contact
 
 
+@pytest.mark.slow
 def test_eval_free_workspace_with_the_local_readout(tmp_path):
     out = tmp_path / "free.json"
     run = cli("eval", "--quick", "--quiet", "--stage", "eye-hand", "--workspace", "free",
-              "--method", "local", "--trials", "30", "--seed", "3", "--json", str(out))
+              "--method", "local", "--trials", "30", "--seed", "3", "--json", out)
     assert run.returncode == 0, run.stderr
     res = json.loads(out.read_text())
     assert (res["workspace"], res["method"], res["seeds"]) == ("free", "local", [3])

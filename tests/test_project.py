@@ -1,10 +1,6 @@
 """The project's promises to a new user: the README's commands, CI, and the CLI entry point."""
 
-import subprocess
-import sys
-from pathlib import Path
-
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import ROOT, cli
 
 
 def readme_commands():
@@ -27,8 +23,6 @@ def test_ci_runs_exactly_the_readme_test_command():
 
 
 def test_console_script_help():
-    exe = Path(sys.executable).parent / "nico-life"
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "nico_life"]
-    out = subprocess.run(cmd + ["--help"], capture_output=True, text=True, timeout=120)
+    out = cli("--help", timeout=120)
     assert out.returncode == 0, out.stderr
     assert "NICO" in out.stdout

@@ -15,13 +15,15 @@ from nico_life.hebbian import Association
 from nico_life.store import (SCHEMA_VERSION, ExperienceBuffer, ExperienceLayout, MemoryStore,
                              StoreError, digest_of, stats)
 
-WORKER = Path(__file__).with_name("store_worker.py")
+from conftest import TESTS, helper_env
+
+WORKER = TESTS / "store_worker.py"
 
 
 def worker(db, steps, seed=3):
-    env = dict(os.environ, PYTHONPATH=str(WORKER.parent) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     return subprocess.Popen([sys.executable, str(WORKER), str(db), str(steps), str(seed)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=helper_env())
 
 
 def build(rng, n=2000):
@@ -158,6 +160,7 @@ def test_readers_never_block_the_writer_nor_see_half_a_checkpoint(tmp_path):
     assert max(durations) < 2.0
 
 
+@pytest.mark.slow
 def test_killed_at_random_moments_resumes_exactly(tmp_path):
     steps = 1500
     ref = worker(tmp_path / "ref.db", steps)

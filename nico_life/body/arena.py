@@ -13,7 +13,8 @@ from nico_life.body.entity import EYE_HEIGHT, EYE_WIDTH, NicoEntity
 __all__ = ["Arena", "BALL_RADIUS_M", "SEAT_TOP_Z", "TABLE_TOP_Z"]
 
 BALL_RADIUS_M = 0.025
-# r_shoulder_z sits 0.749 m above the torso origin and 0.344 m above the seat (NICO.md)
+# NICO sits on a 25 cm cuboid (as in the paper); r_shoulder_z's anchor is 0.749 m above the torso
+# origin (URDF) and 0.344 m above the seat (the robot's seated dimensions)
 SEAT_TOP_Z = 0.749 - 0.344
 SEAT_HEIGHT = 0.25
 FLOOR_Z = SEAT_TOP_Z - SEAT_HEIGHT

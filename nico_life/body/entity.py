@@ -18,7 +18,9 @@ from nico_life.body.kinematics import (GRASP_IN_PALM, HEAD, JOINTS, RIGHT_ARM, R
 __all__ = ["NicoEntity", "EYE_FOVY_DEG", "EYE_WIDTH", "EYE_HEIGHT"]
 
 EYE_WIDTH, EYE_HEIGHT = 640, 480
-EYE_FOVY_DEG = 47.0  # 60 degrees across the wider side at 4:3 (NICO.md)
+# the eye's field of view is not documented for the hardware; the simulator the paper used
+# defaults to 60 degrees across the wider side, 47 degrees vertical at 4:3
+EYE_FOVY_DEG = 47.0
 
 WHITE = (0.92, 0.92, 0.90, 1.0)
 GREY = (0.45, 0.47, 0.50, 1.0)

@@ -51,10 +51,11 @@ RIGHT_ARM = ("r_shoulder_z", "r_shoulder_y", "r_arm_x", "r_elbow_y")
 
 # The head frame (head:21) sits on the pitch axis 2.3 cm left of the head's midline (the head's
 # centre of mass is at y = -0.0238 there); the right eye is 3.5 cm right of the midline, and
-# forward/up of the pitch axis by NICO.md's estimate.
+# 7 cm forward of and 8 cm above the pitch axis (an estimate from the CAD drawings, +-1.5 cm;
+# the eye holes are 70 mm apart).
 RIGHT_EYE_IN_HEAD = (0.07, -0.023 - 0.035, 0.08)
 # The grasp point: in the open palm, on the thumb's side, 4.7 cm past the r_wrist_x axis (where a
-# 5 cm ball sits when the hand would close on it; NICO.md asks for 4-5 cm).
+# 5 cm ball sits when the hand would close on it: 4-5 cm past the wrist, in the palm).
 GRASP_IN_PALM = (-0.018, 0.025, -0.035)
 
 # point name -> (frame of the joint it hangs from, offset in that frame, metres)
