@@ -59,33 +59,47 @@ def main() -> None:
     cached_s = np.median([startup_seconds(None) for _ in range(3)])
     print(f"jit compile (empty cache, fresh process): {compile_s:.2f} s")
     print(f"start-up with the on-disk cache:          {cached_s:.2f} s (median of 3)")
-
-    import numba
-
-    from nico_life.gwr import GWR, GWRParams
-    from nico_life.hebbian import Association
-
     rng = np.random.default_rng(0)
-    # --- training a 3-D map that already holds 6000 neurons
-    m = GWR(3, GWRParams(0.5, 0.7), rng=np.random.default_rng(1))
+    m = training_rate(rng, args.runs)
+    batch_bmu(m, rng, args.runs)
+    map_memory(rng)
+    paper_arm_job()
+
+
+def full_map(dim: int, params, rng, seed: int):
+    from nico_life.gwr import GWR
+
+    m = GWR(dim, params, rng=np.random.default_rng(seed))
     while m.n_neurons < 6000:
-        m.fit(rng.uniform(0, 60, (100_000, 3)), epochs=1)
+        m.fit(rng.uniform(0, 60, (100_000, dim)), epochs=1)
+    return m
+
+
+def training_rate(rng, runs: int):
+    """Training a 3-D map that already holds 6000 neurons; returns the map."""
+    from nico_life.gwr import GWRParams
+
+    m = full_map(3, GWRParams(0.5, 0.7), rng, 1)
     rates = []
-    for _ in range(args.runs):
+    for _ in range(runs):
         X = rng.uniform(0, 60, (200_000, 3))
         t = time.perf_counter()
         m.fit(X, epochs=1)
         rates.append(len(X) / (time.perf_counter() - t))
     print(f"train 3-D map at {m.n_neurons} neurons:       {np.median(rates):,.0f} samples/s "
-          f"(median of {args.runs}; target >= 150,000)")
+          f"(median of {runs}; target >= 150,000)")
+    return m
 
-    # --- batch BMU
+
+def batch_bmu(m, rng, runs: int) -> None:
+    import numba
+
     Q = rng.uniform(0, 60, (10_000, 3))
     m.bmu(Q)
     for threads in sorted({1, numba.config.NUMBA_NUM_THREADS}):
         numba.set_num_threads(threads)
         times = []
-        for _ in range(max(7, args.runs)):
+        for _ in range(max(7, runs)):
             t = time.perf_counter()
             m.bmu(Q)
             times.append(time.perf_counter() - t)
@@ -93,15 +107,22 @@ def main() -> None:
               f"{1e3 * np.median(times):.2f} ms (median; target <= 5 ms)")
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
 
-    # --- memory of a 6000-neuron 4-D map with its edges
-    m4 = GWR(4, GWRParams(0.1, 0.5), rng=np.random.default_rng(2))
-    while m4.n_neurons < 6000:
-        m4.fit(rng.uniform(0, 60, (100_000, 4)), epochs=1)
+
+def map_memory(rng) -> None:
+    """Memory of a 6000-neuron 4-D map with its edges."""
+    from nico_life.gwr import GWRParams
+
+    m4 = full_map(4, GWRParams(0.1, 0.5), rng, 2)
     m4.drain_changes()  # as after a checkpoint: the journal holds nothing
     print(f"memory of a {m4.n_neurons}-neuron 4-D map with {len(m4.edges)} edges: "
           f"{m4.nbytes() / 1e6:.2f} MB (target <= 4 MB)")
 
-    # --- the paper-sized job: the arm stage's two maps and their links
+
+def paper_arm_job() -> None:
+    """The paper-sized job: the arm stage's two maps and their links."""
+    from nico_life.gwr import GWR, GWRParams
+    from nico_life.hebbian import Association
+
     hand, joints = arm_babbling(np.random.default_rng(3))
     t0 = time.perf_counter()
     sensory = GWR(3, GWRParams(0.5, 0.7), rng=np.random.default_rng(4)).fit(hand)

@@ -90,19 +90,12 @@ experience_capacity: 5000
     return (sizes[steps] - sizes[first]) * 1000 / (steps - first), sizes[first], sizes[steps]
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--runs", type=int, default=5)
-    ap.add_argument("--steps", type=int, default=400, help="agent steps for the growth figure "
-                    "(0 skips it)")
-    args = ap.parse_args()
-    rng = np.random.default_rng(0)
-    skills, pairs = paper_memory(rng)
-    print("memory: " + skills.describe() + "; links "
-          + ", ".join(f"{n} {a.n_links}" for n, a in skills.associations().items()))
+def checkpoint_times(skills: Repertoire, pairs: dict, rng, runs: int):
+    """Per run: a full snapshot, incremental checkpoints after 100 and 20 samples per map, and a
+    load; their times and rows."""
     full_t, full_rows, inc_t, inc_rows, tot_t, tot_rows, load_t = [], [], [], [], [], [], []
     with tempfile.TemporaryDirectory() as d:
-        for r in range(args.runs):
+        for r in range(runs):
             fresh = copy_of(skills, rng)
             db = Path(d) / f"m{r}.db"
             with MemoryStore.create(db, scenario="bench", seed=0) as st:
@@ -130,6 +123,21 @@ def main() -> None:
                     st.load_association(link.name, into=link.assoc)
             load_t.append(time.perf_counter() - t)
             assert loaded.describe() == fresh.describe()
+    return full_t, full_rows, inc_t, inc_rows, tot_t, tot_rows, load_t
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--steps", type=int, default=400, help="agent steps for the growth figure "
+                    "(0 skips it)")
+    args = ap.parse_args()
+    rng = np.random.default_rng(0)
+    skills, pairs = paper_memory(rng)
+    print("memory: " + skills.describe() + "; links "
+          + ", ".join(f"{n} {a.n_links}" for n, a in skills.associations().items()))
+    full_t, full_rows, inc_t, inc_rows, tot_t, tot_rows, load_t = checkpoint_times(skills, pairs, rng,
+                                                                                args.runs)
     ft, it = np.median(full_t), np.median(inc_t)
     print(f"full snapshot: {1e3 * ft:.1f} ms, {int(np.median(full_rows)):,} rows (median of {args.runs})")
     print(f"incremental checkpoint after 100 samples per map: {1e3 * it:.1f} ms, "

@@ -14,13 +14,12 @@ import numpy as np
 
 from nico_life.body import HEAD, RIGHT_ARM, NicoBody
 from nico_life.body.entity import EYE_FOVY_DEG
-from nico_life.skills.base import World
+from nico_life.skills.base import World, check_method
 from nico_life.skills.curriculum import curriculum
 from nico_life.skills.eye_hand import SUCCESS_CM
 from nico_life.skills.gaze import BALL_DEPTH_CM, MAX_CHANGE_DEG
 from nico_life.skills.perception import CENTRE_PX, Eye
 from nico_life.skills.repertoire import Repertoire
-from nico_life.skills.readout import check_method
 from nico_life.skills.workspace import WORKSPACES, joint_bounds, sample_arm_configs
 from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH, pinhole_project
 

@@ -218,6 +218,27 @@ BABBLE = ("gaze", "arm", "eye_hand")
 def parse_scenario(text: str, *, source: str = "<scenario>") -> Scenario:
     """Validate scenario text; raise :class:`ScenarioError` listing every problem."""
     ck = _Checker(source)
+    root = _compose(text, source)
+    top = ck.mapping(root, "", TOP)
+    for key in ("name", "seed", "steps"):
+        if key not in top and isinstance(root, yaml.MappingNode):
+            ck.error(root, key, "required" + (" (null runs until stopped)" if key == "steps" else ""))
+    values = _top_values(ck, top)
+    if "bootstrap" in top:
+        for key, (_, v) in ck.mapping(top["bootstrap"][1], "bootstrap", BOOTSTRAP).items():
+            values[key] = ck.integer(v, f"bootstrap.{key}", minimum=1)
+    if "schedule" in top:
+        values.update(_schedule_values(ck, top["schedule"][1]))
+    events = _events(ck, top["events"][1], values.get("steps")) if "events" in top else []
+    if ck.problems:
+        raise ScenarioError(ck.problems)
+    values = {k: v for k, v in values.items() if v is not None or k == "steps"}
+    return Scenario(**values, events=tuple(sorted(events, key=lambda e: e.at)), text=text,
+                    source=source)
+
+
+def _compose(text: str, source: str):
+    """The YAML node tree of ``text``: plain YAML only, never empty."""
     try:
         root = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.YAMLError as exc:
@@ -230,57 +251,45 @@ def parse_scenario(text: str, *, source: str = "<scenario>") -> Scenario:
     if tags:  # e.g. !!python/object: safe loading would refuse it; say so plainly
         raise ScenarioError([f"{source}:{n.start_mark.line + 1}: (yaml): tag {n.tag!r} is not "
                              "allowed; scenario files are plain YAML" for n in tags])
-    top = ck.mapping(root, "", TOP)
+    return root
+
+
+def _top_values(ck: _Checker, top: dict) -> dict[str, Any]:
+    checks = {
+        "name": lambda n: ck.text(n, "name"),
+        "seed": lambda n: ck.integer(n, "seed", minimum=0),
+        "steps": lambda n: ck.integer(n, "steps", minimum=1, allow_null=True),
+        "checkpoint_every": lambda n: ck.integer(n, "checkpoint_every", minimum=1),
+        "experience_capacity": lambda n: ck.integer(n, "experience_capacity", minimum=1),
+        "workspace": lambda n: ck.choice(n, "workspace", WORKSPACES),
+        "method": lambda n: ck.choice(n, "method", METHODS),
+    }
+    return {key: check(top[key][1]) for key, check in checks.items() if key in top}
+
+
+def _schedule_values(ck: _Checker, node) -> dict[str, Any]:
+    sched = ck.mapping(node, "schedule", SCHEDULE)
     values: dict[str, Any] = {}
-    for key in ("name", "seed", "steps"):
-        if key not in top and isinstance(root, yaml.MappingNode):
-            ck.error(root, key, "required" + (" (null runs until stopped)" if key == "steps" else ""))
-    if "name" in top:
-        values["name"] = ck.text(top["name"][1], "name")
-    if "seed" in top:
-        values["seed"] = ck.integer(top["seed"][1], "seed", minimum=0)
-    if "steps" in top:
-        values["steps"] = ck.integer(top["steps"][1], "steps", minimum=1, allow_null=True)
-    if "checkpoint_every" in top:
-        values["checkpoint_every"] = ck.integer(top["checkpoint_every"][1], "checkpoint_every", minimum=1)
-    if "experience_capacity" in top:
-        values["experience_capacity"] = ck.integer(top["experience_capacity"][1],
-                                                   "experience_capacity", minimum=1)
-    if "workspace" in top:
-        values["workspace"] = ck.choice(top["workspace"][1], "workspace", WORKSPACES)
-    if "method" in top:
-        values["method"] = ck.choice(top["method"][1], "method", METHODS)
-    if "bootstrap" in top:
-        for key, (_, v) in ck.mapping(top["bootstrap"][1], "bootstrap", BOOTSTRAP).items():
-            values[key] = ck.integer(v, f"bootstrap.{key}", minimum=1)
-    if "schedule" in top:
-        sched = ck.mapping(top["schedule"][1], "schedule", SCHEDULE)
-        if "babble" in sched:
-            for key, (_, v) in ck.mapping(sched["babble"][1], "schedule.babble", BABBLE).items():
-                values[f"babble_{key}"] = ck.integer(v, f"schedule.babble.{key}", minimum=0)
-        if "replay_epochs" in sched:
-            values["replay_epochs"] = ck.integer(sched["replay_epochs"][1], "schedule.replay_epochs",
-                                                 minimum=0)
-        if "reach_attempts" in sched:
-            values["reach_attempts"] = ck.integer(sched["reach_attempts"][1],
-                                                  "schedule.reach_attempts", minimum=1)
-    events: list[Event] = []
-    if "events" in top:
-        node = top["events"][1]
-        if _is_null(node):
-            pass
-        elif not isinstance(node, yaml.SequenceNode):
-            ck.error(node, "events", f"expected a list of events, got {_describe(node)}")
-        else:
-            for i, item in enumerate(node.value):
-                ev = _event(ck, item, f"events[{i}]", values.get("steps"))
-                if ev is not None:
-                    events.append(ev)
-    if ck.problems:
-        raise ScenarioError(ck.problems)
-    values = {k: v for k, v in values.items() if v is not None or k == "steps"}
-    return Scenario(**values, events=tuple(sorted(events, key=lambda e: e.at)), text=text,
-                    source=source)
+    if "babble" in sched:
+        for key, (_, v) in ck.mapping(sched["babble"][1], "schedule.babble", BABBLE).items():
+            values[f"babble_{key}"] = ck.integer(v, f"schedule.babble.{key}", minimum=0)
+    if "replay_epochs" in sched:
+        values["replay_epochs"] = ck.integer(sched["replay_epochs"][1], "schedule.replay_epochs",
+                                             minimum=0)
+    if "reach_attempts" in sched:
+        values["reach_attempts"] = ck.integer(sched["reach_attempts"][1],
+                                              "schedule.reach_attempts", minimum=1)
+    return values
+
+
+def _events(ck: _Checker, node, steps: int | None) -> list[Event]:
+    if _is_null(node):
+        return []
+    if not isinstance(node, yaml.SequenceNode):
+        ck.error(node, "events", f"expected a list of events, got {_describe(node)}")
+        return []
+    events = [_event(ck, item, f"events[{i}]", steps) for i, item in enumerate(node.value)]
+    return [e for e in events if e is not None]
 
 
 def _event(ck: _Checker, node, where: str, steps: int | None) -> Event | None:
@@ -299,65 +308,61 @@ def _event(ck: _Checker, node, where: str, steps: int | None) -> Event | None:
         ck.error(fields["at"][1], f"{where}.at", f"step {at} is after the last step ({steps - 1})")
         at = None
     kind = kinds[0]
-    body = fields[kind][1]
-    w = f"{where}.{kind}"
-    args: dict[str, Any] = {}
-    if kind == "lock_joint":
-        f = ck.mapping(body, w, ("joint", "angle_deg"))
-        for key in ("joint", "angle_deg"):
-            if key not in f and f is not None and isinstance(body, yaml.MappingNode):
-                ck.error(body, f"{w}.{key}", "required")
-        joint = ck.choice(f["joint"][1], f"{w}.joint", MOVABLE_JOINTS) if "joint" in f else None
-        angle = ck.number(f["angle_deg"][1], f"{w}.angle_deg") if "angle_deg" in f else None
-        if joint and angle is not None:
-            spec = JOINTS[joint]
-            if not spec.lower_deg <= angle <= spec.upper_deg:
-                ck.error(f["angle_deg"][1], f"{w}.angle_deg", f"{angle} degrees is outside "
-                         f"{joint}'s range [{spec.lower_deg}, {spec.upper_deg}]")
-                angle = None
-        if joint is None or angle is None:
+    args = _EVENT_ARGS[kind](ck, fields[kind][1], f"{where}.{kind}")
+    return None if at is None or args is None else Event(at, kind, args)
+
+
+def _fields(ck: _Checker, body, where: str, keys: tuple[str, ...]) -> dict[str, Any]:
+    """{key: value node} of an event's mapping, each missing key reported as required."""
+    found = ck.mapping(body, where, keys)
+    for key in keys:
+        if key not in found and isinstance(body, yaml.MappingNode):
+            ck.error(body, f"{where}.{key}", "required")
+    return {k: v for k, (_, v) in found.items()}
+
+
+def _lock_joint(ck: _Checker, body, w: str) -> dict | None:
+    f = _fields(ck, body, w, ("joint", "angle_deg"))
+    joint = ck.choice(f["joint"], f"{w}.joint", MOVABLE_JOINTS) if "joint" in f else None
+    angle = ck.number(f["angle_deg"], f"{w}.angle_deg") if "angle_deg" in f else None
+    if joint and angle is not None:
+        spec = JOINTS[joint]
+        if not spec.lower_deg <= angle <= spec.upper_deg:
+            ck.error(f["angle_deg"], f"{w}.angle_deg", f"{angle} degrees is outside "
+                     f"{joint}'s range [{spec.lower_deg}, {spec.upper_deg}]")
             return None
-        args = {"joint": joint, "angle_deg": angle}
-    elif kind == "unlock_joint":
-        f = ck.mapping(body, w, ("joint",))
-        if "joint" not in f:
-            if isinstance(body, yaml.MappingNode):
-                ck.error(body, f"{w}.joint", "required")
-            return None
-        joint = ck.choice(f["joint"][1], f"{w}.joint", MOVABLE_JOINTS)
-        if joint is None:
-            return None
-        args = {"joint": joint}
-    elif kind == "target_region":
-        f = ck.mapping(body, w, ("center_cm", "radius_cm"))
-        center = None
-        if "center_cm" in f:
-            c = f["center_cm"][1]
-            if not isinstance(c, yaml.SequenceNode) or len(c.value) != 3:
-                ck.error(c, f"{w}.center_cm", f"expected [x, y, z] in cm, got {_describe(c)}")
-            else:
-                center = [ck.number(v, f"{w}.center_cm[{i}]") for i, v in enumerate(c.value)]
-                center = None if None in center else center
-        elif isinstance(body, yaml.MappingNode):
-            ck.error(body, f"{w}.center_cm", "required")
-        radius = ck.number(f["radius_cm"][1], f"{w}.radius_cm", positive=True) if "radius_cm" in f \
-            else None
-        if "radius_cm" not in f and isinstance(body, yaml.MappingNode):
-            ck.error(body, f"{w}.radius_cm", "required")
-        if center is None or radius is None:
-            return None
-        args = {"center_cm": center, "radius_cm": radius}
-    elif kind == "sensor_noise":
-        f = ck.mapping(body, w, ("pixels",))
-        if "pixels" not in f:
-            if isinstance(body, yaml.MappingNode):
-                ck.error(body, f"{w}.pixels", "required")
-            return None
-        px = ck.number(f["pixels"][1], f"{w}.pixels", minimum=0.0)
-        if px is None:
-            return None
-        args = {"pixels": px}
-    return None if at is None else Event(at, kind, args)
+    return None if joint is None or angle is None else {"joint": joint, "angle_deg": angle}
+
+
+def _unlock_joint(ck: _Checker, body, w: str) -> dict | None:
+    f = _fields(ck, body, w, ("joint",))
+    joint = ck.choice(f["joint"], f"{w}.joint", MOVABLE_JOINTS) if "joint" in f else None
+    return None if joint is None else {"joint": joint}
+
+
+def _target_region(ck: _Checker, body, w: str) -> dict | None:
+    f = _fields(ck, body, w, ("center_cm", "radius_cm"))
+    center = None
+    if "center_cm" in f:
+        c = f["center_cm"]
+        if not isinstance(c, yaml.SequenceNode) or len(c.value) != 3:
+            ck.error(c, f"{w}.center_cm", f"expected [x, y, z] in cm, got {_describe(c)}")
+        else:
+            center = [ck.number(v, f"{w}.center_cm[{i}]") for i, v in enumerate(c.value)]
+            center = None if None in center else center
+    radius = ck.number(f["radius_cm"], f"{w}.radius_cm", positive=True) if "radius_cm" in f else None
+    return None if center is None or radius is None else {"center_cm": center, "radius_cm": radius}
+
+
+def _sensor_noise(ck: _Checker, body, w: str) -> dict | None:
+    f = _fields(ck, body, w, ("pixels",))
+    px = ck.number(f["pixels"], f"{w}.pixels", minimum=0.0) if "pixels" in f else None
+    return None if px is None else {"pixels": px}
+
+
+# each event kind's arguments: (checker, YAML node, where) -> args, or None after reporting
+_EVENT_ARGS = {"lock_joint": _lock_joint, "unlock_joint": _unlock_joint,
+               "target_region": _target_region, "sensor_noise": _sensor_noise}
 
 
 def load_scenario(path) -> Scenario:

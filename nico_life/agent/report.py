@@ -113,8 +113,21 @@ def write_plots(path, out_dir) -> list[Path]:
         arm_map = st.restore_map("arm_sensory", rng=rng) if "arm_sensory" in st.map_names() else None
         arm_hands = st.restore_experience("arm", rng=rng).field("hand_cm") if arm_map is not None \
             else None
+    figures = [("reaching.png", _reaching(plt, attempts, events)),
+               ("neurons.png", _neurons(plt, neurons))]
+    if arm_map is not None:
+        figures.append(("figure3_arm_map.png", _arm_map(plt, arm_map.weights, arm_hands)))
     written = []
+    for name, fig in figures:
+        fig.tight_layout()
+        written.append(out_dir / name)
+        fig.savefig(written[-1], dpi=110)
+        plt.close(fig)
+    return written
 
+
+def _reaching(plt, attempts: np.ndarray, events: list):
+    """Success and median error over steps (rolling windows), the events marked."""
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
     if len(attempts):
         steps, errs = attempts[:, 0], attempts[:, 1]
@@ -132,11 +145,10 @@ def write_plots(path, out_dir) -> list[Path]:
     a1.set_ylabel("success within 3 cm (%)")
     a2.set_ylabel("median error (cm)")
     a2.set_xlabel("step")
-    fig.tight_layout()
-    written.append(out_dir / "reaching.png")
-    fig.savefig(written[-1], dpi=110)
-    plt.close(fig)
+    return fig
 
+
+def _neurons(plt, neurons: dict):
     fig, ax = plt.subplots(figsize=(9, 4))
     for name, rows in sorted(neurons.items()):
         s, v = np.array(rows).T
@@ -144,25 +156,19 @@ def write_plots(path, out_dir) -> list[Path]:
     ax.set_xlabel("step")
     ax.set_ylabel("neurons")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    written.append(out_dir / "neurons.png")
-    fig.savefig(written[-1], dpi=110)
-    plt.close(fig)
+    return fig
 
-    if arm_map is not None:
-        fig, axes = plt.subplots(1, 2, figsize=(10, 4.5))
-        W = arm_map.weights
-        for ax, (i, j, xl, yl) in zip(axes, ((0, 1, "x (cm)", "y (cm)"), (0, 2, "x (cm)", "z (cm)"))):
-            if arm_hands is not None and len(arm_hands):
-                ax.scatter(arm_hands[:, i], arm_hands[:, j], s=1, c="0.7", label="samples")
-            ax.scatter(W[:, i], W[:, j], s=2, c="tab:blue", label="neurons")
-            ax.set_xlabel(xl)
-            ax.set_ylabel(yl)
-            ax.set_aspect("equal", adjustable="datalim")
-        axes[0].legend(fontsize=8, markerscale=4)
-        fig.suptitle(f"arm: hand-position map ({len(W)} neurons) over its sensorimotor samples")
-        fig.tight_layout()
-        written.append(out_dir / "figure3_arm_map.png")
-        fig.savefig(written[-1], dpi=110)
-        plt.close(fig)
-    return written
+
+def _arm_map(plt, W: np.ndarray, hands: np.ndarray | None):
+    """The paper's Figure 3: the hand-position map's neurons over the remembered hand positions."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.5))
+    for ax, (i, j, xl, yl) in zip(axes, ((0, 1, "x (cm)", "y (cm)"), (0, 2, "x (cm)", "z (cm)"))):
+        if hands is not None and len(hands):
+            ax.scatter(hands[:, i], hands[:, j], s=1, c="0.7", label="samples")
+        ax.scatter(W[:, i], W[:, j], s=2, c="tab:blue", label="neurons")
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
+        ax.set_aspect("equal", adjustable="datalim")
+    axes[0].legend(fontsize=8, markerscale=4)
+    fig.suptitle(f"arm: hand-position map ({len(W)} neurons) over its sensorimotor samples")
+    return fig

@@ -55,8 +55,7 @@ def eval_command(
 
     from nico_life.evaluation import (PAPER_PROTOCOL, QUICK_PROTOCOL, STAGES, evaluate,
                                       format_table)
-    from nico_life.skills.readout import METHODS
-    from nico_life.skills.workspace import WORKSPACES
+    from nico_life.skills.options import METHODS, WORKSPACES
 
     for name, value, allowed in (("--stage", stage, STAGES), ("--workspace", workspace, WORKSPACES),
                                  ("--method", method, METHODS)):

@@ -18,19 +18,16 @@ linked by the association ``arm``.
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
 from nico_life.body import RIGHT_ARM
-from nico_life.gwr import GWR, GWRParams
-from nico_life.hebbian import Association
-from nico_life.skills.base import Collected, Link, Skill, Tick, World
+from nico_life.gwr import GWRParams
+from nico_life.skills.base import Collected, MapPairSkill, Tick, World
 from nico_life.skills.gaze import spread
 from nico_life.skills.health import JointHealth
-from nico_life.skills.readout import LocalInverse, check_method
+from nico_life.skills.readout import LocalInverse
 from nico_life.skills.workspace import joint_bounds
-from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
+from nico_life.store.experience import ExperienceLayout
 
 __all__ = ["ArmSkill", "SENSORY_PARAMS", "MOTOR_PARAMS", "ARM_SAMPLES", "REST_POSE", "arm_angles"]
 
@@ -45,36 +42,23 @@ def arm_angles(body) -> np.ndarray:
     return np.array([a[j] for j in RIGHT_ARM])
 
 
-class ArmSkill(Skill):
-    """Two GWR maps (hand position in cm; joints in degrees) and their Hebbian links.
-
-    Args:
-        rng: the generator every map draws from.
-        epochs: GWR epochs per :meth:`learn`.
-        method: readout, ``paper`` or ``local`` (see :mod:`nico_life.skills.readout`).
-        experience_capacity: samples remembered for the local readout and replay.
-    """
+class ArmSkill(MapPairSkill):
+    """Two GWR maps (hand position in cm; joints in degrees) and their Hebbian links, and the
+    proprioceptive record of which joints obey; arguments as
+    :class:`~nico_life.skills.base.MapPairSkill`'s."""
 
     name = "arm"
     layout = ExperienceLayout(hand_cm=3, arm_deg=4)
+    sensory_field, motor_field = "hand_cm", "arm_deg"
+    sensory_params, motor_params = SENSORY_PARAMS, MOTOR_PARAMS
 
-    def __init__(self, *, rng: np.random.Generator, epochs: int = 40, method: str = "paper",
-                 experience_capacity: int = 50_000):
-        self.sensory = GWR(3, replace(SENSORY_PARAMS, epochs=epochs), rng=rng)
-        self.motor = GWR(4, replace(MOTOR_PARAMS, epochs=epochs), rng=rng)
-        self.assoc = Association(self.sensory, self.motor)
-        self.method = check_method(method)
-        # the local readout corrects from neighbouring samples: keep a bounded reservoir of them
-        self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity, rng=rng)
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
         self.health = JointHealth(RIGHT_ARM)
+        # the local readout corrects from the remembered samples nearest the plan
         self._inverse = LocalInverse(self.assoc, *joint_bounds(RIGHT_ARM), neighbours=12,
-                                     iterations=5, samples=self._samples)
-
-    def maps(self) -> dict[str, GWR]:
-        return {"arm_sensory": self.sensory, "arm_motor": self.motor}
-
-    def links(self) -> tuple[Link, ...]:
-        return (Link("arm", self.assoc, "arm_sensory", "arm_motor"),)
+                                     iterations=5,
+                                     samples=lambda: self.remembered("hand_cm", "arm_deg"))
 
     def get_state(self) -> dict:
         return {"health": self.health.get_state()}
@@ -108,25 +92,6 @@ class ArmSkill(Skill):
             if tick:
                 tick(1)
         return Collected(self.layout.join(hand_cm=H, arm_deg=Q))
-
-    def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
-        """Train both maps on the rows (continuing them), link the pairs, remember the rows."""
-        if len(rows):
-            f = self.fields(rows)
-            self.sensory.fit(f["hand_cm"], epochs)
-            self.motor.fit(f["arm_deg"], epochs)
-            self.assoc.learn(f["hand_cm"], f["arm_deg"])
-            self.memory.add(rows)
-
-    def replay(self, rows: np.ndarray, *, epochs: int) -> None:
-        f = self.fields(rows)
-        self.sensory.fit(f["hand_cm"], epochs)
-        self.motor.fit(f["arm_deg"], epochs)
-
-    def _samples(self) -> tuple[np.ndarray, np.ndarray]:
-        """The remembered (hand positions, joint angles), for the local readout."""
-        f = self.fields(self.memory.rows)
-        return f["hand_cm"], f["arm_deg"]
 
     # -------------------------------------------------------------------------------- control
     def command(self, target_cm: np.ndarray) -> np.ndarray:

@@ -12,20 +12,30 @@ never name one; a map or a link added to a skill is checkpointed, restored and c
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Callable, ClassVar
 
 import numpy as np
 
-from nico_life.gwr import GWR
+from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
+from nico_life.skills.options import METHODS
 from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
+
+
+
+def check_method(method: str) -> str:
+    """``method`` if it names a readout; a ValueError that lists them otherwise."""
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
+    return method
+
 
 if TYPE_CHECKING:  # the simulator is imported by whoever builds a world, not by this module
     from nico_life.body.nico_body import NicoBody
     from nico_life.skills.perception import Eye
 
-__all__ = ["Collected", "Link", "Skill", "Tick", "World"]
+__all__ = ["Collected", "Link", "MapPairSkill", "Skill", "Tick", "World"]
 
 Tick = Callable[[int], None] | None
 
@@ -107,3 +117,62 @@ class Skill(ABC):
     def fields(self, rows: np.ndarray) -> dict[str, np.ndarray]:
         """``rows`` split into this skill's named fields."""
         return self.layout.split(rows)
+
+    def remembered(self, *names: str) -> tuple[np.ndarray, ...]:
+        """The named fields of every remembered row, in the order asked for."""
+        f = self.fields(self.memory.rows)
+        return tuple(f[n] for n in names)
+
+
+class MapPairSkill(Skill):
+    """A skill of one sensory map, one motor map and the link between them (the paper's gaze and
+    arm skills): maps ``<name>_sensory`` and ``<name>_motor``, association ``<name>``.
+
+    Subclasses set ``sensory_field`` and ``motor_field`` (the layout's fields each map learns)
+    and ``sensory_params`` and ``motor_params`` (their GWR parameters).
+
+    Args:
+        rng: the generator every map and the memory draw from.
+        epochs: GWR epochs per :meth:`learn`.
+        method: readout, ``paper`` or ``local`` (see :mod:`nico_life.skills.readout`).
+        experience_capacity: samples remembered (reservoir sampling).
+    """
+
+    sensory_field: ClassVar[str]
+    motor_field: ClassVar[str]
+    sensory_params: ClassVar[GWRParams]
+    motor_params: ClassVar[GWRParams]
+
+    def __init__(self, *, rng: np.random.Generator, epochs: int = 40, method: str = "paper",
+                 experience_capacity: int | None = 50_000):
+        width = dict(self.layout.fields)
+        self.sensory = GWR(width[self.sensory_field], replace(self.sensory_params, epochs=epochs),
+                           rng=rng)
+        self.motor = GWR(width[self.motor_field], replace(self.motor_params, epochs=epochs), rng=rng)
+        self.assoc = Association(self.sensory, self.motor)
+        self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity, rng=rng)
+        self.method = check_method(method)
+
+    def maps(self) -> dict[str, GWR]:
+        return {f"{self.name}_sensory": self.sensory, f"{self.name}_motor": self.motor}
+
+    def links(self) -> tuple[Link, ...]:
+        return (Link(self.name, self.assoc, f"{self.name}_sensory", f"{self.name}_motor"),)
+
+    def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
+        """Train both maps on the rows (continuing them), link the pairs, remember the rows."""
+        if len(rows):
+            S, M = self._pair(rows)
+            self.sensory.fit(S, epochs)
+            self.motor.fit(M, epochs)
+            self.assoc.learn(S, M)
+            self.memory.add(rows)
+
+    def replay(self, rows: np.ndarray, *, epochs: int) -> None:
+        S, M = self._pair(rows)
+        self.sensory.fit(S, epochs)
+        self.motor.fit(M, epochs)
+
+    def _pair(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        f = self.fields(rows)
+        return f[self.sensory_field], f[self.motor_field]

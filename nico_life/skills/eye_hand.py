@@ -30,10 +30,10 @@ from nico_life.body import HEAD, RIGHT_ARM
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
 from nico_life.skills.arm import REST_POSE, ArmSkill, arm_angles
-from nico_life.skills.base import Collected, Link, Skill, Tick, World
+from nico_life.skills.base import Collected, Link, Skill, Tick, World, check_method
 from nico_life.skills.gaze import GazeSkill
 from nico_life.skills.perception import CENTRE_PX
-from nico_life.skills.readout import Blend, check_method
+from nico_life.skills.readout import Blend
 from nico_life.skills.workspace import sample_arm_configs
 from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
 
@@ -88,7 +88,7 @@ class EyeHandSkill(Skill):
         self.method = check_method(method)
         # the local readout regresses on these samples
         self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity, rng=rng)
-        self._blend = Blend(self.assoc, k=12, samples=self._samples)
+        self._blend = Blend(self.assoc, k=12, samples=lambda: self.remembered("head_deg", "hand_cm"))
 
     def maps(self) -> dict[str, GWR]:
         return {"eye_hand_head": self.head}
@@ -135,11 +135,6 @@ class EyeHandSkill(Skill):
     def replay(self, rows: np.ndarray, *, epochs: int) -> None:
         """The head map replays; the arm replays its own memory (which holds these poses)."""
         self.head.fit(self.fields(rows)["head_deg"], epochs)
-
-    def _samples(self) -> tuple[np.ndarray, np.ndarray]:
-        """The remembered (head angles, hand positions), for the local readout."""
-        f = self.fields(self.memory.rows)
-        return f["head_deg"], f["hand_cm"]
 
     def estimate(self, head_deg: np.ndarray) -> np.ndarray:
         """Where the hand should go (cm) for a ball centred at these head angles."""

@@ -20,18 +20,17 @@ h_T 0.3), linked by the association ``gaze``.
 
 from __future__ import annotations
 
-from dataclasses import replace
+from functools import cached_property
 
 import numpy as np
 
 from nico_life.body import HEAD
-from nico_life.gwr import GWR, GWRParams
-from nico_life.hebbian import Association
-from nico_life.skills.base import Collected, Link, Skill, Tick, World
+from nico_life.gwr import GWRParams
+from nico_life.skills.base import Collected, MapPairSkill, Tick, World
 from nico_life.skills.perception import CENTRE_PX
-from nico_life.skills.readout import Blend, check_method
+from nico_life.skills.readout import Blend
 from nico_life.skills.workspace import joint_bounds
-from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
+from nico_life.store.experience import ExperienceLayout
 
 __all__ = ["GazeSkill", "SENSORY_PARAMS", "MOTOR_PARAMS", "GAZE_SAMPLES", "SEARCH_POSES", "spread"]
 
@@ -52,33 +51,18 @@ def spread(total: int, parts: int) -> np.ndarray:
     return per
 
 
-class GazeSkill(Skill):
-    """Two GWR maps (ball centroid in pixels; head change in degrees) and their Hebbian links.
-
-    Args:
-        rng: the generator every map draws from.
-        epochs: GWR epochs per :meth:`learn`.
-        method: readout, ``paper`` or ``local`` (see :mod:`nico_life.skills.readout`).
-        experience_capacity: samples remembered for replay (reservoir sampling).
-    """
+class GazeSkill(MapPairSkill):
+    """Two GWR maps (ball centroid in pixels; head change in degrees) and their Hebbian links;
+    arguments as :class:`~nico_life.skills.base.MapPairSkill`'s."""
 
     name = "gaze"
     layout = ExperienceLayout(ball_px=2, head_change_deg=2)
+    sensory_field, motor_field = "ball_px", "head_change_deg"
+    sensory_params, motor_params = SENSORY_PARAMS, MOTOR_PARAMS
 
-    def __init__(self, *, rng: np.random.Generator, epochs: int = 40, method: str = "paper",
-                 experience_capacity: int = 50_000):
-        self.sensory = GWR(2, replace(SENSORY_PARAMS, epochs=epochs), rng=rng)
-        self.motor = GWR(2, replace(MOTOR_PARAMS, epochs=epochs), rng=rng)
-        self.assoc = Association(self.sensory, self.motor)
-        self.method = check_method(method)
-        self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity, rng=rng)
-        self._blend = Blend(self.assoc)
-
-    def maps(self) -> dict[str, GWR]:
-        return {"gaze_sensory": self.sensory, "gaze_motor": self.motor}
-
-    def links(self) -> tuple[Link, ...]:
-        return (Link("gaze", self.assoc, "gaze_sensory", "gaze_motor"),)
+    @cached_property
+    def _blend(self) -> Blend:
+        return Blend(self.assoc)
 
     # ------------------------------------------------------------------------------- babbling
     def collect(self, world: World, iterations: int, *, samples: int | None = None,
@@ -110,20 +94,6 @@ class GazeSkill(Skill):
             if tick:
                 tick(1)
         return Collected(self.layout.join(ball_px=S, head_change_deg=M))
-
-    def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
-        """Train both maps on the rows (continuing them), link the pairs, remember the rows."""
-        if len(rows):
-            f = self.fields(rows)
-            self.sensory.fit(f["ball_px"], epochs)
-            self.motor.fit(f["head_change_deg"], epochs)
-            self.assoc.learn(f["ball_px"], f["head_change_deg"])
-            self.memory.add(rows)
-
-    def replay(self, rows: np.ndarray, *, epochs: int) -> None:
-        f = self.fields(rows)
-        self.sensory.fit(f["ball_px"], epochs)
-        self.motor.fit(f["head_change_deg"], epochs)
 
     # -------------------------------------------------------------------------------- control
     def command(self, s: np.ndarray) -> np.ndarray:

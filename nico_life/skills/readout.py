@@ -17,15 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from nico_life.hebbian import Association
-from nico_life.skills.options import METHODS
 
-__all__ = ["METHODS", "Blend", "LocalInverse", "check_method"]
-
-
-def check_method(method: str) -> str:
-    if method not in METHODS:
-        raise ValueError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
-    return method
+__all__ = ["Blend", "LocalInverse"]
 
 
 def _link_means(assoc: Association, *, forward: bool):
@@ -44,6 +37,32 @@ def _link_means(assoc: Association, *, forward: bool):
     return ids, total / norm[:, None]
 
 
+class _Source:
+    """Where a local readout takes its (sensory, motor) pairs from: the remembered samples when
+    there are some, otherwise the linked neurons of one side (``forward``: the sensory ones),
+    each paired with the link-weighted mean of the other side's vectors; rebuilt only when the
+    association changed."""
+
+    def __init__(self, assoc: Association, samples, *, forward: bool):
+        self.assoc = assoc
+        self.samples = samples  # callable -> (sensory, motor) rows of raw experience, or None
+        self.forward = forward
+        self._version = None
+        self._pairs = (np.zeros((0, 1)), np.zeros((0, 1)))
+
+    def __call__(self) -> tuple[np.ndarray, np.ndarray]:
+        if self.samples is not None:
+            inputs, outputs = self.samples()
+            if len(inputs):
+                return inputs, outputs
+        if self._version != self.assoc.version:
+            ids, means = _link_means(self.assoc, forward=self.forward)
+            own = (self.assoc.sensory if self.forward else self.assoc.motor).weights_of(ids)
+            self._pairs = (own, means) if self.forward else (means, own)
+            self._version = self.assoc.version
+        return self._pairs
+
+
 class Blend:
     """Locally weighted linear regression over the k nearest linked sensory neurons, each standing
     for the link-weighted mean of its motor vectors (a one-to-one mapping's interpolating readout);
@@ -53,20 +72,10 @@ class Blend:
     def __init__(self, assoc: Association, *, k: int | None = None, samples=None):
         self.assoc = assoc
         self.k = k
-        self.samples = samples  # callable -> (inputs, outputs) of raw experience, or None
-        self._version = None
+        self._source = _Source(assoc, samples, forward=True)
 
     def _refresh(self) -> None:
-        if self.samples is not None:
-            points, values = self.samples()
-            if len(points):
-                self._points, self._means = points, values
-                self._version = None
-                return
-        if self._version != self.assoc.version:  # no samples yet: the neurons stand in
-            ids, self._means = _link_means(self.assoc, forward=True)
-            self._points = self.assoc.sensory.weights_of(ids)
-            self._version = self.assoc.version
+        self._points, self._means = self._source()
 
     def __call__(self, X) -> np.ndarray:
         self._refresh()
@@ -107,17 +116,11 @@ class LocalInverse:
         self.upper = np.asarray(upper, np.float64)
         self.neighbours = neighbours
         self.iterations = iterations
-        self.samples = samples  # callable -> (hands, joints) of the experience, or None
-        self._version = None
+        # the local fits are around joint vectors: the motor neurons stand in for samples
+        self._source = _Source(assoc, samples, forward=False)
 
     def _refresh(self) -> None:
-        if self.samples is not None:
-            self._hands, self._joints = self.samples()
-            return
-        if self._version != self.assoc.version:
-            ids, self._hands = _link_means(self.assoc, forward=False)
-            self._joints = self.assoc.motor.weights_of(ids)
-            self._version = self.assoc.version
+        self._hands, self._joints = self._source()
 
     def __call__(self, targets, *, fixed: dict[int, float] | None = None) -> np.ndarray:
         """Joint vectors for the target hand positions.

@@ -12,9 +12,8 @@ from __future__ import annotations
 import json
 import sqlite3
 import time
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from nico_life.gwr import GWR
 from nico_life.hebbian import Association
@@ -29,18 +28,9 @@ from nico_life.store.map_rows import MapRows
 __all__ = ["CheckpointInfo", "Checkpointer"]
 
 
-@dataclass(frozen=True)
-class CheckpointInfo:
-    step: int
-    rows_written: int
-    seconds: float
-
-
-@dataclass
-class _Link:
-    assoc: Association
-    sensory: str
-    motor: str
+# what a checkpoint wrote: the step, the rows, the seconds it took
+CheckpointInfo = NamedTuple("CheckpointInfo", [("step", int), ("rows_written", int),
+                                               ("seconds", float)])
 
 
 class Checkpointer:
@@ -54,7 +44,7 @@ class Checkpointer:
     def __init__(self, conn: sqlite3.Connection, path: Path):
         self.conn, self.path = conn, path
         self.maps: dict[str, GWR] = {}
-        self.links: dict[str, _Link] = {}
+        self.links: dict[str, tuple[Association, str, str]] = {}  # name -> (it, sensory, motor)
         self.experience: dict[str, ExperienceBuffer] = {}
         self._metrics: list[tuple[int, str, float]] = []
         self._events: list[tuple[int, str, str]] = []
@@ -68,7 +58,7 @@ class Checkpointer:
         self._events.append((int(step), kind, json.dumps(args, sort_keys=True)))
 
     def track_link(self, name: str, assoc: Association, sensory: str, motor: str) -> None:
-        self.links[name] = _Link(assoc, sensory, motor)
+        self.links[name] = (assoc, sensory, motor)
 
     def checkpoint(self, step: int, state: dict[str, Any]) -> CheckpointInfo:
         """Write everything that changed since the last good checkpoint, in one transaction.
@@ -82,8 +72,8 @@ class Checkpointer:
         t0 = time.perf_counter()
         maps = {n: (g.snapshot() if n in self._whole else g.drain_changes(), n in self._whole)
                 for n, g in self.maps.items()}
-        links = {n: (k.assoc.snapshot() if n in self._whole else k.assoc.drain_changes(),
-                     n in self._whole) for n, k in self.links.items()}
+        links = {n: (a.snapshot() if n in self._whole else a.drain_changes(), n in self._whole)
+                 for n, (a, _, _) in self.links.items()}
         exp = {n: b.drain_changes() for n, b in self.experience.items()}
         try:
             rows = self._transaction(step, state, maps, links, exp, t0)
@@ -107,8 +97,8 @@ class Checkpointer:
         c.execute("BEGIN IMMEDIATE")
         for name, gwr in self.maps.items():  # registration is part of the first checkpoint
             map_rows.register(name, gwr)
-        for name, k in self.links.items():
-            link_rows.register(name, k.assoc, sensory=k.sensory, motor=k.motor)
+        for name, (assoc, sensory, motor) in self.links.items():
+            link_rows.register(name, assoc, sensory=sensory, motor=motor)
         for name, buf in self.experience.items():
             exp_rows.register(name, buf)
         rows = 0

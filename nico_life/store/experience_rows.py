@@ -4,13 +4,13 @@
 from __future__ import annotations
 
 import json
-import sqlite3
 from dataclasses import dataclass
 
 import numpy as np
 
 from nico_life.store.codec import f8, f8_rows
 from nico_life.store.experience import ExperienceBuffer, ExperienceChanges, ExperienceLayout
+from nico_life.store.rows import Rows
 
 __all__ = ["ExperienceRows", "StoredExperience"]
 
@@ -33,11 +33,10 @@ class StoredExperience:
             buf.seen = self.seen
 
 
-class ExperienceRows:
+class ExperienceRows(Rows):
     """Reads and writes the experience of one connection."""
 
-    def __init__(self, conn: sqlite3.Connection):
-        self.conn = conn
+    table, key = "experience_sets", "skill"
 
     def counts(self) -> dict[str, int]:
         """{skill: rows remembered}."""

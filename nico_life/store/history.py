@@ -5,11 +5,11 @@ old metrics and checkpoint rows are thinned so that a lifelong run's file stays 
 from __future__ import annotations
 
 import json
-import sqlite3
 import time
 from typing import Any
 
 from nico_life.store.codec import decode, encode
+from nico_life.store.rows import Rows
 
 __all__ = ["History", "KEEP_STEPS"]
 
@@ -18,11 +18,10 @@ __all__ = ["History", "KEEP_STEPS"]
 KEEP_STEPS = 5000
 
 
-class History:
+class History(Rows):
     """Reads and writes the time series of one connection."""
 
-    def __init__(self, conn: sqlite3.Connection):
-        self.conn = conn
+    table, key = "metrics", "name"
 
     # -------------------------------------------------------------------------------- writing
     def write(self, metrics: list, events: list, state: dict[str, Any], step: int) -> int:

@@ -2,38 +2,26 @@
 
 from __future__ import annotations
 
-import sqlite3
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from nico_life.hebbian import Association, AssociationChanges
+from nico_life.store.rows import Rows
 
 __all__ = ["LinkRows", "StoredAssociation"]
 
 
-@dataclass(frozen=True)
-class StoredAssociation:
-    """One association as the file holds it."""
-
-    sensory: str
-    motor: str
-    alpha: float
-    pairs: np.ndarray
-    weights: np.ndarray
-
-    def as_changes(self) -> AssociationChanges:
-        return AssociationChanges(self.pairs, self.weights, np.zeros((0, 2), np.int64))
+# one association as the file holds it: the maps it joins, its rate, its links
+StoredAssociation = NamedTuple("StoredAssociation", [("sensory", str), ("motor", str),
+                                                     ("alpha", float), ("changes", AssociationChanges)])
 
 
-class LinkRows:
+class LinkRows(Rows):
     """Reads and writes the associations of one connection."""
 
-    def __init__(self, conn: sqlite3.Connection):
-        self.conn = conn
+    table, key = "associations", "name"
 
-    def names(self) -> list[str]:
-        return [r[0] for r in self.conn.execute("SELECT name FROM associations ORDER BY name")]
 
     def register(self, name: str, assoc: Association, *, sensory: str, motor: str) -> None:
         self.conn.execute("INSERT OR IGNORE INTO associations VALUES (?, ?, ?, ?)",
@@ -57,7 +45,8 @@ class LinkRows:
         if row is None:
             return None
         pairs, weights = self.links(name)
-        return StoredAssociation(row[0], row[1], row[2], pairs, weights)
+        return StoredAssociation(row[0], row[1], row[2],
+                                 AssociationChanges(pairs, weights, np.zeros((0, 2), np.int64)))
 
     def links(self, name: str):
         rows = self.conn.execute("SELECT s, m, weight FROM links WHERE association = ? "

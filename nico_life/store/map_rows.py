@@ -3,44 +3,26 @@
 from __future__ import annotations
 
 import json
-import sqlite3
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from nico_life.gwr import GWR, GWRParams, MapChanges
 from nico_life.store.codec import f8, f8_rows
+from nico_life.store.rows import Rows
 
 __all__ = ["MapRows", "StoredMap"]
 
 
-@dataclass(frozen=True)
-class StoredMap:
-    """One map as the file holds it."""
-
-    dim: int
-    params: GWRParams
-    next_id: int
-    ids: np.ndarray
-    weights: np.ndarray
-    habituation: np.ndarray
-    edges: np.ndarray
-    edge_ages: np.ndarray
-
-    def as_changes(self) -> MapChanges:
-        """What an empty map needs to become this one."""
-        return MapChanges(self.ids, self.ids, self.weights, self.habituation,
-                          np.zeros(0, np.int64), self.edges, self.edge_ages, self.next_id)
+# one map as the file holds it: its shape, its parameters and what builds it from empty
+StoredMap = NamedTuple("StoredMap", [("dim", int), ("params", GWRParams), ("changes", MapChanges)])
 
 
-class MapRows:
+class MapRows(Rows):
     """Reads and writes the maps of one connection."""
 
-    def __init__(self, conn: sqlite3.Connection):
-        self.conn = conn
+    table, key = "maps", "name"
 
-    def names(self) -> list[str]:
-        return [r[0] for r in self.conn.execute("SELECT name FROM maps ORDER BY name")]
 
     def register(self, name: str, gwr: GWR) -> None:
         self.conn.execute("INSERT OR IGNORE INTO maps VALUES (?, ?, ?, ?)",
@@ -80,7 +62,8 @@ class MapRows:
         dim, params, next_id = row
         ids, weights, hab = self.neurons(name, dim)
         edges, ages = self.edges(name)
-        return StoredMap(dim, GWRParams(**json.loads(params)), next_id, ids, weights, hab, edges, ages)
+        changes = MapChanges(ids, ids, weights, hab, np.zeros(0, np.int64), edges, ages, next_id)
+        return StoredMap(dim, GWRParams(**json.loads(params)), changes)
 
     def neurons(self, name: str, dim: int):
         rows = self.conn.execute("SELECT id, weights, habituation FROM neurons WHERE map = ? "

@@ -209,7 +209,7 @@ class MemoryStore:
             raise StoreError(f"{self.path}: map {name!r} was stored with dim {stored.dim} and "
                              f"{stored.params}, not dim {into.dim} and {into.params}; resume it "
                              "with the scenario it was started with")
-        into.apply_changes(stored.as_changes())
+        into.apply_changes(stored.changes)
         into.drain_changes()
         self.track_map(name, into)
         return into
@@ -219,7 +219,7 @@ class MemoryStore:
         stored = LinkRows(self._conn).read(name)
         if stored is None:
             raise StoreError(f"{self.path}: no association named {name!r}")
-        into.apply_changes(stored.as_changes())
+        into.apply_changes(stored.changes)
         into.drain_changes()
         self.track_association(name, into, sensory=stored.sensory, motor=stored.motor)
         return into
