@@ -79,12 +79,17 @@ def test_made_read_only_while_running(tiny, tmp_path, what):
     check_recovers(db, reference, stderr, "read-only")
 
 
+def run_failing(scenario, db, failing: str) -> subprocess.CompletedProcess:
+    """``nico-life run`` with an I/O error injected into the checkpoint attempts ``failing``."""
+    return subprocess.run([sys.executable, str(TESTS / "fault_cli.py"), "run", scenario, "--db", db],
+                          capture_output=True, text=True, timeout=600,
+                          env=helper_env(NICO_LIFE_FAIL_CHECKPOINTS=failing))
+
+
 def test_injected_io_errors(tiny, tmp_path):
     scenario, _, reference, _ = tiny
     db = tmp_path / "io.db"
-    run = subprocess.run([sys.executable, str(TESTS / "fault_cli.py"), "run", scenario, "--db", db],
-                         capture_output=True, text=True, timeout=600,
-                         env=helper_env(NICO_LIFE_FAIL_CHECKPOINTS="3,4,5"))
+    run = run_failing(scenario, db, "3,4,5")
     assert run.returncode == 3, run.stderr
     check_recovers(db, reference, run.stderr, "disk I/O error")
 
@@ -101,9 +106,7 @@ def test_a_checkpoint_after_failed_ones_writes_all_they_would_have(tiny, tmp_pat
     """Checkpoints 2 and 3 (steps 4 and 8) fail; the one at step 12 writes their work too."""
     scenario, ref_db, reference, _ = tiny
     db = tmp_path / "retry.db"
-    run = subprocess.run([sys.executable, str(TESTS / "fault_cli.py"), "run", scenario, "--db", db],
-                         capture_output=True, text=True, timeout=600,
-                         env=helper_env(NICO_LIFE_FAIL_CHECKPOINTS="2,3"))
+    run = run_failing(scenario, db, "2,3")
     assert run.returncode == 0, run.stderr
     assert len(warnings(run.stderr)) == 2 and "checkpoint at step 12" in run.stderr
     assert stats_json(db)["digest"] == reference["digest"]
