@@ -1,14 +1,19 @@
 """The lifelong agent's speed: steps per second and where the time goes.
 
-Run:  python benchmarks/bench_agent.py [--steps 100]
+Run:  python benchmarks/bench_agent.py [--steps 100] [--watch SECONDS]
 A real agent (small bootstrap, the typical schedule: babble 2/5/2, 5 reach attempts, replay 1,
 checkpoint every 25) runs ``--steps`` steps; rendering, physics, learning (GWR and Hebbian),
-readouts and checkpointing are timed by wrapping the functions that do them.
+readouts and checkpointing are timed by wrapping the functions that do them. ``--watch S`` runs
+``nico-life watch`` on the memory (a look every S seconds) while the steps run, to measure what
+watching costs the writer.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import subprocess
+import sys
 import tempfile
 import time
 from collections import defaultdict
@@ -40,20 +45,39 @@ def timed(owner, name: str, bucket: str) -> None:
     setattr(owner, name, wrapper)
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--steps", type=int, default=100)
-    args = ap.parse_args()
-    timed(NicoBody, "render_eye", "rendering")
-    timed(NicoBody, "_settle", "physics")
-    for owner, name in ((GWR, "fit"), (GWR, "partial_fit"), (Association, "learn")):
-        timed(owner, name, "learning")
-    timed(readout.Blend, "__call__", "readout")
-    timed(readout.LocalInverse, "__call__", "readout")
-    timed(MemoryStore, "checkpoint", "checkpointing")
+def _cpu_seconds(pid: int) -> float:
+    """User + system CPU seconds a process has used so far (Linux /proc)."""
+    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+class Watcher:
+    """``nico-life watch`` on a memory, in a process of its own, and the CPU it uses."""
+
+    def __init__(self, path: Path, every: float):
+        self.proc = subprocess.Popen([sys.executable, "-m", "nico_life", "watch", str(path),
+                                      "--every", str(every)], stdout=subprocess.DEVNULL)
+        self.started = time.perf_counter()
+        self.mark: tuple[float, float] | None = None  # (CPU, time) once it has started up
+
+    def poll(self) -> None:
+        if self.mark is None and time.perf_counter() - self.started > 3.0:
+            self.mark = (_cpu_seconds(self.proc.pid), time.perf_counter())
+
+    def stop(self) -> tuple[float, float]:
+        """(CPU seconds in all, share of one core once started)."""
+        cpu = _cpu_seconds(self.proc.pid)
+        steady = (cpu - self.mark[0]) / (time.perf_counter() - self.mark[1]) if self.mark else 0.0
+        self.proc.terminate()
+        self.proc.wait()
+        return cpu, steady
+
+
+def run(steps: int, watch: float | None) -> tuple[float, list, int, tuple | None]:
+    """The agent's steps (after a small bootstrap): total time, step times, frames, watch CPU."""
     sc = parse_scenario(f"""name: bench
 seed: 2
-steps: {args.steps}
+steps: {steps}
 checkpoint_every: 25
 bootstrap: {{gaze_iterations: 300, arm_iterations: 300, eye_hand_iterations: 300, epochs: 10}}
 schedule: {{babble: {{gaze: 2, arm: 5, eye_hand: 2}}, replay_epochs: 1, reach_attempts: 5}}
@@ -62,17 +86,38 @@ schedule: {{babble: {{gaze: 2, arm: 5, eye_hand: 2}}, replay_epochs: 1, reach_at
             MemoryStore.create(Path(d) / "bench.db", scenario=sc.text, seed=sc.seed) as store:
         agent = Agent(sc, store)
         agent.bootstrap()
+        watcher = None if watch is None else Watcher(store.path, watch)
         SPENT.clear()
         per_step = []
         t0 = time.perf_counter()
-        while agent.step < args.steps:
+        while agent.step < steps:
             t = time.perf_counter()
             agent.run_step()
             per_step.append(time.perf_counter() - t)
+            if watcher is not None:
+                watcher.poll()
         total = time.perf_counter() - t0
+        cpu = watcher.stop() if watcher is not None else None
         frames = agent.eye.frames
         agent.close()
-    print(f"{args.steps} steps in {total:.1f} s: {args.steps / total:.2f} steps/s "
+    return total, per_step, frames, cpu
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--steps", type=int, default=100)
+    ap.add_argument("--watch", type=float, default=None, help="run `nico-life watch --every S`")
+    args = ap.parse_args()
+    timed(NicoBody, "render_eye", "rendering")
+    timed(NicoBody, "_settle", "physics")
+    for owner, name in ((GWR, "fit"), (GWR, "partial_fit"), (Association, "learn")):
+        timed(owner, name, "learning")
+    timed(readout.Blend, "__call__", "readout")
+    timed(readout.LocalInverse, "__call__", "readout")
+    timed(MemoryStore, "checkpoint", "checkpointing")
+    total, per_step, frames, cpu = run(args.steps, args.watch)
+    watching = "" if args.watch is None else f", watched every {args.watch:g} s"
+    print(f"{args.steps} steps{watching} in {total:.1f} s: {args.steps / total:.2f} steps/s "
           f"(median step {1e3 * np.median(per_step):.0f} ms)")
     # nested calls (a GWR fit inside a readout refresh) do not happen: the buckets are disjoint
     other = total - sum(SPENT.values())
@@ -80,6 +125,9 @@ schedule: {{babble: {{gaze: 2, arm: 5, eye_hand: 2}}, replay_epochs: 1, reach_at
         print(f"  {bucket:14s} {100 * SPENT[bucket] / total:5.1f} %  ({SPENT[bucket]:.1f} s)")
     print(f"  {'other':14s} {100 * other / total:5.1f} %  (target sampling, vision, bookkeeping)")
     print(f"  frames rendered: {frames} in all (bootstrap included)")
+    if cpu is not None:
+        print(f"  watch used {cpu[0]:.2f} s of CPU in all ({100 * cpu[0] / total:.1f} % of one core, "
+              f"its start-up included); once started {100 * cpu[1]:.2f} % of one core")
 
 
 if __name__ == "__main__":

@@ -29,7 +29,8 @@ def test_run_stats_and_report(tiny, tmp_path):
     assert human.returncode == 0 and "arm_sensory" in human.stdout and "adaptation" in human.stdout
     rep = cli("report", db, "--out", tmp_path / "plots")
     assert rep.returncode == 0, rep.stderr
-    for name in ("reaching.png", "neurons.png", "figure3_arm_map.png"):
+    assert rep.stdout.splitlines()[0].endswith("scene.png"), "a report starts with the robot"
+    for name in ("scene.png", "reaching.png", "neurons.png", "figure3_arm_map.png"):
         png = tmp_path / "plots" / name
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5000
     quiet = cli("run", scenario, "--db", tmp_path / "q.db", "--quiet")

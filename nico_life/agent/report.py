@@ -9,7 +9,7 @@ import numpy as np
 from nico_life.skills.eye_hand import SUCCESS_CM
 from nico_life.store import MemoryStore, stats
 
-__all__ = ["adaptation", "memory_report", "write_plots"]
+__all__ = ["adaptation", "memory_report", "write_plots", "write_report"]
 
 RECOVERY_MARGIN = 0.05  # "within 5 points of the plateau"
 
@@ -90,6 +90,18 @@ def _rolling(steps: np.ndarray, values: np.ndarray, fn, w: int):
         xs.append(s)
         ys.append(fn(values[sel]))
     return np.array(xs), np.array(ys)
+
+
+def write_report(path, out_dir) -> list[Path]:
+    """``scene.png`` (NICO at the table, the first frame of ``nico-life video``) when the memory
+    has a checkpoint, then the plots of :func:`write_plots`."""
+    from nico_life.agent.film import scene_still
+
+    out_dir = Path(out_dir)
+    plots = write_plots(path, out_dir)  # checks the file, makes the folder
+    with MemoryStore.open(path, writer=False) as st:
+        has_checkpoint = st.last_step() is not None
+    return ([scene_still(path, out_dir / "scene.png")] if has_checkpoint else []) + plots
 
 
 def write_plots(path, out_dir) -> list[Path]:

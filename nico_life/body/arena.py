@@ -8,9 +8,11 @@ from __future__ import annotations
 
 from dm_control import mjcf
 
+import numpy as np
+
 from nico_life.body.entity import EYE_HEIGHT, EYE_WIDTH, NicoEntity
 
-__all__ = ["Arena", "BALL_RADIUS_M", "SEAT_TOP_Z", "TABLE_TOP_Z"]
+__all__ = ["Arena", "BALL_RADIUS_M", "SCENE_CAMERA", "SCENE_MAX_SIZE", "SEAT_TOP_Z", "TABLE_TOP_Z"]
 
 BALL_RADIUS_M = 0.025
 # NICO sits on a 25 cm cuboid (as in the paper); r_shoulder_z's anchor is 0.749 m above the torso
@@ -25,6 +27,23 @@ FLOOR_Z = SEAT_TOP_Z - SEAT_HEIGHT
 TABLE_TOP_Z = 0.80 - BALL_RADIUS_M
 TABLE_CENTER = (0.34, -0.125)
 TABLE_HALF = (0.18, 0.38, 0.01)
+# A third-person camera for people (videos, stills): front-right of NICO, looking at the space
+# between its right hand and the table, with the head, the arm and the table in view.
+SCENE_CAMERA = "scene"
+SCENE_POS = (0.75, -1.05, 1.45)
+SCENE_LOOK_AT = (0.19, -0.11, 0.86)
+SCENE_FOVY_DEG = 36.0
+SCENE_MAX_SIZE = (1280, 960)  # the offscreen buffer: the largest scene image
+
+
+def _look_at(pos, target) -> list[float]:
+    """MuJoCo ``xyaxes`` (image right, image up) of a camera at ``pos`` looking at ``target``."""
+    forward = np.subtract(target, pos)
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, (0.0, 0.0, 1.0))
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    return [*right.tolist(), *up.tolist()]
 
 
 class Arena:
@@ -42,7 +61,7 @@ class Arena:
         root.option.integrator = "implicitfast"
         root.option.gravity = [0, 0, -9.81]
         glob = getattr(root.visual, "global")
-        glob.offwidth, glob.offheight = EYE_WIDTH, EYE_HEIGHT
+        glob.offwidth, glob.offheight = max(EYE_WIDTH, SCENE_MAX_SIZE[0]), max(EYE_HEIGHT, SCENE_MAX_SIZE[1])
         root.visual.quality.shadowsize = 0
         # even light: a strong ambient headlight, no specular highlights to bias the ball's centroid
         root.visual.headlight.ambient = [0.55, 0.55, 0.55]
@@ -68,6 +87,8 @@ class Arena:
             wb.add("geom", name="table", type="box", size=TABLE_HALF,
                    pos=[cx, cy, TABLE_TOP_Z - TABLE_HALF[2]], rgba=[0.62, 0.68, 0.74, 1],
                    material="matte", contype=0, conaffinity=0)
+        wb.add("camera", name=SCENE_CAMERA, pos=SCENE_POS, xyaxes=_look_at(SCENE_POS, SCENE_LOOK_AT),
+               fovy=SCENE_FOVY_DEG)
         # The ball is a mocap body: it goes exactly where it is put (or follows the open hand).
         ball = wb.add("body", name="ball", mocap=True, pos=[0.35, -0.15, SEAT_TOP_Z + 0.3])
         ball.add("geom", name="ball", type="sphere", size=[BALL_RADIUS_M], material="ball",

@@ -2,19 +2,21 @@
 
 Joints are driven by position servos; :meth:`NicoBody.move_to` steps the physics until the arm and
 head have settled. A locked joint (a damaged servo) is held by an equality constraint at its lock
-angle whatever is commanded. The right-eye camera renders headless through EGL.
+angle whatever is commanded. The right-eye camera, and a third-person scene camera for people,
+render headless through EGL.
 """
 
 from __future__ import annotations
 
 import math
 import warnings
-from typing import Mapping
+from contextlib import contextmanager
+from typing import Callable, Iterator, Mapping
 
 import mujoco  # headless: nico_life/__init__ has set MUJOCO_GL=egl unless it was set
 import numpy as np
 
-from nico_life.body.arena import BALL_RADIUS_M, Arena
+from nico_life.body.arena import BALL_RADIUS_M, SCENE_CAMERA, SCENE_MAX_SIZE, Arena
 from nico_life.body.entity import ALL_JOINTS, EYE_HEIGHT, EYE_WIDTH
 from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM
 
@@ -68,6 +70,8 @@ class NicoBody:
         self._index = {j: i for i, j in enumerate(ALL_JOINTS)}
         self._sites = {p: m.site(PREFIX + p).id for p in POINTS}
         self._camera = m.camera(PREFIX + "right_eye").id
+        self._scene_camera = m.camera(SCENE_CAMERA).id
+        self._observer: Callable[[], None] | None = None  # called as moves run (videos)
         self._ball = m.body("ball").mocapid[0]
         self._lo = np.array([JOINTS[j].lower_deg for j in ALL_JOINTS])
         self._hi = np.array([JOINTS[j].upper_deg for j in ALL_JOINTS])
@@ -139,6 +143,8 @@ class NicoBody:
         while steps < self.max_settle_steps:
             mujoco.mj_step(m, d, nstep=5)
             steps += 5
+            if self._observer is not None:
+                self._observer()
             if np.max(np.abs(d.qvel[self._vadr])) < 0.005 and \
                     np.max(np.abs(d.qpos[self._qadr] - target)) < math.radians(0.5):
                 settled = True
@@ -227,15 +233,40 @@ class NicoBody:
     # ------------------------------------------------------------------------------- camera
     def render_eye(self, *, width: int = EYE_WIDTH, height: int = EYE_HEIGHT) -> np.ndarray:
         """The right eye's view: uint8 RGB, (height, width, 3); 640 x 480 by default."""
-        key = (int(width), int(height))
-        if not (0 < key[0] <= EYE_WIDTH and 0 < key[1] <= EYE_HEIGHT):
-            raise ValueError(f"render_eye: size {key} must lie within {EYE_WIDTH}x{EYE_HEIGHT}")
+        if not (0 < width <= EYE_WIDTH and 0 < height <= EYE_HEIGHT):
+            raise ValueError(f"render_eye: size {(int(width), int(height))} must lie within "
+                             f"{EYE_WIDTH}x{EYE_HEIGHT}")
+        return self._render(self._camera, width, height)
+
+    def _render(self, camera: int, width: int, height: int) -> np.ndarray:
+        key = (camera, int(width), int(height))
         renderer = self._renderers.get(key)
         if renderer is None:
-            renderer = self._renderers[key] = mujoco.Renderer(self.model, key[1], key[0])
+            renderer = self._renderers[key] = mujoco.Renderer(self.model, key[2], key[1])
         self._sync_ball()
-        renderer.update_scene(self.data, camera=self._camera)
+        renderer.update_scene(self.data, camera=camera)
         return renderer.render()
+
+    def render_scene(self, *, width: int = 640, height: int = 480) -> np.ndarray:
+        """NICO, the table and the ball seen from front-right (for people): uint8 RGB."""
+        if not (0 < width <= SCENE_MAX_SIZE[0] and 0 < height <= SCENE_MAX_SIZE[1]):
+            raise ValueError(f"render_scene: size {width}x{height} must lie within "
+                             f"{SCENE_MAX_SIZE[0]}x{SCENE_MAX_SIZE[1]}")
+        return self._render(self._scene_camera, width, height)
+
+    @contextmanager
+    def observed(self, callback: Callable[[], None]) -> Iterator[None]:
+        """Call ``callback`` after every 5 physics steps (10 ms) of every move inside the block.
+
+        The state it sees is the simulation's own; it must not change it (render, read).
+        """
+        if self._observer is not None:
+            raise RuntimeError("NicoBody.observed: one observer at a time")
+        self._observer = callback
+        try:
+            yield
+        finally:
+            self._observer = None
 
     def camera_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """The eye camera's position (cm) and rotation (columns: image right, image up, backward)."""

@@ -33,12 +33,15 @@ from nico_life.cli.eval_cmd import eval_command  # noqa: E402
 from nico_life.cli.run_cmd import (report_command, resume_command, run_command,  # noqa: E402
                                    scenario_app)
 from nico_life.cli.stats_cmd import stats_command  # noqa: E402
+from nico_life.cli.view_cmd import video_command, watch_command  # noqa: E402
 
 app.command("run")(run_command)
 app.command("resume")(resume_command)
 app.command("stats")(stats_command)
 app.command("report")(report_command)
 app.command("eval")(eval_command)
+app.command("video")(video_command)
+app.command("watch")(watch_command)
 app.add_typer(scenario_app, name="scenario")
 
 

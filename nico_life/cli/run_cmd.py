@@ -173,12 +173,13 @@ def report_command(
     path: Path = typer.Argument(..., help="The memory file of a run."),
     out: Path = typer.Option(..., "--out", help="Folder for the PNG plots."),
 ) -> None:
-    """PNG plots: success and error over steps with events, neurons per map, the arm's map."""
-    from nico_life.agent.report import write_plots
+    """PNGs: NICO at the table, success and error over steps with events, neurons per map, the
+    arm's map."""
+    from nico_life.agent.report import write_report
     from nico_life.store import StoreError
 
     try:
-        files = write_plots(path, out)
+        files = write_report(path, out)
     except StoreError as exc:
         fail(str(exc))
     for f in files:

@@ -16,7 +16,7 @@ from pathlib import Path
 from nico_life.store.errors import StoreError
 
 __all__ = ["check_file", "check_writable", "connect_reader", "connect_writer", "read_only_part",
-           "WriterLock", "WalFolder"]
+           "writer_pid", "WriterLock", "WalFolder"]
 
 _SQLITE_MAGIC = b"SQLite format 3\x00"
 
@@ -74,6 +74,27 @@ def connect_writer(path: Path) -> sqlite3.Connection:
     # the WAL is folded into the file by the WalFolder thread, not at commits
     conn.execute("PRAGMA wal_autocheckpoint = 0")
     return conn
+
+
+def writer_pid(path: Path) -> int | None:
+    """The process that holds the memory's writer lock, or None; asks without taking the lock.
+
+    Reads Linux's ``/proc/locks`` (taking even a shared lock could make a starting writer fail);
+    elsewhere it says None.
+    """
+    try:
+        inode = os.stat(path).st_ino
+        with open("/proc/locks") as fh:
+            table = fh.read().splitlines()
+    except OSError:
+        return None
+    for line in table:
+        parts = line.split()
+        # "1: FLOCK  ADVISORY  WRITE 1234 08:01:56789 0 EOF" (blocked waiters have "->")
+        if len(parts) >= 6 and parts[1] == "FLOCK" and parts[3] == "WRITE" and \
+                parts[5].rsplit(":", 1)[-1] == str(inode):
+            return int(parts[4])
+    return None
 
 
 class WriterLock:

@@ -13,9 +13,10 @@ from __future__ import annotations
 
 import os
 import sqlite3
+from contextlib import contextmanager
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import numpy as np
 
@@ -135,6 +136,19 @@ class MemoryStore:
         if self._lock is not None:
             self._lock.release()
             self._lock = None
+
+    @contextmanager
+    def snapshot(self) -> Iterator["MemoryStore"]:
+        """Read in one snapshot inside the block: a reader then never sees two checkpoints of a
+        running writer mixed (each read outside a block sees the latest one)."""
+        if self.writer:
+            yield self  # the writer's own reads see what it wrote
+            return
+        self._conn.execute("BEGIN")
+        try:
+            yield self
+        finally:
+            self._conn.execute("COMMIT")
 
     def __enter__(self) -> "MemoryStore":
         return self

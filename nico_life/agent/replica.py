@@ -1,0 +1,39 @@
+"""A memory's agent, rebuilt read-only: the skills, the body (with its locks), the eye (with its
+noise) as they were at the last checkpoint, for looking at it (videos, stills) while a daemon may
+go on writing it."""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Iterator
+
+from nico_life.agent.loop import Agent
+from nico_life.scenario import ScenarioError, parse_scenario
+from nico_life.store import MemoryStore, StoreError
+
+__all__ = ["replica"]
+
+
+@contextmanager
+def replica(path) -> Iterator[Agent]:
+    """The agent of the memory at ``path`` at its last checkpoint; the file is only read.
+
+    Raises:
+        StoreError: no such memory, not one, or no checkpoint yet (one line each).
+    """
+    path = Path(path)
+    with MemoryStore.open(path, writer=False) as store:
+        with store.snapshot():  # one checkpoint, even while a writer commits the next
+            if store.last_step() is None:
+                raise StoreError(f"{path}: no checkpoint yet; wait for the run's first checkpoint "
+                                 "(after its bootstrap) and try again")
+            try:
+                sc = parse_scenario(store.run_info()["scenario"], source=f"{path} (its scenario)")
+            except ScenarioError as exc:
+                raise StoreError(exc.problems[0]) from None
+            agent = Agent(sc, store)
+        try:
+            yield agent
+        finally:
+            agent.close()
