@@ -151,13 +151,19 @@ def _grid_top2(x, W, n, gh, gnext, gcell, hinv, offs, offs_lb, qc, cell, frac):
         margin = min(margin, f, 1.0 - f)
     h2 = 1.0 / (hinv * hinv)
     mask = gh.shape[0] - 1
+    # every cell beyond the table lies at least (radius + margin) cells away: a bound that grows
+    # along the sorted table must not pass it, or a neuron just outside would be missed
+    radius = 0
+    for k in range(dim):
+        radius = max(radius, abs(offs[offs.shape[0] - 1, k]))
+    outside = (radius + margin) * (radius + margin)
     b1 = np.inf
     b2 = np.inf
     i1 = -1
     i2 = -1
     visited = 0
     for t in range(offs.shape[0]):
-        if i2 >= 0 and offs_lb[t] * h2 >= b2:
+        if i2 >= 0 and min(offs_lb[t], outside) * h2 >= b2:
             return i1, b1, i2, b2
         box = 0.0
         for k in range(dim):
@@ -194,7 +200,6 @@ def _grid_top2(x, W, n, gh, gnext, gcell, hinv, offs, offs_lb, qc, cell, frac):
             j = gnext[j]
         if visited >= n:
             return i1, b1, i2, b2
-    radius = np.abs(offs).max()
     reach = (radius + margin) / hinv
     if i2 >= 0 and b2 <= reach * reach:
         return i1, b1, i2, b2

@@ -222,16 +222,28 @@ def _aggregate(values: list) -> dict | float:
 
 def evaluate(*, stage: str = "all", workspace: str = "table", method: str = "paper",
              protocol: Protocol = PAPER_PROTOCOL, seed: int = 0,
-             progress: Progress = _no_progress) -> dict:
-    """Run ``protocol.repeats`` repeats with seeds seed, seed+1, ... and aggregate them."""
+             progress: Progress = _no_progress,
+             map_repeats: Callable[[list[tuple]], list[dict]] | None = None) -> dict:
+    """Run ``protocol.repeats`` repeats with seeds seed, seed+1, ... and aggregate them.
+
+    Args:
+        map_repeats: runs the repeats, given their (seed, protocol, stage, workspace, method),
+            and returns their results in that order (e.g. on a pool of workers); default: one
+            after the other here, with ``progress``. Each repeat depends on its seed alone, so
+            the results are the same either way.
+    """
     if stage not in STAGES:
         raise ValueError(f"unknown stage {stage!r}; choose one of {', '.join(STAGES)}")
     if workspace not in WORKSPACES:
         raise ValueError(f"unknown workspace {workspace!r}; choose one of {', '.join(WORKSPACES)}")
     check_method(method)
     t0 = time.perf_counter()
-    runs = [run_repeat(seed + r, protocol, stage=stage, workspace=workspace, method=method,
-                       progress=progress) for r in range(protocol.repeats)]
+    repeats = [(seed + r, protocol, stage, workspace, method) for r in range(protocol.repeats)]
+    if map_repeats is None:
+        runs = [run_repeat(s, p, stage=st, workspace=w, method=m, progress=progress)
+                for s, p, st, w, m in repeats]
+    else:
+        runs = map_repeats(repeats)
     result: dict = {"stage": stage, "workspace": workspace, "method": method,
                     "protocol": asdict(protocol), "seeds": [r["seed"] for r in runs]}
     for key in ("gaze", "arm", "eye_hand"):

@@ -63,6 +63,28 @@ def test_bmu_is_exact_nearest_neighbour():
     np.testing.assert_allclose(dist, np.sqrt(d2.min(1)), rtol=1e-12)
 
 
+@pytest.mark.parametrize("cells_per_spacing", [3.0, 1.0, 0.5])
+def test_best_and_second_best_are_exact_whatever_the_grid(cells_per_spacing):
+    """The grid's search table reaches a few cells: a second-best neuron just beyond it must not
+    be missed (a map restored from the store has a grid of its own, so any cell size occurs)."""
+    from nico_life import _gwr_kernel as K
+
+    rng = np.random.default_rng(1)
+    m = GWR(3, GWRParams(0.5, 0.7, epochs=2), rng=rng).fit(rng.uniform(0, 40, (1500, 3)))
+    m._regrid()
+    m._par[K.P_HINV] *= 3.0 / cells_per_spacing  # cells of another size than the default
+    n = m.n_neurons
+    K.grid_rebuild(n, m._W, m._gh, m._gnext, m._gprev, m._gcell, m._par[K.P_HINV])
+    qc, cell, frac = np.zeros(3, np.int64), np.zeros(3, np.int64), np.zeros(3)
+    W = m._W[:n]
+    for x in np.concatenate([rng.uniform(-10, 50, (1500, 3)), rng.uniform(-80, 120, (200, 3))]):
+        i1, b1, i2, b2 = K._top2(x, m._W, m._ctr, m._par, m._gh, m._gnext, m._gcell, m._offs,
+                                 m._offs_lb, qc, cell, frac)
+        d2 = ((W - x) ** 2).sum(1)
+        o = np.argsort(d2, kind="stable")
+        assert (b1, b2) == (d2[o[0]], d2[o[1]]), (x, i1, i2, o[:2])
+
+
 # ------------------------------------------------------------------------------------ invariants
 def check_invariants(m: GWR, params: GWRParams):
     ids = m.ids

@@ -258,5 +258,23 @@ class Agent:
             self.checkpoint()
         return summary
 
+    def live(self, stop_at: int | None, *, should_stop: Callable[[], bool] = lambda: False,
+             progress: Callable[[str, int], Callable[[int], None]] | None = None,
+             on_step: Callable[[StepSummary], None] | None = None) -> None:
+        """Bootstrap when needed, then step until ``stop_at`` (None: forever) or until
+        ``should_stop()`` says so between steps, then checkpoint what is left.
+
+        Raises:
+            MemoryUnwritable: the memory could not be written (see :meth:`checkpoint`).
+        """
+        if not self.bootstrapped:
+            self.bootstrap(progress)
+        while (stop_at is None or self.step < stop_at) and not should_stop():
+            summary = self.run_step()
+            if on_step is not None:
+                on_step(summary)
+        if self.store.last_step() != self.step:
+            self.checkpoint(final=True)
+
     def close(self) -> None:
         self.body.close()

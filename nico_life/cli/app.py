@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import typer
 
 from nico_life import __version__
@@ -33,6 +35,7 @@ from nico_life.cli.eval_cmd import eval_command  # noqa: E402
 from nico_life.cli.run_cmd import (report_command, resume_command, run_command,  # noqa: E402
                                    scenario_app)
 from nico_life.cli.stats_cmd import stats_command  # noqa: E402
+from nico_life.cli.sweep_cmd import sweep_command  # noqa: E402
 from nico_life.cli.view_cmd import video_command, watch_command  # noqa: E402
 
 app.command("run")(run_command)
@@ -40,10 +43,18 @@ app.command("resume")(resume_command)
 app.command("stats")(stats_command)
 app.command("report")(report_command)
 app.command("eval")(eval_command)
+app.command("sweep")(sweep_command)
 app.command("video")(video_command)
 app.command("watch")(watch_command)
 app.add_typer(scenario_app, name="scenario")
 
 
+def _ray_without_address(argv: list[str]) -> list[str]:
+    """``--ray`` takes an optional ADDRESS: alone, or before another option, it means a local
+    Ray instance (click would take the next option for the address)."""
+    return ["--ray=local" if a == "--ray" and (i + 1 == len(argv) or argv[i + 1].startswith("-"))
+            else a for i, a in enumerate(argv)]
+
+
 def main() -> None:
-    app()
+    app(args=_ray_without_address(sys.argv[1:]), prog_name="nico-life")

@@ -12,6 +12,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from nico_life.cli.errors import fail
+from nico_life.cli.sweep_cmd import RAY_OPTION, open_pool_or_fail
 
 err = Console(stderr=True)
 
@@ -37,6 +38,28 @@ def progress_bars(enabled: bool):
         yield task
 
 
+def _evaluate_on_pool(jobs: int, ray: str | None, quiet: bool, **kw) -> dict:
+    """The repeats on worker processes (or Ray), one progress bar for all of them."""
+    from nico_life.evaluation import evaluate
+    from nico_life.sweep.worker import eval_repeat, warm_up
+
+    warm_up()
+    pool = open_pool_or_fail(jobs, ray)
+
+    def map_repeats(repeats: list[tuple]) -> list[dict]:
+        with progress_bars(not quiet) as task:
+            tick = task(f"{len(repeats)} repeats on {pool.jobs} {pool.kind} worker(s)", len(repeats))
+            futures = [pool.submit(eval_repeat, r) for r in repeats]
+            for f in futures:
+                f.add_done_callback(lambda _: tick(1))
+            return [f.result() for f in futures]
+
+    try:
+        return evaluate(map_repeats=map_repeats, **kw)
+    finally:
+        pool.close()
+
+
 def eval_command(
     stage: str = typer.Option("all", help="all | gaze | arm | eye-hand | env-change"),
     workspace: str = typer.Option("table", help="Where targets lie: table | free."),
@@ -49,6 +72,9 @@ def eval_command(
                                "stage, 10 epochs, 200 trials, 1 repeat) for first contact."),
     json_path: Optional[Path] = typer.Option(None, "--json", help="Write the results as JSON."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bars."),
+    jobs: int = typer.Option(1, "--jobs", min=1, help="Repeats at once, in worker processes "
+                             "(the results are those of a sequential run)."),
+    ray: Optional[str] = RAY_OPTION,
 ) -> None:
     """Train the curriculum and test every stage as the paper does; print Table II."""
     from dataclasses import replace
@@ -66,9 +92,13 @@ def eval_command(
         protocol = replace(protocol, trials=trials, env_change_trials=max(1, trials // 2))
     if repeats is not None:
         protocol = replace(protocol, repeats=repeats)
-    with progress_bars(not quiet) as task:
-        result = evaluate(stage=stage, workspace=workspace, method=method, protocol=protocol,
-                          seed=seed, progress=task)
+    if jobs == 1 and ray is None:
+        with progress_bars(not quiet) as task:
+            result = evaluate(stage=stage, workspace=workspace, method=method, protocol=protocol,
+                              seed=seed, progress=task)
+    else:
+        result = _evaluate_on_pool(jobs, ray, quiet, stage=stage, workspace=workspace,
+                                   method=method, protocol=protocol, seed=seed)
     typer.echo(format_table(result))
     if json_path is not None:
         json_path.write_text(json.dumps(result, indent=2))

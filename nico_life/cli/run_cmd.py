@@ -68,30 +68,30 @@ def _drive(agent, *, stop_at: int | None, quiet: bool) -> None:
         with _stop_on_signals() as stop, Progress(
                 TextColumn("{task.description}"), BarColumn(), TextColumn("{task.fields[info]}"),
                 TimeElapsedColumn(), console=err, transient=True, disable=quiet) as bars:
-            if not agent.bootstrapped:
-                def task(name, total):
-                    tid = bars.add_task(name, total=total, info="")
-                    return lambda n=1: bars.advance(tid, n)
-                agent.bootstrap(task)
-            _steps(agent, bars, stop, stop_at)
-            if agent.store.last_step() != agent.step:
-                agent.checkpoint(final=True)
+            def task(name, total):
+                tid = bars.add_task(name, total=total, info="")
+                return lambda n=1: bars.advance(tid, n)
+
+            agent.live(stop_at, should_stop=lambda: stop["requested"], progress=task,
+                       on_step=_step_bar(agent, bars, stop_at))
     except MemoryUnwritable as exc:
         fail(str(exc), code=3)
     log.info("stopped at step %d; memory in %s", agent.step, agent.store.path)
 
 
-def _steps(agent, bars, stop, stop_at: int | None) -> None:
-    tid = bars.add_task(f"{agent.scenario.name}", total=stop_at, info="")
+def _step_bar(agent, bars, stop_at: int | None):
+    """A progress bar of the steps, and the callback that moves it after each step."""
+    tid = bars.add_task(f"{agent.scenario.name}", total=stop_at, info="", visible=False)
     recent = deque(maxlen=20)
-    while (stop_at is None or agent.step < stop_at) and not stop["requested"]:
-        s = agent.run_step()
+
+    def on_step(s) -> None:
         recent.append(s.success_rate)
         neurons = " ".join(f"{n.split('_')[0][0]}{n.split('_')[-1][0]}:{g.n_neurons}"
                            for n, g in agent.maps().items())
-        bars.update(tid, completed=agent.step, info=(
+        bars.update(tid, completed=agent.step, visible=True, info=(
             f"step {agent.step}  success {100 * sum(recent) / len(recent):.0f} %  "
             f"median {s.median_cm:.1f} cm  neurons {neurons}"))
+    return on_step
 
 
 def _agent(sc, store):
@@ -170,16 +170,17 @@ def validate_command(file: Path = typer.Argument(..., help="The scenario file (Y
 
 
 def report_command(
-    path: Path = typer.Argument(..., help="The memory file of a run."),
+    path: Path = typer.Argument(..., help="The memory file of a run, or a sweep's folder."),
     out: Path = typer.Option(..., "--out", help="Folder for the PNG plots."),
 ) -> None:
     """PNGs: NICO at the table, success and error over steps with events, neurons per map, the
     arm's map."""
     from nico_life.agent.report import write_report
     from nico_life.store import StoreError
+    from nico_life.sweep.plots import is_sweep, write_sweep_plots
 
     try:
-        files = write_report(path, out)
+        files = write_sweep_plots(path, out) if is_sweep(path) else write_report(path, out)
     except StoreError as exc:
         fail(str(exc))
     for f in files:

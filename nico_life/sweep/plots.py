@@ -1,0 +1,90 @@
+"""``nico-life report DIR``: a sweep's curves, each grid point's mean over seeds with its 95 %
+band, the scenario's events marked."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from nico_life.skills.eye_hand import SUCCESS_CM
+from nico_life.store import MemoryStore, StoreError
+from nico_life.sweep.stats import t_975
+
+__all__ = ["is_sweep", "write_sweep_plots"]
+
+
+def is_sweep(path: Path) -> bool:
+    return path.is_dir() and (path / "summary.json").exists()
+
+
+def _curves(path: Path, window: int, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """Success rate and median error over the ``window`` steps before each step, one run."""
+    with MemoryStore.open(path, writer=False) as st:
+        rows = np.array([(s, v) for s, _, v in st.metrics("reach_error_cm")]).reshape(-1, 2)
+    ok, med = np.full(steps, np.nan), np.full(steps, np.nan)
+    for s in range(steps):
+        e = rows[(rows[:, 0] > s - window) & (rows[:, 0] <= s), 1]
+        if len(e):
+            ok[s], med[s] = 100 * np.mean(e <= SUCCESS_CM), np.median(e)
+    return ok, med
+
+
+def _band(curves: np.ndarray):
+    n = np.sum(~np.isnan(curves), axis=0)
+    mean = np.nanmean(curves, axis=0)
+    sd = np.nanstd(curves, axis=0, ddof=1) if len(curves) > 1 else np.zeros_like(mean)
+    half = np.array([t_975(k - 1) if k > 1 else 0.0 for k in n]) * sd / np.sqrt(np.maximum(n, 1))
+    return mean, mean - half, mean + half
+
+
+def write_sweep_plots(sweep_dir, out_dir) -> list[Path]:
+    """success.png and error.png of the sweep in ``sweep_dir`` (its summary.json and memories)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sweep_dir, out_dir = Path(sweep_dir), Path(out_dir)
+    summary = json.loads((sweep_dir / "summary.json").read_text())
+    out_dir.mkdir(parents=True, exist_ok=True)
+    figs = {k: plt.subplots(figsize=(9, 4.5)) for k in ("success", "error")}
+    events = []
+    for p in summary["points"]:
+        paths = [sweep_dir / f"{r}.sqlite" for r in p["runs"]]
+        if not paths:
+            continue
+        steps = 1 + max(_last_step(q) for q in paths)
+        window = max(5, steps // 40)
+        runs = [_curves(q, window, steps) for q in paths]
+        for k, (fig, ax) in figs.items():
+            mean, lo, hi = _band(np.array([r[0 if k == "success" else 1] for r in runs]))
+            lo, hi = (np.clip(lo, 0, 100), np.clip(hi, 0, 100)) if k == "success" else \
+                (np.maximum(lo, 0), hi)
+            line, = ax.plot(np.arange(steps), mean, label=f"{p['label']} ({len(paths)} seeds)")
+            ax.fill_between(np.arange(steps), lo, hi, color=line.get_color(), alpha=0.2, lw=0)
+        events = events or [(e["step"], e["event"].split("(")[0]) for e in p["events"]]
+    written = []
+    for k, (fig, ax) in figs.items():
+        for at, kind in events:
+            ax.axvline(at, color="k", ls="--", lw=0.8)
+            ax.annotate(kind, (at, 1), xycoords=("data", "axes fraction"), rotation=90, va="top",
+                        ha="right", fontsize=8)
+        ax.set_xlabel("step")
+        ax.set_ylabel("success within 3 cm (%)" if k == "success" else "median error (cm)")
+        ax.set_title(f"{summary['name']}: mean over seeds, 95 % band")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        written.append(out_dir / f"{k}.png")
+        fig.savefig(written[-1], dpi=110)
+        plt.close(fig)
+    return written
+
+
+def _last_step(path: Path) -> int:
+    try:
+        with MemoryStore.open(path, writer=False) as st:
+            return st.last_step() or 0
+    except StoreError:
+        return 0

@@ -1,0 +1,195 @@
+"""The sweep file: a base scenario, the seeds, and a grid of scenario fields to vary.
+
+```yaml
+name: lock-over-seeds
+scenario: shoulder_lock.yaml      # relative to the sweep file
+seeds: [1, 2, 3, 4, 5]           # or {first: 1, count: 20}
+grid:                            # optional; every combination of the lists
+  schedule.reach_attempts: [5, 10]
+  method: [paper, local]
+```
+
+Every problem is reported as ``file:line: field: message``, all at once, before anything runs: an
+unknown key, a grid key that is not a scenario field, a value the scenario would reject.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import itertools
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from nico_life.scenario import (BABBLE, BOOTSTRAP, SCHEDULE, ScenarioError, _Checker, _compose,
+                                load_scenario, parse_scenario)
+
+__all__ = ["GRID_FIELDS", "RunSpec", "Sweep", "SweepError", "load_sweep", "parse_sweep"]
+
+# the scenario fields a grid may vary (dotted paths into the scenario file)
+GRID_FIELDS = ("steps", "checkpoint_every", "workspace", "method", "experience_capacity",
+               *(f"bootstrap.{k}" for k in BOOTSTRAP), "schedule.replay_epochs",
+               "schedule.reach_attempts", *(f"schedule.babble.{k}" for k in BABBLE))
+_TOP = ("name", "scenario", "seeds", "grid")
+assert set(SCHEDULE) == {"babble", "replay_epochs", "reach_attempts"}  # GRID_FIELDS names them
+
+
+class SweepError(ScenarioError):
+    """An invalid sweep file; ``problems`` holds one ``file:line: field: message`` each."""
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a sweep: its id (the memory is ``<id>.sqlite``), grid point, seed, scenario."""
+
+    run_id: str
+    point: tuple[tuple[str, object], ...]
+    seed: int
+    scenario_text: str
+    steps: int | None
+
+
+@dataclass(frozen=True)
+class Sweep:
+    name: str
+    source: str
+    grid: dict[str, list]
+    seeds: tuple[int, ...]
+    runs: tuple[RunSpec, ...]
+
+    def points(self) -> list[tuple[tuple[str, object], ...]]:
+        """The grid points, in order (one empty point without a grid)."""
+        return list(dict.fromkeys(r.point for r in self.runs))
+
+
+def point_label(point) -> str:
+    return ", ".join(f"{k}={v}" for k, v in point) or "(base scenario)"
+
+
+def _run_id(point, seed: int) -> str:
+    parts = [f"{k.rsplit('.', 1)[-1]}={v}" for k, v in point] + [f"seed{seed}"]
+    return re.sub(r"[^A-Za-z0-9_.=-]+", "_", "-".join(parts))
+
+
+def _with(base: dict, point, seed: int, run_id: str) -> str:
+    """The scenario text of one run: the base with the point's values and the seed."""
+    data = copy.deepcopy(base)
+    for key, value in point:
+        *path, leaf = key.split(".")
+        node = data
+        for part in path:
+            if not isinstance(node.get(part), dict):
+                node[part] = {}
+            node = node[part]
+        node[leaf] = value
+    data["seed"] = seed
+    data["name"] = f"{data.get('name', 'run')} [{run_id}]"
+    return yaml.safe_dump(data, sort_keys=False)
+
+
+def parse_sweep(text: str, *, source: str = "<sweep>", base_dir: Path = Path(".")) -> Sweep:
+    """Validate a sweep file's text; raise :class:`SweepError` listing every problem."""
+    ck = _Checker(source)
+    try:
+        root = _compose(text, source)
+    except ScenarioError as exc:
+        raise SweepError(exc.problems) from None
+    top = ck.mapping(root, "", _TOP)
+    for key in ("name", "scenario", "seeds"):
+        if key not in top and isinstance(root, yaml.MappingNode):
+            ck.error(root, key, "required")
+    name = ck.text(top["name"][1], "name") if "name" in top else None
+    base_text = _base(ck, top, base_dir) if "scenario" in top else None
+    seeds = _seeds(ck, top["seeds"][1]) if "seeds" in top else ()
+    grid = _grid(ck, top["grid"][1], base_text) if "grid" in top else {}
+    if ck.problems:
+        raise SweepError(ck.problems)
+    base = yaml.safe_load(base_text)
+    runs = []
+    for values in itertools.product(*grid.values()):
+        point = tuple(zip(grid, values))
+        for seed in seeds:
+            run_id = _run_id(point, seed)
+            text = _with(base, point, seed, run_id)
+            runs.append(RunSpec(run_id, point, seed, text, parse_scenario(text).steps))
+    return Sweep(name, source, grid, tuple(seeds), tuple(runs))
+
+
+def _base(ck: _Checker, top: dict, base_dir: Path) -> str | None:
+    node = top["scenario"][1]
+    rel = ck.text(node, "scenario")
+    if rel is None:
+        return None
+    path = base_dir / rel
+    try:
+        load_scenario(path)
+        return path.read_text()
+    except ScenarioError as exc:
+        ck.error(node, "scenario", f"{path} is not a valid scenario: {exc.problems[0]}")
+    return None
+
+
+def _seeds(ck: _Checker, node) -> tuple[int, ...]:
+    if isinstance(node, yaml.SequenceNode):
+        seeds = [ck.integer(v, f"seeds[{i}]", minimum=0) for i, v in enumerate(node.value)]
+        if not seeds:
+            ck.error(node, "seeds", "needs at least one seed")
+        if len(set(seeds)) != len(seeds):
+            ck.error(node, "seeds", "a seed is listed twice")
+        return tuple(s for s in seeds if s is not None)
+    f = ck.mapping(node, "seeds", ("first", "count"))
+    if set(f) != {"first", "count"}:
+        if isinstance(node, yaml.MappingNode):
+            ck.error(node, "seeds", "expected a list of seeds or {first: N, count: M}")
+        return ()
+    first = ck.integer(f["first"][1], "seeds.first", minimum=0)
+    count = ck.integer(f["count"][1], "seeds.count", minimum=1)
+    return tuple(range(first, first + count)) if first is not None and count is not None else ()
+
+
+def _grid(ck: _Checker, node, base_text: str | None) -> dict[str, list]:
+    if not isinstance(node, yaml.MappingNode):
+        ck.error(node, "grid", "expected a mapping of scenario fields to lists of values")
+        return {}
+    grid = {}
+    base = yaml.safe_load(base_text) if base_text is not None else None
+    for k, v in node.value:
+        key = str(k.value)
+        if key not in GRID_FIELDS:
+            hint = difflib.get_close_matches(key, GRID_FIELDS, n=1)
+            ck.error(k, f"grid.{key}", "not a scenario field a grid can vary" +
+                     (f"; did you mean {hint[0]!r}?" if hint else f"; choose from {', '.join(GRID_FIELDS)}"))
+            continue
+        if not isinstance(v, yaml.SequenceNode) or not v.value:
+            ck.error(v, f"grid.{key}", "expected a non-empty list of values")
+            continue
+        values = [yaml.safe_load(yaml.serialize(item)) for item in v.value]
+        if base is not None:
+            for i, (item, value) in enumerate(zip(v.value, values)):
+                _check_value(ck, item, f"grid.{key}[{i}]", base, key, value)
+        grid[key] = values
+    return grid
+
+
+def _check_value(ck: _Checker, node, where: str, base: dict, key: str, value) -> None:
+    """Report, at the value's line, what the scenario says of it."""
+    try:
+        parse_scenario(_with(base, ((key, value),), int(base.get("seed", 0) or 0), "check"))
+    except ScenarioError as exc:
+        for problem in exc.problems:
+            ck.error(node, where, problem.split(": ", 2)[-1])  # its own file:line: field is ours
+
+
+def load_sweep(path) -> Sweep:
+    """Read and validate a sweep file (its scenario relative to it)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise SweepError([f"{path}:1: (file): no such sweep file"]) from None
+    except (IsADirectoryError, UnicodeDecodeError, PermissionError) as exc:
+        raise SweepError([f"{path}:1: (file): cannot be read as text ({exc.__class__.__name__})"]) from None
+    return parse_sweep(text, source=str(path), base_dir=path.parent)

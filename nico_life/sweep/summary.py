@@ -1,0 +1,82 @@
+"""What a sweep found: per grid point, over its seeds, the final success rate and median error
+and each event's before / after / plateau / recovery steps, as means with 95 % intervals."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from nico_life.agent.report import adaptation
+from nico_life.skills.eye_hand import SUCCESS_CM
+from nico_life.store import MemoryStore
+from nico_life.sweep.spec import Sweep, point_label
+from nico_life.sweep.stats import mean_ci
+
+__all__ = ["run_figures", "summarize", "summary_rows"]
+
+RATE = (0.0, 1.0)
+
+
+def run_figures(path: Path) -> dict:
+    """One run's figures: its final window and its adaptation around each event."""
+    with MemoryStore.open(path, writer=False) as st, st.snapshot():
+        step = st.last_step() or 0
+        attempts = [(s, v) for s, _, v in st.metrics("reach_error_cm")]
+        events = st.events()
+    window = min(100, max(5, step // 10))
+    errors = np.array([v for s, v in attempts if s >= step - window])
+    return {"step": step, "final_window": [step - window, step],
+            "final_success_rate": float(np.mean(errors <= SUCCESS_CM)) if errors.size else None,
+            "final_median_cm": float(np.median(errors)) if errors.size else None,
+            "adaptation": adaptation(events, attempts, max(step - 1, 0))}
+
+
+def summarize(sweep: Sweep, out_dir: Path) -> dict:
+    """The summary of every grid point (runs without a memory yet are left out)."""
+    points = []
+    for point in sweep.points():
+        runs = [r for r in sweep.runs if r.point == point and (out_dir / f"{r.run_id}.sqlite").exists()]
+        figs = [run_figures(out_dir / f"{r.run_id}.sqlite") for r in runs]
+        entry = {"point": dict(point), "label": point_label(point),
+                 "runs": [r.run_id for r in runs], "seeds": [r.seed for r in runs],
+                 "final_success_rate": mean_ci((f["final_success_rate"] for f in figs), bounds=RATE),
+                 "final_median_cm": mean_ci(f["final_median_cm"] for f in figs), "events": []}
+        for k, first in enumerate(figs[0]["adaptation"] if figs else []):
+            per = [f["adaptation"][k] for f in figs if len(f["adaptation"]) > k]
+            entry["events"].append({
+                "event": first["event"], "step": first["step"],
+                **{w: {"success_rate": mean_ci((e[w]["success_rate"] for e in per), bounds=RATE),
+                       "median_cm": mean_ci(e[w]["median_cm"] for e in per)}
+                   for w in ("before", "after", "plateau")},
+                "recovery_steps": mean_ci(e["recovery_steps"] for e in per)})
+        points.append(entry)
+    return {"name": sweep.name, "sweep": sweep.source, "seeds": list(sweep.seeds),
+            "grid": sweep.grid, "points": points}
+
+
+def _fmt(stat: dict, scale: float = 1.0, unit: str = "") -> str:
+    if stat["mean"] is None:
+        return "-"
+    text = f"{scale * stat['mean']:.1f}{unit}"
+    if stat["ci95"] is not None:
+        lo, hi = stat["ci95"]
+        text += f" [{scale * lo:.1f}, {scale * hi:.1f}]"
+    return text
+
+
+def summary_rows(summary: dict) -> tuple[list[str], list[list[str]]]:
+    """The printed table: a header and one row per grid point."""
+    events = [e["event"] for e in summary["points"][0]["events"]] if summary["points"] else []
+    head = ["grid point", "seeds", "final success % [95 % CI]", "final median cm"]
+    for e in events:
+        head += [f"{e}: before / after / plateau %", "recovery steps"]
+    rows = []
+    for p in summary["points"]:
+        row = [p["label"], str(len(p["seeds"])), _fmt(p["final_success_rate"], 100),
+               _fmt(p["final_median_cm"])]
+        for e in p["events"]:
+            row += [" / ".join(_fmt(e[w]["success_rate"], 100).split(" [")[0]
+                               for w in ("before", "after", "plateau")), _fmt(e["recovery_steps"])]
+        rows.append(row)
+    return head, rows
