@@ -365,13 +365,19 @@ _EVENT_ARGS = {"lock_joint": _lock_joint, "unlock_joint": _unlock_joint,
                "target_region": _target_region, "sensor_noise": _sensor_noise}
 
 
+def read_text(path: Path, kind: str, error=None) -> str:
+    """The text of a ``kind`` file (scenario, sweep), or ``error`` (a ScenarioError class) naming
+    the file."""
+    error = error or ScenarioError
+    try:
+        return path.read_text()
+    except FileNotFoundError:
+        raise error([f"{path}:1: (file): no such {kind} file"]) from None
+    except (IsADirectoryError, UnicodeDecodeError, PermissionError) as exc:
+        raise error([f"{path}:1: (file): cannot be read as text ({exc.__class__.__name__})"]) from None
+
+
 def load_scenario(path) -> Scenario:
     """Read and validate a scenario file."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise ScenarioError([f"{path}:1: (file): no such scenario file"]) from None
-    except (IsADirectoryError, UnicodeDecodeError, PermissionError) as exc:
-        raise ScenarioError([f"{path}:1: (file): cannot be read as text ({exc.__class__.__name__})"]) from None
-    return parse_scenario(text, source=str(path))
+    return parse_scenario(read_text(path, "scenario"), source=str(path))

@@ -26,6 +26,14 @@ def test_shipped_scenarios_are_valid(path):
     assert sc.name and sc.seed >= 0
 
 
+@pytest.mark.parametrize("path", sorted((ROOT / "sweeps").glob("*.yaml")), ids=lambda p: p.name)
+def test_shipped_sweeps_are_valid(path):
+    from nico_life.sweep.spec import load_sweep
+
+    sweep = load_sweep(path)
+    assert sweep.runs and all(r.steps for r in sweep.runs)
+
+
 def test_shipped_scenarios_cover_the_use_cases():
     names = {p.name for p in (ROOT / "scenarios").glob("*.yaml")}
     assert {"quickstart.yaml", "paper.yaml", "shoulder_lock.yaml", "lifelong.yaml"} <= names

@@ -12,28 +12,15 @@ import time
 import numpy as np
 import pytest
 
-from conftest import cli, cmd, one_error_line, stats_json
+from conftest import TINY, cli, cmd, one_error_line, stats_json
 from nico_life.store import MemoryStore, StoreError
 from nico_life.sweep.spec import SweepError, parse_sweep
 from nico_life.sweep.stats import mean_ci, t_975
 
-SCENARIO = """\
-name: sweep-tiny
-seed: 5
-steps: 6
-checkpoint_every: 3
-workspace: table
-method: local
-bootstrap: {gaze_iterations: 20, arm_iterations: 20, eye_hand_iterations: 20, epochs: 2}
-schedule:
-  babble: {gaze: 1, arm: 2, eye_hand: 1}
-  replay_epochs: 1
-  reach_attempts: 3
-experience_capacity: 1000
-events:
-  - at: 3
-    lock_joint: {joint: r_shoulder_z, angle_deg: 0}
-"""
+# the tiny scenario, smaller still: 6 steps, the lock at step 3
+SCENARIO = (TINY.replace("steps: 16", "steps: 6").replace("checkpoint_every: 4", "checkpoint_every: 3")
+            .replace("40", "20").replace("epochs: 3", "epochs: 2").replace("at: 8", "at: 3")
+            .replace("experience_capacity: 2000", "experience_capacity: 1000"))
 SWEEP = """\
 name: tiny-sweep
 scenario: tiny.yaml

@@ -32,10 +32,23 @@ def _die_with_parent() -> None:
         pass
 
 
+# One thread a worker: the pool is the parallelism. Left alone, each worker's software renderer
+# (Mesa llvmpipe), numba's parallel BMU search and BLAS would each start a thread per core, and
+# two workers on two cores would spend their time contending (measured: --jobs 2 no faster).
+WORKER_ENV = {"MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"), "LP_NUM_THREADS": "1",
+              "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+              "MKL_NUM_THREADS": "1"}
+
+
+def _worker_env() -> None:
+    """Before the worker imports the simulator or the kernel (it imports them per task)."""
+    os.environ.update(WORKER_ENV)
+
+
 def _worker_init() -> None:
     # Ctrl-C goes to the whole terminal group: the driver asks workers to stop between steps
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    os.environ.setdefault("MUJOCO_GL", "egl")
+    _worker_env()
     _die_with_parent()
 
 
@@ -80,7 +93,7 @@ class RayPool:
         except ImportError:
             raise RayMissing(f"--ray needs Ray; {RAY_HINT}") from None
         self._ray = ray
-        env = {"env_vars": {"MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}}
+        env = {"env_vars": dict(WORKER_ENV)}
         if address is None:
             ray.init(num_cpus=jobs, include_dashboard=False, log_to_driver=False,
                      runtime_env=env, configure_logging=False)
@@ -106,7 +119,7 @@ class RayPool:
 def _in_ray(fn: Callable) -> Callable:
     def task(*args):
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ray's own workers outlive no driver
-        os.environ.setdefault("MUJOCO_GL", "egl")
+        _worker_env()
         return fn(*args)
     task.__name__ = task.__qualname__ = fn.__name__
     return task

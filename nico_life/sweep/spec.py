@@ -25,7 +25,7 @@ from pathlib import Path
 import yaml
 
 from nico_life.scenario import (BABBLE, BOOTSTRAP, SCHEDULE, ScenarioError, _Checker, _compose,
-                                load_scenario, parse_scenario)
+                                load_scenario, parse_scenario, read_text)
 
 __all__ = ["GRID_FIELDS", "RunSpec", "Sweep", "SweepError", "load_sweep", "parse_sweep"]
 
@@ -125,7 +125,10 @@ def _base(ck: _Checker, top: dict, base_dir: Path) -> str | None:
         return None
     path = base_dir / rel
     try:
-        load_scenario(path)
+        if load_scenario(path).steps is None:
+            ck.error(node, "scenario", f"{path} runs until stopped (steps: null); a sweep's runs "
+                     "need a last step")
+            return None
         return path.read_text()
     except ScenarioError as exc:
         ck.error(node, "scenario", f"{path} is not a valid scenario: {exc.problems[0]}")
@@ -186,10 +189,5 @@ def _check_value(ck: _Checker, node, where: str, base: dict, key: str, value) ->
 def load_sweep(path) -> Sweep:
     """Read and validate a sweep file (its scenario relative to it)."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise SweepError([f"{path}:1: (file): no such sweep file"]) from None
-    except (IsADirectoryError, UnicodeDecodeError, PermissionError) as exc:
-        raise SweepError([f"{path}:1: (file): cannot be read as text ({exc.__class__.__name__})"]) from None
+    text = read_text(path, "sweep", SweepError)
     return parse_sweep(text, source=str(path), base_dir=path.parent)
