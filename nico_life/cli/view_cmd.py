@@ -134,5 +134,5 @@ def watch_command(
                     return
                 time.sleep(every)
                 g = look()
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, BrokenPipeError):  # Ctrl-C, or `watch ... | head` has enough
         return
