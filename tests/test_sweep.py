@@ -69,6 +69,11 @@ def test_a_sweep_runs_every_point_and_seed_as_nico_life_run_would(swept, tmp_pat
     again = cli("sweep", d / "sweep.yaml", "--out", d / "out", "--quiet")
     assert again.returncode == 0 and "0 run(s) done, 4 already finished" in again.stdout
     assert digests(d / "out") == found
+    (tmp_path / "tiny.yaml").write_text(SCENARIO.replace("epochs: 2", "epochs: 3"))
+    (tmp_path / "sweep.yaml").write_text(SWEEP)
+    changed = cli("sweep", tmp_path / "sweep.yaml", "--out", d / "out", "--quiet")
+    assert changed.returncode == 2 and "another scenario" in one_error_line(changed.stderr)
+    assert digests(d / "out") == found, "a changed sweep never touches the old runs"
 
 
 @pytest.mark.slow

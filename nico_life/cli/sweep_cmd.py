@@ -85,7 +85,7 @@ def sweep_command(
 ) -> None:
     """Run a scenario over seeds and a grid of settings; summarise with 95 % intervals."""
     from nico_life.cli.run_cmd import _setup_logging
-    from nico_life.sweep.driver import finished_step, run_sweep
+    from nico_life.sweep.driver import SweepMismatch, finished_step, run_sweep
     from nico_life.sweep.spec import SweepError, load_sweep
 
     _setup_logging(quiet=False)
@@ -105,6 +105,8 @@ def sweep_command(
                       transient=True, disable=quiet) as bars:
             done = {r.run_id: finished_step(out / f"{r.run_id}.sqlite") for r in sweep.runs}
             outcome = run_sweep(sweep, out, pool, on_progress=None if quiet else _Bars(bars, sweep, done))
+    except SweepMismatch as exc:
+        fail(str(exc))
     finally:
         pool.close()
     _print_summary(outcome, out)

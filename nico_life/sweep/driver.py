@@ -22,10 +22,28 @@ from nico_life.sweep.spec import RunSpec, Sweep
 from nico_life.sweep.summary import summarize
 from nico_life.sweep.worker import run_memory, warm_up
 
-__all__ = ["SweepOutcome", "run_sweep", "finished_step"]
+__all__ = ["SweepMismatch", "SweepOutcome", "run_sweep", "finished_step"]
 
 log = logging.getLogger("nico_life.sweep")
 RETRIES = 2
+
+
+class SweepMismatch(Exception):
+    """A memory in DIR was started with another scenario than the sweep now gives its run."""
+
+
+def _check_same_scenario(path: Path, run: RunSpec) -> None:
+    if not path.exists():
+        return
+    try:
+        with MemoryStore.open(path, writer=False) as st:
+            stored = st.run_info()["scenario"]
+    except StoreError:
+        return  # not readable yet (being created): the worker will say
+    if stored != run.scenario_text:
+        raise SweepMismatch(f"{path}: this run was started with another scenario than the sweep "
+                            "gives it now (the sweep or its scenario changed); use another --out, "
+                            "or delete the folder to start over")
 
 
 def finished_step(path: Path) -> int | None:
@@ -74,6 +92,7 @@ def run_sweep(sweep: Sweep, out_dir: Path, pool, *,
     outcome = SweepOutcome(done=[], skipped=[], stopped=[], failed=[], results={})
     todo = []
     for run in sweep.runs:
+        _check_same_scenario(out_dir / f"{run.run_id}.sqlite", run)
         if finished_step(out_dir / f"{run.run_id}.sqlite") == run.steps:
             outcome["skipped"].append(run.run_id)
         else:
