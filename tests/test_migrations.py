@@ -94,7 +94,8 @@ def test_the_old_memory_resumes_as_a_new_run_of_its_scenario_would(old, tmp_path
     resumed = stats_json(old)
     assert resumed["step"] == 7 and resumed["schema_version"] == SCHEMA_VERSION
     # the same scenario run from scratch by this code, stopped at 4 and resumed for 3
-    with MemoryStore.open(SCHEMA_1, writer=False) as st:
+    shutil.copy(SCHEMA_1, tmp_path / "peek.db")  # the committed file itself is never opened
+    with MemoryStore.open(tmp_path / "peek.db", writer=False) as st:
         scenario = st.run_info()["scenario"]
     (tmp_path / "s.yaml").write_text(scenario)
     assert cli("run", tmp_path / "s.yaml", "--db", tmp_path / "new.db", "--quiet").returncode == 0
