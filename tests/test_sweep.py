@@ -3,6 +3,7 @@ scenario, reruns that skip or resume, a killed or interrupted driver, bad sweep 
 summary's figures and intervals checked by hand."""
 
 import json
+import os
 import shutil
 import signal
 import sqlite3
@@ -149,11 +150,23 @@ def test_eval_in_parallel_gives_the_sequential_results(tmp_path):
     args = ("eval", "--quick", "--quiet", "--stage", "arm", "--repeats", 2, "--trials", 50)
     one = cli(*args, "--json", tmp_path / "one.json")
     two = cli(*args, "--jobs", 2, "--json", tmp_path / "two.json")
-    assert one.returncode == 0 and two.returncode == 0, (one.stderr, two.stderr)
-    a, b = (json.loads((tmp_path / n).read_text()) for n in ("one.json", "two.json"))
-    for r in a["repeats"] + b["repeats"]:
+    on_ray = cli(*args, "--ray", "--jobs", 2, "--json", tmp_path / "ray.json")
+    assert one.returncode == two.returncode == on_ray.returncode == 0, (two.stderr, on_ray.stderr)
+    a, b, c = (json.loads((tmp_path / n).read_text()) for n in ("one.json", "two.json", "ray.json"))
+    for r in a["repeats"] + b["repeats"] + c["repeats"]:
         r.pop("seconds")
-    assert a["repeats"] == b["repeats"] and a["arm"] == b["arm"]
+    assert a["repeats"] == b["repeats"] == c["repeats"] and a["arm"] == b["arm"] == c["arm"]
+
+
+def test_ray_missing_says_how_to_install_it(tmp_path):
+    (tmp_path / "shim").mkdir()
+    (tmp_path / "shim" / "ray.py").write_text("raise ImportError('no ray here')\n")
+    (tmp_path / "tiny.yaml").write_text(SCENARIO)
+    (tmp_path / "s.yaml").write_text(SWEEP)
+    out = cli("sweep", tmp_path / "s.yaml", "--out", tmp_path / "out", "--ray",
+              env=dict(os.environ, PYTHONPATH=str(tmp_path / "shim")))
+    assert out.returncode == 2
+    assert "pip install 'nico-life[ray]'" in one_error_line(out.stderr)
 
 
 BAD = [

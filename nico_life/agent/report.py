@@ -9,7 +9,7 @@ import numpy as np
 from nico_life.skills.eye_hand import SUCCESS_CM
 from nico_life.store import MemoryStore, stats
 
-__all__ = ["adaptation", "memory_report", "write_plots", "write_report"]
+__all__ = ["adaptation", "memory_report", "rolling", "success_percent", "write_plots", "write_report"]
 
 RECOVERY_MARGIN = 0.05  # "within 5 points of the plateau"
 
@@ -80,7 +80,17 @@ def memory_report(path) -> dict:
     return report
 
 
-def _rolling(steps: np.ndarray, values: np.ndarray, fn, w: int):
+def success_percent(errors_cm: np.ndarray) -> float:
+    """The share of reaches within :data:`SUCCESS_CM`, in percent."""
+    return 100 * float(np.mean(errors_cm <= SUCCESS_CM))
+
+
+def rolling(steps: np.ndarray, values: np.ndarray, fn, w: int):
+    """``fn`` of the values of the ``w`` steps up to each step (at most ~400 steps, evenly).
+
+    Returns:
+        (steps, fn values) as arrays.
+    """
     order = np.argsort(steps, kind="stable")
     steps, values = steps[order], values[order]
     uniq = np.unique(steps)
@@ -144,9 +154,9 @@ def _reaching(plt, attempts: np.ndarray, events: list):
     if len(attempts):
         steps, errs = attempts[:, 0], attempts[:, 1]
         w = max(5, int((steps.max() - steps.min() + 1) // 40))
-        x, y = _rolling(steps, errs, lambda v: 100 * np.mean(v <= SUCCESS_CM), w)
+        x, y = rolling(steps, errs, success_percent, w)
         a1.plot(x, y, color="tab:green")
-        x, y = _rolling(steps, errs, np.median, w)
+        x, y = rolling(steps, errs, np.median, w)
         a2.plot(x, y, color="tab:red")
         a1.set_title(f"reaching: rolling window of {w} steps")
     for at, kind, args in events:

@@ -16,7 +16,7 @@ import numpy as np
 from nico_life.scenario import Event, ScenarioError, parse_scenario
 from nico_life.skills.eye_hand import SUCCESS_CM
 from nico_life.store import StoreError
-from nico_life.store.codec import decode
+from nico_life.store.history import History
 from nico_life.store.connection import check_file, connect_reader, writer_pid
 
 __all__ = ["Glance", "glance", "sparkline"]
@@ -77,8 +77,7 @@ def glance(path, *, window: int = 25, windows: int = 30) -> Glance:
 
 
 def _read(conn, path: Path, window: int, windows: int) -> Glance:
-    row = conn.execute("SELECT value FROM agent_state WHERE key = 'step'").fetchone()
-    step = None if row is None else int(decode(row[0]))
+    step = History(conn).last_step()
     sc = _scenario(conn.execute("SELECT scenario FROM run").fetchone()[0])
     g = Glance(step, sc.steps if sc else None, writer_pid(path))
     recent = conn.execute("SELECT step, wall_time FROM checkpoints ORDER BY id DESC LIMIT 6").fetchall()

@@ -38,16 +38,14 @@ def open_pool_or_fail(jobs: int, ray: str | None):
 
 
 class _Bars:
-    """One bar per run and one for the whole sweep, moved from the runs' checkpoints."""
+    """One bar per run and one for the whole sweep, moved from the runs' checkpoints (the first
+    call gives every run's step before any starts)."""
 
-    def __init__(self, bars: Progress, sweep, done_steps: dict):
+    def __init__(self, bars: Progress, sweep):
         self.bars, self.sweep = bars, sweep
-        total = sum(r.steps for r in sweep.runs)
-        self.total = bars.add_task("all runs", total=total, rate="",
-                                   completed=sum(v or 0 for v in done_steps.values()))
-        self.tasks, self.seen = {}, dict(done_steps)
-        self.t0 = time.perf_counter()
-        self.start_steps = sum(v or 0 for v in done_steps.values())
+        self.total = bars.add_task("all runs", total=sum(r.steps for r in sweep.runs), rate="")
+        self.tasks, self.seen = {}, {}
+        self.t0 = self.start_steps = None
 
     def __call__(self, steps: dict) -> None:
         for run in self.sweep.runs:
@@ -57,7 +55,9 @@ class _Bars:
         self.seen.update({k: v for k, v in steps.items() if v is not None})
         for run_id, tid in self.tasks.items():
             self.bars.update(tid, completed=self.seen.get(run_id) or 0)
-        done = sum(v or 0 for v in self.seen.values())
+        done = sum(self.seen.values())
+        if self.t0 is None:
+            self.t0, self.start_steps = time.perf_counter(), done
         rate = (done - self.start_steps) / max(time.perf_counter() - self.t0, 1e-9)
         self.bars.update(self.total, completed=done, rate=f"{rate:.2f} steps/s")
 
@@ -85,7 +85,7 @@ def sweep_command(
 ) -> None:
     """Run a scenario over seeds and a grid of settings; summarise with 95 % intervals."""
     from nico_life.cli.run_cmd import _setup_logging
-    from nico_life.sweep.driver import SweepMismatch, finished_step, run_sweep
+    from nico_life.sweep.driver import SweepMismatch, run_sweep
     from nico_life.sweep.spec import SweepError, load_sweep
 
     _setup_logging(quiet=False)
@@ -103,8 +103,7 @@ def sweep_command(
         with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                       TextColumn("{task.fields[rate]}"), TimeElapsedColumn(), console=err,
                       transient=True, disable=quiet) as bars:
-            done = {r.run_id: finished_step(out / f"{r.run_id}.sqlite") for r in sweep.runs}
-            outcome = run_sweep(sweep, out, pool, on_progress=None if quiet else _Bars(bars, sweep, done))
+            outcome = run_sweep(sweep, out, pool, on_progress=None if quiet else _Bars(bars, sweep))
     except SweepMismatch as exc:
         fail(str(exc))
     finally:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import time
+from contextlib import nullcontext
 from pathlib import Path
 from typing import Optional
 
@@ -73,12 +74,7 @@ def video_command(
 def _lines(path: Path, g) -> list[str]:
     from nico_life.agent.watch import sparkline
 
-    of = f"/{g.steps}" if g.steps else ""
-    speed = "-" if g.steps_per_s is None else f"{g.steps_per_s:.2f}"
-    age = "-" if g.checkpoint_age_s is None else f"{g.checkpoint_age_s:.1f} s ago"
-    who = f"writer pid {g.writer}" if g.writer else "no writer"
-    lines = [f"{path}: step {g.step if g.step is not None else '-'}{of}, {speed} steps/s, "
-             f"last checkpoint {age}, {who}"]
+    lines = [_head(path, g)]
     if g.windows:
         _, ok, med = zip(*g.windows)
         w = g.windows[1][0] - g.windows[0][0] if len(g.windows) > 1 else 0
@@ -92,8 +88,17 @@ def _lines(path: Path, g) -> list[str]:
     return lines
 
 
+def _head(path: Path, g) -> str:
+    of = f"/{g.steps}" if g.steps else ""
+    speed = "-" if g.steps_per_s is None else f"{g.steps_per_s:.2f}"
+    age = "-" if g.checkpoint_age_s is None else f"{g.checkpoint_age_s:.1f} s ago"
+    who = f"writer pid {g.writer}" if g.writer else "no writer"
+    return (f"{path}: step {g.step if g.step is not None else '-'}{of}, {speed} steps/s, "
+            f"last checkpoint {age}, {who}")
+
+
 def _plain(path: Path, g) -> str:
-    head = _lines(path, g)[0]
+    head = _head(path, g)
     if g.windows:
         _, ok, med = g.windows[-1]
         head += f", success {100 * ok:.1f} %, median {med:.2f} cm"
@@ -117,19 +122,20 @@ def watch_command(
         except StoreError as exc:
             fail(str(exc))
 
+    live = Live(console=console, auto_refresh=False) if console.is_terminal else None
+
+    def show(g) -> None:
+        if live is None:  # a log: one line a look
+            typer.echo(_plain(memory, g))
+        else:
+            live.update(Panel(Group(*(Text(line) for line in _lines(memory, g))),
+                              title="nico-life watch"), refresh=True)
+
     g = look()
     try:
-        if not console.is_terminal:  # a log: one line a look
+        with live or nullcontext():
             while True:
-                typer.echo(_plain(memory, g))
-                if g.writer is None:
-                    return
-                time.sleep(every)
-                g = look()
-        with Live(console=console, auto_refresh=False) as live:
-            while True:
-                live.update(Panel(Group(*(Text(line) for line in _lines(memory, g))),
-                                  title="nico-life watch"), refresh=True)
+                show(g)
                 if g.writer is None:
                     return
                 time.sleep(every)

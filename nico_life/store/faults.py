@@ -35,7 +35,8 @@ def diagnose(path: Path, exc: BaseException) -> CheckpointError:
         return CheckpointError(path, f"the file-size limit ({limit} bytes, `ulimit -f`) is reached",
                                f"raise the limit and {resume}")
     try:
-        free = os.statvfs(path.parent).f_bavail * os.statvfs(path.parent).f_frsize
+        fs = os.statvfs(path.parent)
+        free = fs.f_bavail * fs.f_frsize
     except OSError:
         free = None
     if code == errno.ENOSPC or name == "SQLITE_FULL" or (free is not None and free < SPARE_BYTES):

@@ -216,9 +216,45 @@ class MemoryStore:
     # -------------------------------------------------------------------------------- loading
     def load_map(self, name: str, into: GWR) -> GWR:
         """Fill the empty map ``into`` with the stored map ``name`` and track it."""
-        stored = MapRows(self._conn).read(name)
+        return self._fill_map(name, self._read(MapRows, name, "map"), into)
+
+    def load_association(self, name: str, into: Association) -> Association:
+        """Fill the empty association ``into`` with the stored links ``name`` and track it."""
+        return self._fill_links(name, self._read(LinkRows, name, "association"), into)
+
+    def load_experience(self, skill: str, into: ExperienceBuffer) -> ExperienceBuffer:
+        """Fill the empty buffer ``into`` with the stored experience of ``skill`` and track it."""
+        return self._fill_experience(skill, self._read(ExperienceRows, skill, "experience"), into)
+
+    def restore_map(self, name: str, *, rng: np.random.Generator) -> GWR:
+        """A new map rebuilt from the stored one (tracked)."""
+        stored = self._read(MapRows, name, "map")
+        return self._fill_map(name, stored, GWR(stored.dim, stored.params, rng=rng))
+
+    def restore_association(self, name: str) -> Association:
+        """A new association rebuilt from the stored one; its maps must be tracked already."""
+        stored = self._read(LinkRows, name, "association")
+        maps = self._cp.maps
+        if stored.sensory not in maps or stored.motor not in maps:
+            raise ValueError(f"restore_association({name!r}): restore its maps {stored.sensory!r} "
+                             f"and {stored.motor!r} first")
+        assoc = Association(maps[stored.sensory], maps[stored.motor], alpha=stored.alpha)
+        return self._fill_links(name, stored, assoc)
+
+    def restore_experience(self, skill: str, *, rng: np.random.Generator) -> ExperienceBuffer:
+        """A new experience buffer rebuilt from the stored one (tracked)."""
+        stored = self._read(ExperienceRows, skill, "experience")
+        buf = ExperienceBuffer(stored.layout, capacity=stored.capacity, rng=rng)
+        return self._fill_experience(skill, stored, buf)
+
+    # each object is read from the file once, then put into a new or an agent's own object
+    def _read(self, mapper, name: str, what: str):
+        stored = mapper(self._conn).read(name)
         if stored is None:
-            raise StoreError(f"{self.path}: no map named {name!r}")
+            raise StoreError(f"{self.path}: no {what} named {name!r}")
+        return stored
+
+    def _fill_map(self, name: str, stored, into: GWR) -> GWR:
         if stored.dim != into.dim or stored.params != into.params:
             raise StoreError(f"{self.path}: map {name!r} was stored with dim {stored.dim} and "
                              f"{stored.params}, not dim {into.dim} and {into.params}; resume it "
@@ -228,54 +264,19 @@ class MemoryStore:
         self.track_map(name, into)
         return into
 
-    def load_association(self, name: str, into: Association) -> Association:
-        """Fill the empty association ``into`` with the stored links ``name`` and track it."""
-        stored = LinkRows(self._conn).read(name)
-        if stored is None:
-            raise StoreError(f"{self.path}: no association named {name!r}")
+    def _fill_links(self, name: str, stored, into: Association) -> Association:
         into.apply_changes(stored.changes)
         into.drain_changes()
         self.track_association(name, into, sensory=stored.sensory, motor=stored.motor)
         return into
 
-    def load_experience(self, skill: str, into: ExperienceBuffer) -> ExperienceBuffer:
-        """Fill the empty buffer ``into`` with the stored experience of ``skill`` and track it."""
-        stored = ExperienceRows(self._conn).read(skill)
-        if stored is None:
-            raise StoreError(f"{self.path}: no experience for skill {skill!r}")
+    def _fill_experience(self, skill: str, stored, into: ExperienceBuffer) -> ExperienceBuffer:
         if stored.layout != into.layout:
             raise StoreError(f"{self.path}: the experience of {skill!r} has the fields "
                              f"{stored.layout}, this nico-life expects {into.layout}")
         stored.into(into)
         self.track_experience(skill, into)
         return into
-
-    def restore_map(self, name: str, *, rng: np.random.Generator) -> GWR:
-        """A new map rebuilt from the stored one (tracked)."""
-        stored = MapRows(self._conn).read(name)
-        if stored is None:
-            raise StoreError(f"{self.path}: no map named {name!r}")
-        return self.load_map(name, GWR(stored.dim, stored.params, rng=rng))
-
-    def restore_association(self, name: str) -> Association:
-        """A new association rebuilt from the stored one; its maps must be tracked already."""
-        stored = LinkRows(self._conn).read(name)
-        if stored is None:
-            raise StoreError(f"{self.path}: no association named {name!r}")
-        maps = self._cp.maps
-        if stored.sensory not in maps or stored.motor not in maps:
-            raise ValueError(f"restore_association({name!r}): restore its maps {stored.sensory!r} "
-                             f"and {stored.motor!r} first")
-        assoc = Association(maps[stored.sensory], maps[stored.motor], alpha=stored.alpha)
-        return self.load_association(name, assoc)
-
-    def restore_experience(self, skill: str, *, rng: np.random.Generator) -> ExperienceBuffer:
-        """A new experience buffer rebuilt from the stored one (tracked)."""
-        stored = ExperienceRows(self._conn).read(skill)
-        if stored is None:
-            raise StoreError(f"{self.path}: no experience for skill {skill!r}")
-        buf = ExperienceBuffer(stored.layout, capacity=stored.capacity, rng=rng)
-        return self.load_experience(skill, buf)
 
 
 def _older(version: int) -> int | None:

@@ -14,7 +14,7 @@ from nico_life.store.link_rows import LinkRows
 from nico_life.store.map_rows import MapRows
 from nico_life.store.schema import check_memory
 
-__all__ = ["stats"]
+__all__ = ["peek_step", "stats"]
 
 
 def stats(path) -> dict:
@@ -55,3 +55,21 @@ def _read(conn: sqlite3.Connection) -> dict:
             "experience": ExperienceRows(conn).counts(),
             "checkpoints": {"count": count, "last": last},
             "digest": digest(maps_raw, links_raw)}
+
+
+def peek_step(path) -> int | None:
+    """The step of a memory's last checkpoint, or None (no file, not readable, no checkpoint).
+
+    For progress displays that look often: no integrity check, one indexed read.
+    """
+    path = Path(path)
+    if not path.is_file():
+        return None
+    try:
+        conn = connect_reader(path)
+        try:
+            return History(conn).last_step()
+        finally:
+            conn.close()
+    except sqlite3.DatabaseError:
+        return None

@@ -17,12 +17,12 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Callable
 
-from nico_life.store import MemoryStore, StoreError
+from nico_life.store import MemoryStore, StoreError, peek_step
 from nico_life.sweep.spec import RunSpec, Sweep
 from nico_life.sweep.summary import summarize
 from nico_life.sweep.worker import run_memory, warm_up
 
-__all__ = ["SweepMismatch", "SweepOutcome", "run_sweep", "finished_step"]
+__all__ = ["SweepMismatch", "SweepOutcome", "run_sweep"]
 
 log = logging.getLogger("nico_life.sweep")
 RETRIES = 2
@@ -32,29 +32,21 @@ class SweepMismatch(Exception):
     """A memory in DIR was started with another scenario than the sweep now gives its run."""
 
 
-def _check_same_scenario(path: Path, run: RunSpec) -> None:
+def _resumable_step(path: Path, run: RunSpec) -> int | None:
+    """The step a run's memory holds (None: nothing yet), after checking that it was started
+    with the scenario the sweep gives the run now."""
     if not path.exists():
-        return
+        return None
     try:
         with MemoryStore.open(path, writer=False) as st:
-            stored = st.run_info()["scenario"]
+            stored, step = st.run_info()["scenario"], st.last_step()
     except StoreError:
-        return  # not readable yet (being created): the worker will say
+        return None  # not readable yet (being created): the worker will say
     if stored != run.scenario_text:
         raise SweepMismatch(f"{path}: this run was started with another scenario than the sweep "
                             "gives it now (the sweep or its scenario changed); use another --out, "
                             "or delete the folder to start over")
-
-
-def finished_step(path: Path) -> int | None:
-    """The step of a run's last checkpoint, or None (no memory, or no checkpoint)."""
-    if not path.exists():
-        return None
-    try:
-        with MemoryStore.open(path, writer=False) as st:
-            return st.last_step()
-    except StoreError:
-        return None
+    return step
 
 
 @contextmanager
@@ -83,20 +75,23 @@ def run_sweep(sweep: Sweep, out_dir: Path, pool, *,
     """Run what is left of ``sweep`` into ``out_dir`` on ``pool``; write ``summary.json``.
 
     Args:
-        on_progress: called every ``every_s`` seconds with {run id: step of its last checkpoint}.
+        on_progress: called with {run id: step of its last checkpoint or None}: once for every
+            run before any starts, then every ``every_s`` seconds for the runs under way.
     """
     t0 = time.perf_counter()
     out_dir.mkdir(parents=True, exist_ok=True)
     stop_file = out_dir / ".stop"
     stop_file.unlink(missing_ok=True)
     outcome = SweepOutcome(done=[], skipped=[], stopped=[], failed=[], results={})
-    todo = []
+    todo, steps = [], {}
     for run in sweep.runs:
-        _check_same_scenario(out_dir / f"{run.run_id}.sqlite", run)
-        if finished_step(out_dir / f"{run.run_id}.sqlite") == run.steps:
+        steps[run.run_id] = _resumable_step(out_dir / f"{run.run_id}.sqlite", run)
+        if steps[run.run_id] == run.steps:
             outcome["skipped"].append(run.run_id)
         else:
             todo.append(run)
+    if on_progress is not None:
+        on_progress(steps)
     with _stop_file_on_sigint(stop_file):  # till the summary is written: Ctrl-C loses nothing
         if todo:
             warm_up()
@@ -119,7 +114,7 @@ def _schedule(todo, out_dir, pool, stop_file, outcome, on_progress, every_s) -> 
     while running:
         done, _ = wait(running, timeout=every_s, return_when=FIRST_COMPLETED)
         if on_progress is not None:
-            on_progress({r.run_id: finished_step(out_dir / f"{r.run_id}.sqlite")
+            on_progress({r.run_id: peek_step(out_dir / f"{r.run_id}.sqlite")
                          for r in running.values()})
         again, broken = [], False
         for future in done:

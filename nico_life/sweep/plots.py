@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from nico_life.skills.eye_hand import SUCCESS_CM
-from nico_life.store import MemoryStore, StoreError
+from nico_life.agent.report import rolling, success_percent
+from nico_life.store import MemoryStore, peek_step
 from nico_life.sweep.stats import t_975
 
 __all__ = ["is_sweep", "write_sweep_plots"]
@@ -19,16 +19,12 @@ def is_sweep(path: Path) -> bool:
     return path.is_dir() and (path / "summary.json").exists()
 
 
-def _curves(path: Path, window: int, steps: int) -> tuple[np.ndarray, np.ndarray]:
-    """Success rate and median error over the ``window`` steps before each step, one run."""
+def _curves(path: Path, window: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One run's steps, and success (%) and median error (cm) over the window before each."""
     with MemoryStore.open(path, writer=False) as st:
         rows = np.array([(s, v) for s, _, v in st.metrics("reach_error_cm")]).reshape(-1, 2)
-    ok, med = np.full(steps, np.nan), np.full(steps, np.nan)
-    for s in range(steps):
-        e = rows[(rows[:, 0] > s - window) & (rows[:, 0] <= s), 1]
-        if len(e):
-            ok[s], med[s] = 100 * np.mean(e <= SUCCESS_CM), np.median(e)
-    return ok, med
+    x, ok = rolling(rows[:, 0], rows[:, 1], success_percent, window)
+    return x, ok, rolling(rows[:, 0], rows[:, 1], np.median, window)[1]
 
 
 def _band(curves: np.ndarray):
@@ -55,15 +51,16 @@ def write_sweep_plots(sweep_dir, out_dir) -> list[Path]:
         paths = [sweep_dir / f"{r}.sqlite" for r in p["runs"]]
         if not paths:
             continue
-        steps = 1 + max(_last_step(q) for q in paths)
-        window = max(5, steps // 40)
-        runs = [_curves(q, window, steps) for q in paths]
+        steps = 1 + max(peek_step(q) or 0 for q in paths)
+        runs = [_curves(q, max(5, steps // 40)) for q in paths]
+        x = max((r[0] for r in runs), key=len)  # a run cut short leaves a gap, not a shift
         for k, (fig, ax) in figs.items():
-            mean, lo, hi = _band(np.array([r[0 if k == "success" else 1] for r in runs]))
+            col = 1 if k == "success" else 2
+            mean, lo, hi = _band(np.array([np.interp(x, r[0], r[col], right=np.nan) for r in runs]))
             lo, hi = (np.clip(lo, 0, 100), np.clip(hi, 0, 100)) if k == "success" else \
                 (np.maximum(lo, 0), hi)
-            line, = ax.plot(np.arange(steps), mean, label=f"{p['label']} ({len(paths)} seeds)")
-            ax.fill_between(np.arange(steps), lo, hi, color=line.get_color(), alpha=0.2, lw=0)
+            line, = ax.plot(x, mean, label=f"{p['label']} ({len(paths)} seeds)")
+            ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.2, lw=0)
         events = events or [(e["step"], e["event"].split("(")[0]) for e in p["events"]]
     written = []
     for k, (fig, ax) in figs.items():
@@ -80,11 +77,3 @@ def write_sweep_plots(sweep_dir, out_dir) -> list[Path]:
         fig.savefig(written[-1], dpi=110)
         plt.close(fig)
     return written
-
-
-def _last_step(path: Path) -> int:
-    try:
-        with MemoryStore.open(path, writer=False) as st:
-            return st.last_step() or 0
-    except StoreError:
-        return 0
