@@ -13,6 +13,7 @@ schedule:
   replay_epochs: 1                         # passes over replayed experience per step (0: none)
   reach_attempts: 5                        # per step
 experience_capacity: 20000                 # samples kept per skill (reservoir sampling)
+probe: {every: 100, targets: 100}          # held-out targets reached without learning (every: 0: none)
 events:
   - at: 1500
     lock_joint: {joint: r_shoulder_z, angle_deg: 0}
@@ -83,6 +84,8 @@ class Scenario:
     replay_epochs: int = 1
     reach_attempts: int = 5
     experience_capacity: int = 20000
+    probe_every: int = 100
+    probe_targets: int = 100
     events: tuple[Event, ...] = field(default_factory=tuple)
     text: str = ""
     source: str = "<scenario>"
@@ -209,10 +212,11 @@ def _describe(node) -> str:
 
 
 TOP = ("name", "seed", "steps", "checkpoint_every", "workspace", "method", "bootstrap", "schedule",
-       "experience_capacity", "events")
+       "experience_capacity", "probe", "events")
 BOOTSTRAP = ("gaze_iterations", "arm_iterations", "eye_hand_iterations", "epochs")
 SCHEDULE = ("babble", "replay_epochs", "reach_attempts")
 BABBLE = ("gaze", "arm", "eye_hand")
+PROBE = ("every", "targets")
 
 
 def parse_scenario(text: str, *, source: str = "<scenario>") -> Scenario:
@@ -229,6 +233,9 @@ def parse_scenario(text: str, *, source: str = "<scenario>") -> Scenario:
             values[key] = ck.integer(v, f"bootstrap.{key}", minimum=1)
     if "schedule" in top:
         values.update(_schedule_values(ck, top["schedule"][1]))
+    if "probe" in top:
+        for key, (_, v) in ck.mapping(top["probe"][1], "probe", PROBE).items():
+            values[f"probe_{key}"] = ck.integer(v, f"probe.{key}", minimum=0 if key == "every" else 1)
     events = _events(ck, top["events"][1], values.get("steps")) if "events" in top else []
     if ck.problems:
         raise ScenarioError(ck.problems)

@@ -12,7 +12,7 @@ TESTS = Path(__file__).resolve().parent
 ROOT = TESTS.parent
 EXE = Path(sys.executable).parent / "nico-life"
 
-# a run of the whole loop in ~15 s: small bootstrap, 16 steps, a lock half-way
+# a run of the whole loop in ~15 s: small bootstrap, 16 steps, a lock half-way, a probe every 4
 TINY = """\
 name: tiny
 seed: 5
@@ -26,6 +26,7 @@ schedule:
   replay_epochs: 1
   reach_attempts: 3
 experience_capacity: 2000
+probe: {every: 4, targets: 12}
 events:
   - at: 8
     lock_joint: {joint: r_shoulder_z, angle_deg: 0}

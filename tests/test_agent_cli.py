@@ -25,17 +25,30 @@ def test_run_stats_and_report(tiny, tmp_path):
     assert entry["step"] == 8 and entry["event"].startswith("lock_joint")
     for window in ("before", "after", "plateau"):
         assert 0 <= entry[window]["success_rate"] <= 1 and entry[window]["median_cm"] > 0
+    assert [p["step"] for p in s["probe"]] == [0, 4, 8, 12, 16]
+    assert [p["ceiling"] for p in s["probe"]][:3] == [1.0, 1.0, 1.0], "the whole arm, then..."
+    assert all(p["ceiling"] < 1.0 for p in s["probe"][3:]), "... the locked one"
+    (probed,) = s["probe_adaptation"]
+    assert probed["before"]["step"] == 8 and probed["after"]["step"] == 12
+    assert probed["ceiling"] == s["probe"][-1]["ceiling"]
+    assert probed["plateau_vs_ceiling"] == pytest.approx(
+        probed["plateau"]["success_rate"] / probed["ceiling"])
     human = cli("stats", db)
     assert human.returncode == 0 and "arm_sensory" in human.stdout and "adaptation" in human.stdout
+    assert "adaptation on the probe" in human.stdout
     rep = cli("report", db, "--out", tmp_path / "plots")
     assert rep.returncode == 0, rep.stderr
     assert rep.stdout.splitlines()[0].endswith("scene.png"), "a report starts with the robot"
-    for name in ("scene.png", "reaching.png", "neurons.png", "figure3_arm_map.png"):
+    for name in ("scene.png", "probe.png", "reaching.png", "neurons.png", "figure3_arm_map.png"):
         png = tmp_path / "plots" / name
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5000
-    quiet = cli("run", scenario, "--db", tmp_path / "q.db", "--quiet")
+    unprobed = tmp_path / "unprobed.yaml"
+    unprobed.write_text(TINY.replace("probe: {every: 4, targets: 12}", "probe: {every: 0}"))
+    quiet = cli("run", unprobed, "--db", tmp_path / "q.db", "--quiet")
     assert quiet.returncode == 0 and quiet.stderr.strip() == ""
-    assert stats_json(tmp_path / "q.db")["digest"] == s["digest"], "same seed, same memory"
+    q = stats_json(tmp_path / "q.db")
+    assert q["probe"] == [], "probe every 0: no probe"
+    assert q["digest"] == s["digest"], "same seed, same memory: probes learn nothing"
 
 
 def test_kill_and_resume_gives_the_same_memory(tmp_path):
@@ -73,6 +86,7 @@ def test_kill_and_resume_gives_the_same_memory(tmp_path):
     final = stats_json(db)
     assert final["step"] == 48
     assert final["digest"] == ref["digest"]
+    assert final["probe"] == ref["probe"] and len(ref["probe"]) == 13, "probes survive the kill"
 
 
 def test_sigterm_finishes_the_step_and_checkpoints(tiny, tmp_path):

@@ -46,6 +46,9 @@ def test_parsed_values_and_defaults():
     assert (sc.steps, sc.checkpoint_every, sc.workspace, sc.method) == (100, 25, "table", "local")
     assert sc.events[0].args == {"joint": "r_shoulder_z", "angle_deg": 0.0}
     assert parse_scenario("name: forever\nseed: 0\nsteps: null\n").steps is None
+    assert (sc.probe_every, sc.probe_targets) == (100, 100), "the probe is on by default"
+    off = parse_scenario("name: a\nseed: 0\nsteps: 5\nprobe: {every: 0}\n")
+    assert off.probe_every == 0
 
 
 BAD = [
@@ -77,6 +80,11 @@ BAD = [
      "{center_cm: [1, 2], radius_cm: 5}\n", 6, "expected [x, y, z]"),
     ("noise_negative.yaml", "name: a\nseed: 1\nsteps: 9\nevents:\n  - at: 2\n    sensor_noise: "
      "{pixels: -1}\n", 6, "must be >= 0"),
+    ("probe_typo.yaml", "name: a\nseed: 1\nsteps: 5\nprobe: {evry: 10}\n", 4, "did you mean 'every'"),
+    ("probe_no_targets.yaml", "name: a\nseed: 1\nsteps: 5\nprobe:\n  targets: 0\n", 5,
+     "probe.targets: must be positive"),
+    ("probe_not_mapping.yaml", "name: a\nseed: 1\nsteps: 5\nprobe: 100\n", 4,
+     "probe: expected a mapping"),
     ("not_yaml.yaml", "name: a\nseed: [1\nsteps: 5\n", 3, "(yaml)"),
     ("unsafe_tag.yaml", "name: !!python/object/apply:os.system ['echo hi']\nseed: 1\nsteps: 5\n", 1,
      "(yaml)"),

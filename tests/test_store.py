@@ -260,3 +260,31 @@ def test_old_metrics_are_thinned_so_the_file_stays_bounded(tmp_path, monkeypatch
     assert np.all(steps[steps < 1200 - 60] % 10 == 0), "older steps keep one in 10"
     assert np.all(steps[steps < 1200 - 510] % 100 == 0), "much older ones one in 100"
     assert len(steps) < 200
+
+
+def test_probes_are_never_thinned(tmp_path, monkeypatch):
+    monkeypatch.setattr("nico_life.store.history.KEEP_STEPS", 50)
+    with MemoryStore.create(tmp_path / "m.db", scenario="x", seed=0) as st:
+        for step in range(1, 1201):
+            st.record_metric(step, "reach_error_cm", 1.0)
+            if step % 7 == 0:
+                st.record_metric(step, "probe:success_rate", 0.5)
+            if step % 10 == 0:
+                st.checkpoint(step, state={})
+        probes = [s for s, _, _ in st.metrics(prefix="probe:")]
+        assert probes == list(range(7, 1201, 7))
+        assert {n for _, n, _ in st.metrics(prefix="reach")} == {"reach_error_cm"}
+
+
+def test_a_newer_look_supersedes_the_older_one_nearby():
+    layout = ExperienceLayout(head_deg=2, hand_cm=1)
+    buf = ExperienceBuffer(layout, rng=np.random.default_rng(0), supersede=("head_deg", 0.5))
+    buf.add(layout.join(head_deg=[[0, 0], [2, 0]], hand_cm=[[1], [2]]), step=1)
+    buf.add(layout.join(head_deg=[[0.3, 0.3]], hand_cm=[[9]]), step=2)  # within 0.5 of the first
+    buf.add(layout.join(head_deg=[[2.6, 0]], hand_cm=[[7]]), step=2)  # 0.6 from the second: new
+    assert len(buf) == 3 and buf.seen == 4
+    assert buf.field("hand_cm")[:, 0].tolist() == [9, 2, 7]
+    changes = buf.drain_changes()
+    assert sorted(changes.slots.tolist()) == [0, 1, 2] and set(changes.steps.tolist()) == {1, 2}
+    with pytest.raises(ValueError, match="supersede"):
+        ExperienceBuffer(layout, rng=np.random.default_rng(0), supersede=("hand_deg", 0.5))

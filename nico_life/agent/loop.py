@@ -4,12 +4,15 @@ events, babbling, reach attempts, and learning with replay, checkpointed into it
 One step, in the order the code runs it:
 
 1. the scenario events due at this step (lock or unlock a joint, move the targets, eye noise);
-2. babbling: each skill in turn (gaze, arm, eye-hand) collects the iterations of the schedule;
+2. practice: each skill in turn (gaze, arm, eye-hand) practises the iterations of the schedule
+   (babbling; on a table the eye-hand skill puts the ball down and looks at it);
 3. reach attempts at fresh targets: gaze at the ball, then reach; the errors are metrics, every
-   seen reach is an arm sample and a reach that touches the ball (<= 1 cm) an eye-hand sample;
+   seen reach is an arm sample, and what the eye-hand skill makes of it
+   (:meth:`~nico_life.skills.eye_hand.EyeHandSkill.after_reach`) an eye-hand sample;
 4. learning, skill by skill: one online GWR pass and Hebbian update over the new rows (which
    the skill then remembers), then replay of remembered rows (4 per new row, at least 64);
-5. a checkpoint when one is due.
+5. the probe when one is due (held-out targets, reached without learning: the clean curve);
+6. a checkpoint when one is due.
 
 A checkpoint that fails (disk full, read-only file, I/O error) is retried at the next one, with
 a warning each time, while the agent keeps learning; after three failures in a row the agent
@@ -25,6 +28,7 @@ from typing import Callable
 
 import numpy as np
 
+from nico_life.agent.probe import Probe, ProbeResult
 from nico_life.body import NicoBody
 from nico_life.scenario import Event, Scenario
 from nico_life.skills.base import Skill, World
@@ -40,7 +44,6 @@ __all__ = ["Agent", "MemoryUnwritable", "StepSummary", "MAX_FAILED_CHECKPOINTS"]
 log = logging.getLogger("nico_life.agent")
 
 REPLAY_FACTOR = 4  # replayed samples per new sample
-TOUCH_CM = 1.0  # a reach this close counts as the hand being where the eye looked
 MAX_FAILED_CHECKPOINTS = 3  # in a row; then the agent stops
 
 
@@ -75,6 +78,8 @@ class Agent:
         self.world = World(self.body, self.eye, self.rng, sc.workspace)
         self.skills = Repertoire(rng=self.rng, epochs=sc.epochs, method=sc.method,
                                  experience_capacity=sc.experience_capacity)
+        self.probe = Probe(seed=sc.seed, workspace=sc.workspace, targets=sc.probe_targets) \
+            if sc.probe_every else None
         self.target_region: dict | None = None
         self.step = 0  # the next step to run
         self.bootstrapped = False
@@ -175,6 +180,7 @@ class Agent:
         self.bootstrapped = True
         log.info("bootstrap done in %.1f s (%d eye-hand iterations cancelled); maps: %s",
                  time.perf_counter() - t, cancelled, self.skills.describe())
+        self.run_probe()
         self.checkpoint()
 
     # --------------------------------------------------------------------------------- a step
@@ -219,14 +225,8 @@ class Agent:
                 continue
             self.store.record_metric(self.step, "gaze_error_px", r.gaze_error_px)
             arm.health.observe(r.before, r.command, r.reached)
-            hand = self.body.hand_position_cm()
-            rows["arm"].append(arm.layout.join(hand_cm=hand, arm_deg=r.reached))
-            # the head centred the ball, not the hand: only a hand that touches the ball makes an
-            # eye-hand sample (a 3 cm miss recorded as "here is where I looked" would teach
-            # the head -> hand map a 3 cm error)
-            if r.error_cm <= TOUCH_CM:
-                rows["eye_hand"].append(eye_hand.layout.join(hand_cm=hand, arm_deg=r.reached,
-                                                             head_deg=r.head))
+            rows["arm"].append(arm.layout.join(hand_cm=r.hand_cm, arm_deg=r.reached))
+            rows["eye_hand"].append(eye_hand.after_reach(self.world, r))
         return np.array(errors), rows
 
     def _learn(self, skill: Skill, new: np.ndarray) -> None:
@@ -247,16 +247,30 @@ class Agent:
         events = tuple(sc.events_at(self.step))
         for event in events:
             self.apply_event(event)
-        babbled = {s.name: s.collect(self.world, sc.babble[s.name]).rows for s in self.skills}
+        babbled = {s.name: s.practise(self.world, sc.babble[s.name]).rows for s in self.skills}
         errors, reached = self._reach_attempts()
         for skill in self.skills:
             self._learn(skill, np.vstack([babbled[skill.name], *reached.get(skill.name, [])]))
         summary = StepSummary(self.step, float(np.mean(errors <= SUCCESS_CM)),
                               float(np.median(errors)), events, time.perf_counter() - t0)
         self.step += 1
+        self.run_probe()
         if self.step % sc.checkpoint_every == 0:
             self.checkpoint()
         return summary
+
+    def run_probe(self) -> ProbeResult | None:
+        """The probe, when one is due after :attr:`step` steps: its figures become metrics."""
+        every = self.scenario.probe_every
+        if self.probe is None or self.step % every:
+            return None
+        result = self.probe.run(self.skills, self.body, step=self.step, noise_px=self.eye.noise_px)
+        for name, value in result.metrics().items():
+            self.store.record_metric(self.step, name, value)
+        log.info("probe at step %d: success %.1f %% (ceiling %.1f %%), median %.2f cm (estimate "
+                 "%.2f cm, arm %.2f cm)", self.step, 100 * result.success_rate,
+                 100 * result.ceiling, result.median_cm, result.estimate_cm, result.arm_cm)
+        return result
 
     def live(self, stop_at: int | None, *, should_stop: Callable[[], bool] = lambda: False,
              progress: Callable[[str, int], Callable[[int], None]] | None = None,

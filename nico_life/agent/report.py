@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nico_life.agent.probe_report import probe_adaptation, probe_curve
 from nico_life.skills.eye_hand import SUCCESS_CM
 from nico_life.store import MemoryStore, stats
 
@@ -70,13 +71,19 @@ def adaptation(events: list[tuple[int, str, dict]], attempts: list[tuple[int, fl
 
 
 def memory_report(path) -> dict:
-    """:func:`nico_life.store.stats` plus ``adaptation`` (one entry per scenario event)."""
+    """:func:`nico_life.store.stats` plus ``adaptation`` (the per-step success around each
+    scenario event), ``probe`` (the probe curve) and ``probe_adaptation`` (the lifelong-learning
+    metrics of :mod:`~nico_life.agent.probe_report`)."""
     report = stats(path)
     with MemoryStore.open(path, writer=False) as st:
-        events = st.events()
-        attempts = [(s, v) for s, _, v in st.metrics("reach_error_cm")]
+        with st.snapshot():
+            events = st.events()
+            attempts = [(s, v) for s, _, v in st.metrics("reach_error_cm")]
+            probes = probe_curve(st.metrics(prefix="probe:"))
     last = report["step"] if report["step"] is not None else 0
     report["adaptation"] = adaptation(events, attempts, max(last - 1, 0))
+    report["probe"] = probes
+    report["probe_adaptation"] = probe_adaptation(events, probes)
     return report
 
 
@@ -115,7 +122,8 @@ def write_report(path, out_dir) -> list[Path]:
 
 
 def write_plots(path, out_dir) -> list[Path]:
-    """PNG plots of a run: success and error over steps with events, neurons per map, and the
+    """PNG plots of a run: the probe curve (when it has probes), success and error over steps with
+    events, neurons per map, and the
     paper's Figure 3 view (the arm's hand-position map over its sensorimotor samples)."""
     import matplotlib
 
@@ -128,15 +136,17 @@ def write_plots(path, out_dir) -> list[Path]:
         events = st.events()
         attempts = np.array([(s, v) for s, _, v in st.metrics("reach_error_cm")]).reshape(-1, 2)
         neurons = {}
-        for s, name, v in st.metrics():
-            if name.startswith("neurons:"):
-                neurons.setdefault(name.split(":", 1)[1], []).append((s, v))
+        for s, name, v in st.metrics(prefix="neurons:"):
+            neurons.setdefault(name.split(":", 1)[1], []).append((s, v))
+        probes = probe_curve(st.metrics(prefix="probe:"))
         rng = np.random.default_rng(0)  # only to construct the maps; nothing is drawn
         arm_map = st.restore_map("arm_sensory", rng=rng) if "arm_sensory" in st.map_names() else None
         arm_hands = st.restore_experience("arm", rng=rng).field("hand_cm") if arm_map is not None \
             else None
     figures = [("reaching.png", _reaching(plt, attempts, events)),
                ("neurons.png", _neurons(plt, neurons))]
+    if probes:
+        figures.insert(0, ("probe.png", _probe(plt, probes, events)))
     if arm_map is not None:
         figures.append(("figure3_arm_map.png", _arm_map(plt, arm_map.weights, arm_hands)))
     written = []
@@ -159,15 +169,46 @@ def _reaching(plt, attempts: np.ndarray, events: list):
         x, y = rolling(steps, errs, np.median, w)
         a2.plot(x, y, color="tab:red")
         a1.set_title(f"reaching: rolling window of {w} steps")
+    _mark_events(a1, a2, events)
+    a1.set_ylabel("success within 3 cm (%)")
+    a2.set_ylabel("median error (cm)")
+    a2.set_xlabel("step")
+    return fig
+
+
+def _probe(plt, probes: list[dict], events: list):
+    """The probe's success and median error over steps, each segment's ceiling dashed."""
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    steps = np.array([p["step"] for p in probes])
+    a1.plot(steps, [100 * p["success_rate"] for p in probes], "o-", color="tab:green", ms=3,
+            label="probe success")
+    bounds = [steps.min()] + sorted(at for at, _, _ in events if steps.min() < at < steps.max()) \
+        + [steps.max()]
+    for k, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:])):
+        inside = [p for p in probes if lo < p["step"] <= hi or (k == 0 and p["step"] == lo)]
+        if inside and "ceiling" in inside[-1]:
+            a1.hlines(100 * inside[-1]["ceiling"], lo, hi, colors="0.4", linestyles="--",
+                      label="ceiling (forward kinematics)" if k == 0 else None)
+    a2.plot(steps, [p["median_cm"] for p in probes], "o-", color="tab:red", ms=3, label="median")
+    a2.plot(steps, [p.get("estimate_cm", np.nan) for p in probes], ".:", color="tab:purple",
+            label="eye-hand estimate")
+    a2.plot(steps, [p.get("arm_cm", np.nan) for p in probes], ".:", color="tab:blue", label="arm")
+    _mark_events(a1, a2, events)
+    a1.set_title(f"probe: {len(probes)} probes of the same held-out targets, no learning")
+    a1.set_ylabel("success within 3 cm (%)")
+    a2.set_ylabel("error (cm), median")
+    a2.set_xlabel("step")
+    a1.legend(fontsize=8, loc="lower right")
+    a2.legend(fontsize=8)
+    return fig
+
+
+def _mark_events(a1, a2, events: list) -> None:
     for at, kind, args in events:
         for ax in (a1, a2):
             ax.axvline(at, color="k", ls="--", lw=0.8)
         a1.annotate(kind, (at, 1), xycoords=("data", "axes fraction"), rotation=90, va="top",
                     ha="right", fontsize=8)
-    a1.set_ylabel("success within 3 cm (%)")
-    a2.set_ylabel("median error (cm)")
-    a2.set_xlabel("step")
-    return fig
 
 
 def _neurons(plt, neurons: dict):

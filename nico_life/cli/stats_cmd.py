@@ -55,3 +55,35 @@ def stats_command(
             ad.add_row(e["event"], str(e["step"]), fmt(e["before"]), fmt(e["after"]),
                        fmt(e["plateau"]), str(e["recovery_steps"]))
         console.print(ad)
+    _print_probes(console, report)
+
+
+def _pct(v) -> str:
+    return "-" if v is None else f"{100 * v:.1f} %"
+
+
+def _print_probes(console, report: dict, rows: int = 12) -> None:
+    """The probe curve (at most ``rows`` probes, evenly, and the last) and its event metrics."""
+    probes = report.get("probe") or []
+    if probes:
+        shown = probes[:: max(1, -(-len(probes) // rows))]
+        shown += [] if shown[-1] is probes[-1] else [probes[-1]]
+        t = Table("step", "success", "median", "estimate", "arm", "ceiling",
+                  title=f"probe: held-out targets, no learning ({len(probes)} probes)")
+        for p in shown:
+            t.add_row(str(p["step"]), _pct(p["success_rate"]), f"{p['median_cm']:.2f} cm",
+                      f"{p['estimate_cm']:.2f} cm", f"{p['arm_cm']:.2f} cm", _pct(p["ceiling"]))
+        console.print(t)
+    events = [e for e in report.get("probe_adaptation") or [] if e["before"] or e["after"]]
+    if events:
+        t = Table("event", "step", "before", "after", "plateau", "recovery steps", "ceiling",
+                  "steps to 90 % of it", "plateau / ceiling", "backward transfer",
+                  title="adaptation on the probe (success)")
+        val = lambda w: "-" if w is None else _pct(w["success_rate"])
+        for e in events:
+            bt = e.get("backward_transfer")
+            t.add_row(e["event"], str(e["step"]), val(e["before"]), val(e["after"]),
+                      val(e["plateau"]), str(e["recovery_steps"]), _pct(e["ceiling"]),
+                      str(e["ceiling_steps"]), _pct(e["plateau_vs_ceiling"]),
+                      "" if bt is None else f"{100 * bt:+.1f} points")
+        console.print(t)

@@ -1,8 +1,9 @@
 """The shape every skill fills in, the way dm_control's ``Task`` and ``Entity`` declare theirs.
 
 A skill owns GWR maps and the Hebbian links between them (each link names its sensory and its
-motor map), declares the fields of its experience rows, and does four things: ``collect``
-(babble in the world), ``learn`` (train its maps and links on new rows and remember them),
+motor map), declares the fields of its experience rows, and does five things: ``collect``
+(babble in the world, as the paper's curriculum does), ``practise`` (gather experience in the
+lifelong loop; babbling unless the skill knows better), ``learn (train its maps and links on new rows and remember them),
 ``replay`` (train its maps again on remembered rows) and ``get_state``/``set_state`` (whatever
 else it keeps). The agent, the curriculum, the evaluation and the store loop over skills and
 never name one; a map or a link added to a skill is checkpointed, restored and counted by
@@ -98,6 +99,11 @@ class Skill(ABC):
     @abstractmethod
     def collect(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
         """Babble ``iterations`` times in ``world``; zero iterations collect nothing."""
+
+    def practise(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
+        """Lifelong practice, ``iterations`` times: the babbling of :meth:`collect` unless a
+        skill knows a better way to gather experience once it has its bootstrap."""
+        return self.collect(world, iterations, tick=tick)
 
     @abstractmethod
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:

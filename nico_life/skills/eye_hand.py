@@ -17,7 +17,20 @@ Experience rows (:data:`EyeHandSkill.layout`):
 Maps: ``eye_hand_head`` (head_deg), linked to the arm's ``arm_sensory`` by the association
 ``eye_hand``.
 
-Reach: centre the ball -> head joints -> the linked hand position -> the arm skill -> joints.
+Lifelong practice (:meth:`EyeHandSkill.practise`, :meth:`EyeHandSkill.after_reach`): babbling
+with the ball in the hand teaches the line of sight to a partly hidden ball (the fingers hide
+part of it: its centroid sits ~2 px off the grasp point), while reaching looks at a whole one; on
+a table the agent does better once it has its bootstrap. It puts the ball down where its hand
+holds it, withdraws the hand and looks at the whole ball: a sample of the line of sight to the
+very point its proprioception knows. After a successful reach it grasps the ball (the ball comes
+to the grasp point) and does the same. In free space a ball cannot be put down: practice is the
+paper's babbling, and a reach that touches the ball (within 1 cm) is a sample at the hand. Newer
+samples supersede older ones within a degree of head angle, so the memory follows the
+better measurements.
+
+Reach: centre the ball -> head joints (with the local readout, corrected by the gaze skill for
+what is left of the ball's offset from the image centre) -> the linked hand position -> the arm
+skill -> joints.
 """
 
 from __future__ import annotations
@@ -37,10 +50,12 @@ from nico_life.skills.readout import Blend
 from nico_life.skills.workspace import sample_arm_configs
 from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
 
-__all__ = ["EyeHandSkill", "HEAD_PARAMS", "Reach", "SUCCESS_CM", "head_angles"]
+__all__ = ["EyeHandSkill", "HEAD_PARAMS", "Reach", "SUCCESS_CM", "TOUCH_CM", "head_angles"]
 
 HEAD_PARAMS = GWRParams(0.5, 0.9)
 SUCCESS_CM = 3.0  # graspable: the hand within 3 cm of the ball
+TOUCH_CM = 1.0  # a reach this close counts as the hand being where the eye looked
+SUPERSEDE_DEG = 1.0  # a newer look within this much head angle replaces an older one
 
 
 @dataclass(frozen=True)
@@ -54,6 +69,8 @@ class Reach:
     command: np.ndarray | None = None  # the joints commanded
     reached: np.ndarray | None = None  # the joints reached
     head: np.ndarray | None = None  # head joints that centred the ball
+    estimate_cm: np.ndarray | None = None  # where the eye-hand map put the ball
+    hand_cm: np.ndarray | None = None  # where the hand ended
 
     @property
     def success(self) -> bool:
@@ -87,7 +104,8 @@ class EyeHandSkill(Skill):
         self.assoc = Association(self.head, arm.sensory)
         self.method = check_method(method)
         # the local readout regresses on these samples
-        self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity, rng=rng)
+        self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity, rng=rng,
+                                       supersede=("head_deg", SUPERSEDE_DEG))
         self._blend = Blend(self.assoc, k=12, samples=lambda: self.remembered("head_deg", "hand_cm"))
 
     def maps(self) -> dict[str, GWR]:
@@ -111,15 +129,86 @@ class EyeHandSkill(Skill):
             before = arm_angles(body)
             body.move_to(dict(zip(RIGHT_ARM, q)))
             self.arm.health.observe(before, q, arm_angles(body))
-            if self.gaze.centre(world) is None:
+            s = self.gaze.centre(world)
+            if s is None:
                 cancelled += 1
             else:
                 H.append(body.hand_position_cm())
                 Q.append(arm_angles(body))
-                A.append(head_angles(body))
+                A.append(self.looked_at(world, s))
             if tick:
                 tick(1)
         return Collected(self.layout.join(hand_cm=H, arm_deg=Q, head_deg=A), cancelled)
+
+    def practise(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
+        """On a table: carry the ball to random poses on it, put it down, look at it (see
+        :meth:`put_down_and_look`); elsewhere the babbling of :meth:`collect`."""
+        if world.workspace != "table" or iterations <= 0:
+            return self.collect(world, iterations, tick=tick)
+        body = world.body
+        commands = sample_arm_configs(world.rng, iterations, "table", locked=body.locked())[0]
+        rows, cancelled = [], 0
+        for q in commands:
+            body.place_ball_in_hand()
+            before = arm_angles(body)
+            body.move_to(dict(zip(RIGHT_ARM, q)))
+            self.arm.health.observe(before, q, arm_angles(body))
+            row = self.put_down_and_look(world)
+            if row is None:
+                cancelled += 1
+            else:
+                rows.append(row)
+            if tick:
+                tick(1)
+        return Collected(np.vstack([self.layout.empty(), *rows]), cancelled)
+
+    def put_down_and_look(self, world: World) -> np.ndarray | None:
+        """Put the ball down where the hand holds it, withdraw the hand to its rest pose, look
+        where the ball was put (the head angles of the remembered look nearest it) and centre it.
+
+        Returns:
+            The row (hand_cm, arm_deg, head_deg), or None when the eye could not centre the ball.
+        """
+        body = world.body
+        hand, q = body.hand_position_cm(), arm_angles(body)
+        body.place_ball(hand)
+        body.move_to(REST_POSE)
+        if len(self.memory):
+            heads, hands = self.remembered("head_deg", "hand_cm")
+            body.move_to(dict(zip(HEAD, heads[np.argmin(((hands - hand) ** 2).sum(1))])))
+        s = self.gaze.centre(world)
+        if s is None:
+            return None
+        return self.layout.join(hand_cm=hand, arm_deg=q, head_deg=self.looked_at(world, s))
+
+    def after_reach(self, world: World, reach: "Reach") -> np.ndarray:
+        """The experience a reach gives, as rows (none, or one).
+
+        On a table a successful reach grasps the ball and puts it down again
+        (:meth:`put_down_and_look`); elsewhere a reach that touches the ball (within
+        :data:`TOUCH_CM`) is a sample at the hand: a 3 cm miss recorded as "here is where I
+        looked" would teach the head -> hand map a 3 cm error.
+        """
+        if not reach.seen:
+            return self.layout.empty()
+        if world.workspace == "table":
+            if not reach.success:
+                return self.layout.empty()
+            world.body.place_ball_in_hand()
+            row = self.put_down_and_look(world)
+            return self.layout.empty() if row is None else row
+        if reach.error_cm > TOUCH_CM:
+            return self.layout.empty()
+        return self.layout.join(hand_cm=reach.hand_cm, arm_deg=reach.reached, head_deg=reach.head)
+
+    def looked_at(self, world: World, s: np.ndarray) -> np.ndarray:
+        """The head angles that centre a ball seen at ``s`` now: with the local readout the
+        present angles plus the gaze skill's change for what is left of the offset (the gaze
+        accepts up to 0.75 px, about a centimetre on the table); the paper's: the angles."""
+        head = head_angles(world.body)
+        if self.method != "local":
+            return head
+        return head + self.gaze.command(np.asarray(s, np.float64))
 
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
         """Transfer: the arm learns the hand positions and joints; the head map learns the gaze
@@ -151,9 +240,11 @@ class EyeHandSkill(Skill):
         s = self.gaze.centre(world)
         if s is None:
             return Reach(float(np.linalg.norm(body.hand_position_cm() - ball)), False, np.nan)
-        head = head_angles(body)
+        head = self.looked_at(world, s)
         before = arm_angles(body)
-        command = self.arm.command(self.estimate(head))
+        estimate = self.estimate(head)
+        command = self.arm.command(estimate)
         body.move_to(dict(zip(RIGHT_ARM, command)))
-        return Reach(float(np.linalg.norm(body.hand_position_cm() - ball)), True,
-                     float(np.linalg.norm(s - CENTRE_PX)), before, command, arm_angles(body), head)
+        hand = body.hand_position_cm()
+        return Reach(float(np.linalg.norm(hand - ball)), True, float(np.linalg.norm(s - CENTRE_PX)),
+                     before, command, arm_angles(body), head, estimate, hand)

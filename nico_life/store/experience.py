@@ -8,7 +8,11 @@ A row's fields are declared once, by an :class:`ExperienceLayout`, and read by n
 
 Without a capacity every sample is kept. With one, the buffer keeps a uniform random sample of
 everything it was offered (Vitter's algorithm R), so a lifelong run's memory stays bounded while
-old and new experience stay represented in proportion.
+old and new experience stay represented in proportion. With ``supersede=(field, radius)`` a new
+row instead takes the slot of the remembered row nearest it in that field when one lies within
+the radius: a newer look at the same place replaces the older one (where the world is the same
+there, as what the eye sees of a place on the table), so the memory follows what the agent
+learns to measure better instead of averaging it with what it measured worse.
 """
 
 from __future__ import annotations
@@ -41,6 +45,10 @@ class ExperienceLayout:
     @property
     def names(self) -> tuple[str, ...]:
         return tuple(self._slices)
+
+    def slice_of(self, name: str) -> slice:
+        """The columns of field ``name`` in a row."""
+        return self._slices[name]
 
     def split(self, rows) -> dict[str, np.ndarray]:
         """{field name: (N, width) view} of ``rows`` (N, :attr:`width`)."""
@@ -94,16 +102,22 @@ class ExperienceBuffer:
         layout: the row's named fields.
         capacity: the most rows kept (None: unbounded).
         rng: decides which old row a new one replaces once full, and what :meth:`sample` draws.
+        supersede: (field name, radius in that field's units): a new row replaces the nearest
+            remembered row within the radius, if any (None: never).
     """
 
     def __init__(self, layout: ExperienceLayout, *, capacity: int | None = None,
-                 rng: np.random.Generator):
+                 rng: np.random.Generator, supersede: tuple[str, float] | None = None):
         if not isinstance(layout, ExperienceLayout):
             raise ValueError("ExperienceBuffer.layout must be an ExperienceLayout, e.g. "
                              "ExperienceLayout(hand_cm=3, arm_deg=4)")
         if capacity is not None and capacity < 1:
             raise ValueError(f"ExperienceBuffer.capacity must be positive or None, got {capacity}")
+        if supersede is not None and (supersede[0] not in layout.names or not supersede[1] > 0):
+            raise ValueError(f"ExperienceBuffer.supersede must be (a field of {layout}, a positive "
+                             f"radius), got {supersede!r}")
         self.layout = layout
+        self.supersede = supersede
         self.width = layout.width
         self.capacity = capacity
         self.rng = rng
@@ -133,19 +147,34 @@ class ExperienceBuffer:
         step = self.step if step is None else step
         rows = np.asarray(rows, np.float64).reshape(-1, self.width)
         for row in rows:
-            if self.capacity is None or self._n < self.capacity:
-                slot = self._n
-                self._grow(slot + 1)
-                self._n += 1
-            else:
-                slot = int(self.rng.integers(0, self.seen + 1))
-                if slot >= self.capacity:
-                    self.seen += 1
-                    continue
+            slot = self._superseded(row)
+            if slot is None:
+                slot = self._free_slot()
+            self.seen += 1
+            if slot is None:  # the reservoir keeps what it has
+                continue
             self._rows[slot] = row
             self._steps[slot] = step
             self._dirty[slot] = None
-            self.seen += 1
+
+    def _free_slot(self) -> int | None:
+        """A new slot while there is room; once full, algorithm R's pick (None: not kept)."""
+        if self.capacity is None or self._n < self.capacity:
+            self._grow(self._n + 1)
+            self._n += 1
+            return self._n - 1
+        slot = int(self.rng.integers(0, self.seen + 1))
+        return slot if slot < self.capacity else None
+
+    def _superseded(self, row: np.ndarray) -> int | None:
+        """The slot a new row supersedes, or None."""
+        if self.supersede is None or not self._n:
+            return None
+        name, radius = self.supersede
+        cols = self.layout.slice_of(name)
+        d2 = ((self._rows[: self._n, cols] - row[cols]) ** 2).sum(1)
+        slot = int(np.argmin(d2))
+        return slot if d2[slot] <= radius * radius else None
 
     def _grow(self, n: int) -> None:
         if n > len(self._rows):

@@ -14,7 +14,7 @@ from nico_life.store.rows import Rows
 __all__ = ["History", "KEEP_STEPS"]
 
 # metrics older than KEEP_STEPS keep one step in 10, older than 10 * KEEP_STEPS one in 100:
-# a lifelong run's history grows by a hundredth of its full rate
+# a lifelong run's history grows by a hundredth of its full rate (the probes are all kept)
 KEEP_STEPS = 5000
 
 
@@ -47,9 +47,10 @@ class History(Rows):
             lo, hi = int(row[0]) if row else 0, step - age
             if hi - lo < keep_steps // 5:  # thin in batches, not at every checkpoint
                 continue
-            for table in ("metrics", "checkpoints"):
-                done += c.execute(f"DELETE FROM {table} WHERE step >= ? AND step < ? AND step % ? != 0",
-                                  (lo, hi, stride)).rowcount
+            for table, keep in (("metrics", " AND name NOT LIKE 'probe:%'"), ("checkpoints", "")):
+                # the probes are the run's clean curve, a handful of rows per hundred steps: kept
+                done += c.execute(f"DELETE FROM {table} WHERE step >= ? AND step < ? AND step % ? != 0"
+                                  + keep, (lo, hi, stride)).rowcount
             c.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, str(hi)))
         return done
 
@@ -61,10 +62,15 @@ class History(Rows):
     def state(self) -> dict[str, Any]:
         return {k: decode(v) for k, v in self.conn.execute("SELECT key, value FROM agent_state")}
 
-    def metrics(self, name: str | None = None) -> list[tuple[int, str, float]]:
+    def metrics(self, name: str | None = None, *,
+                prefix: str | None = None) -> list[tuple[int, str, float]]:
+        """(step, name, value) rows in the order written: all, one ``name``, or the names
+        starting with ``prefix`` (a range on the index)."""
         q, args = "SELECT step, name, value FROM metrics", ()
         if name is not None:
             q, args = q + " WHERE name = ?", (name,)
+        elif prefix is not None:  # every name that starts with prefix sorts below prefix + U+FFFF
+            q, args = q + " WHERE name >= ? AND name < ?", (prefix, prefix + "\uffff")
         return list(self.conn.execute(q + " ORDER BY rowid", args))
 
     def events(self) -> list[tuple[int, str, dict]]:

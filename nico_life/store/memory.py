@@ -207,8 +207,9 @@ class MemoryStore:
     def map_names(self) -> list[str]:
         return MapRows(self._conn).names()
 
-    def metrics(self, name: str | None = None) -> list[tuple[int, str, float]]:
-        return History(self._conn).metrics(name)
+    def metrics(self, name: str | None = None, *,
+                prefix: str | None = None) -> list[tuple[int, str, float]]:
+        return History(self._conn).metrics(name, prefix=prefix)
 
     def events(self) -> list[tuple[int, str, dict]]:
         return History(self._conn).events()

@@ -1,0 +1,128 @@
+"""The probe: a fixed set of held-out targets, reached now and then without learning.
+
+The per-step success of a lifelong run mixes what the agent knows with the targets it happened
+to draw; the probe is the clean curve. Its targets are drawn once from the scenario's seed (a
+child of the seed sequence the agent's own generator starts from, so they never depend on the
+run's history and are never learnt from), and every probe reaches all of them with the body as
+it is (its locks, its eye noise) and the skills as they are. Nothing is learnt, no experience
+is recorded and the body is put back exactly as it was: a run with probes learns bit for bit
+what a run without them learns.
+
+Each probe also splits the error: ``estimate_cm`` (how far the eye-hand estimate is from the
+ball) and ``arm_cm`` (how far the hand ends from where it was sent), and the ``ceiling``: the
+share of the targets the current body could reach within 3 cm at all
+(:func:`~nico_life.skills.reachability.ceiling`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+
+import numpy as np
+
+from nico_life.skills.base import World
+from nico_life.skills.eye_hand import SUCCESS_CM
+from nico_life.skills.perception import Eye
+from nico_life.skills.reachability import ceiling
+from nico_life.skills.workspace import sample_arm_configs
+
+__all__ = ["PROBE_FIELDS", "Probe", "ProbeResult"]
+
+_PROBE_KEY = 0x9B0BE  # the probe's branch of the scenario's seed sequence
+
+
+@dataclass(frozen=True)
+class ProbeResult:
+    """One probe: medians and shares over its targets.
+
+    Attributes:
+        step: the steps of practice done when it ran.
+        success_rate: share of targets reached within 3 cm.
+        median_cm: median distance from the hand to the ball.
+        estimate_cm: median distance from the eye-hand estimate to the ball (targets seen).
+        arm_cm: median distance from the hand to the estimate (targets seen).
+        seen_rate: share of targets the eye found and centred.
+        ceiling: share the current body could reach within 3 cm (forward kinematics).
+    """
+
+    step: int
+    success_rate: float
+    median_cm: float
+    estimate_cm: float
+    arm_cm: float
+    seen_rate: float
+    ceiling: float
+
+    def metrics(self) -> dict[str, float]:
+        """{metric name: value} as the memory stores them (``probe:success_rate``, ...)."""
+        return {f"probe:{k}": float(v) for k, v in asdict(self).items() if k != "step"}
+
+
+PROBE_FIELDS = tuple(f.name for f in fields(ProbeResult) if f.name != "step")
+
+
+class Probe:
+    """Held-out targets of one run, and the reaching test over them.
+
+    Args:
+        seed: the scenario's seed.
+        workspace: where the targets lie (``table`` or ``free``).
+        targets: how many.
+    """
+
+    def __init__(self, *, seed: int, workspace: str, targets: int):
+        self.seed = int(seed)
+        self.workspace = workspace
+        rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(_PROBE_KEY,)))
+        self.targets_cm = sample_arm_configs(rng, targets, workspace)[1]
+        self._ceilings: dict[tuple, float] = {}
+
+    def ceiling(self, locked: dict[str, float]) -> float:
+        """The share of the targets the arm with these locks can reach within 3 cm (cached)."""
+        key = tuple(sorted(locked.items()))
+        if key not in self._ceilings:
+            self._ceilings[key] = ceiling(self.targets_cm, locked=locked, within_cm=SUCCESS_CM)
+        return self._ceilings[key]
+
+    def reaches(self, skills, body, *, step: int, noise_px: float = 0.0) -> dict[str, np.ndarray]:
+        """Reach every target once with ``skills`` (a Repertoire); learn nothing.
+
+        Args:
+            skills: the agent's skills (read only).
+            body: the agent's body; its state is restored afterwards.
+            step: the steps of practice so far (seeds the eye noise of this probe).
+            noise_px: the eye's current noise.
+
+        Returns:
+            Per target: ``error_cm`` (hand -> ball), ``estimate_cm`` (eye-hand estimate -> ball),
+            ``arm_cm`` (hand -> estimate), both NaN where the eye did not centre the ball.
+        """
+        state = body.get_state()
+        rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(_PROBE_KEY, step)))
+        world = World(body, Eye(body, rng=rng, noise_px=noise_px), rng, self.workspace)
+        out = np.full((len(self.targets_cm), 3), np.nan)
+        try:
+            for i, target in enumerate(self.targets_cm):
+                body.place_ball(target)
+                r = skills.eye_hand.reach(world)
+                out[i, 0] = r.error_cm
+                if r.seen:
+                    out[i, 1] = np.linalg.norm(r.estimate_cm - target)
+                    out[i, 2] = np.linalg.norm(r.hand_cm - r.estimate_cm)
+        finally:
+            body.set_state(state)
+        return dict(zip(("error_cm", "estimate_cm", "arm_cm"), out.T))
+
+    def run(self, skills, body, *, step: int, noise_px: float = 0.0) -> ProbeResult:
+        """:meth:`reaches`, summarised by :meth:`summary`."""
+        return self.summary(self.reaches(skills, body, step=step, noise_px=noise_px), step=step,
+                            locked=body.locked())
+
+    def summary(self, reaches: dict[str, np.ndarray], *, step: int,
+                locked: dict[str, float]) -> ProbeResult:
+        """A :class:`ProbeResult` from :meth:`reaches`' arrays and the body's locks."""
+        err, est, arm = reaches["error_cm"], reaches["estimate_cm"], reaches["arm_cm"]
+        seen = ~np.isnan(est)
+        med = lambda v: float(np.median(v)) if len(v) else float("nan")
+        return ProbeResult(int(step), float(np.mean(err <= SUCCESS_CM)), med(err), med(est[seen]),
+                           med(arm[seen]), float(seen.mean()), self.ceiling(locked))

@@ -1,0 +1,95 @@
+"""What a run's probes say: the clean learning curve and the lifelong-learning metrics around
+each scenario event.
+
+Per event (the probes at or before its step are "before", the ones after it up to the next
+event are its segment):
+
+| field | what |
+|---|---|
+| ``before`` | the last probe at or before the event |
+| ``after`` | the first probe after it |
+| ``plateau`` | the mean of the segment's last three probes (success; median error) |
+| ``recovery_steps`` | steps from the event to the first probe back at the pre-event success (None: not within the segment); the recovery time of DARPA L2M's lifelong-learning metrics |
+| ``ceiling`` | the share of probe targets the body could reach in the segment (forward kinematics) |
+| ``ceiling_steps`` | steps to the first probe at >= 90 % of the ceiling (None: not reached) |
+| ``plateau_vs_ceiling`` | plateau success / ceiling |
+| ``backward_transfer`` | an unlock only: the plateau after it minus the probe before the joint's lock |
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nico_life.agent.probe import PROBE_FIELDS
+
+__all__ = ["CEILING_SHARE", "PLATEAU_PROBES", "probe_adaptation", "probe_curve"]
+
+PLATEAU_PROBES = 3
+CEILING_SHARE = 0.9  # "close to the ceiling"
+
+
+def probe_curve(metrics: list[tuple[int, str, float]]) -> list[dict]:
+    """``[{step, success_rate, median_cm, ...}]`` from stored ``probe:*`` metrics, by step."""
+    by_step: dict[int, dict] = {}
+    for step, name, value in metrics:
+        if name.startswith("probe:") and name[6:] in PROBE_FIELDS:
+            by_step.setdefault(int(step), {"step": int(step)})[name[6:]] = float(value)
+    return [by_step[s] for s in sorted(by_step)]
+
+
+def _point(p: dict | None) -> dict | None:
+    return None if p is None else {"step": p["step"], "success_rate": p["success_rate"],
+                                   "median_cm": p["median_cm"]}
+
+
+def _plateau(segment: list[dict]) -> dict | None:
+    last = segment[-PLATEAU_PROBES:]
+    if not last:
+        return None
+    return {"steps": [last[0]["step"], last[-1]["step"]],
+            "success_rate": float(np.mean([p["success_rate"] for p in last])),
+            "median_cm": float(np.mean([p["median_cm"] for p in last]))}
+
+
+def _first_step(segment: list[dict], at: int, goal: float) -> int | None:
+    for p in segment:
+        if p["success_rate"] >= goal - 1e-9:
+            return p["step"] - at
+    return None
+
+
+def probe_adaptation(events: list[tuple[int, str, dict]], probes: list[dict]) -> list[dict]:
+    """The metrics of the module's table, one entry per event, in step order."""
+    ordered = sorted(events, key=lambda e: e[0])
+    out = []
+    for i, (at, kind, args) in enumerate(ordered):
+        nxt = ordered[i + 1][0] if i + 1 < len(ordered) else None
+        before = next((p for p in reversed(probes) if p["step"] <= at), None)
+        segment = [p for p in probes if p["step"] > at and (nxt is None or p["step"] <= nxt)]
+        plateau = _plateau(segment)
+        ceiling = segment[-1].get("ceiling") if segment else None
+        entry = {"event": f"{kind}(" + ", ".join(f"{k}={v}" for k, v in args.items()) + ")",
+                 "step": int(at), "before": _point(before),
+                 "after": _point(segment[0] if segment else None), "plateau": plateau,
+                 "recovery_steps": None if before is None else
+                 _first_step(segment, at, before["success_rate"]),
+                 "ceiling": ceiling,
+                 "ceiling_steps": None if ceiling is None else
+                 _first_step(segment, at, CEILING_SHARE * ceiling),
+                 "plateau_vs_ceiling": None if plateau is None or not ceiling else
+                 plateau["success_rate"] / ceiling}
+        if kind == "unlock_joint":
+            entry["backward_transfer"] = _backward_transfer(ordered[:i], args["joint"], probes,
+                                                            plateau)
+        out.append(entry)
+    return out
+
+
+def _backward_transfer(earlier, joint: str, probes: list[dict], plateau: dict | None):
+    """The plateau after an unlock minus the probe before the same joint's last lock."""
+    lock = next((at for at, kind, a in reversed(earlier)
+                 if kind == "lock_joint" and a["joint"] == joint), None)
+    before = None if lock is None else next((p for p in reversed(probes) if p["step"] <= lock), None)
+    if before is None or plateau is None:
+        return None
+    return plateau["success_rate"] - before["success_rate"]

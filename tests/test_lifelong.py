@@ -1,0 +1,72 @@
+"""A learner that keeps getting better, and the metrics that show it: the probe (held-out
+targets, reached without learning) and the ceiling of what the body can reach at all."""
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from conftest import cli, stats_json
+from nico_life.body.kinematics import RIGHT_ARM, forward_cm
+from nico_life.skills.reachability import ceiling, nearest_reach_cm
+from nico_life.skills.workspace import joint_bounds, sample_arm_configs
+
+# a small bootstrap, then practice: the eye-hand skill puts the ball down on the table and looks
+LEARNS = """\
+name: learns
+seed: 3
+steps: 60
+checkpoint_every: 20
+workspace: table
+method: local
+bootstrap: {gaze_iterations: 300, arm_iterations: 300, eye_hand_iterations: 150, epochs: 10}
+schedule:
+  babble: {gaze: 1, arm: 2, eye_hand: 3}
+  replay_epochs: 1
+  reach_attempts: 4
+probe: {every: 30, targets: 50}
+"""
+
+
+def brute_force_cm(targets, locked, rng, *, poses=2_000_000):
+    """The nearest hand position over many random poses with the locks applied."""
+    lo, hi = joint_bounds(RIGHT_ARM)
+    best = np.full(len(targets), np.inf)
+    for _ in range(poses // 250_000):
+        q = rng.uniform(lo, hi, (250_000, 4))
+        for name, deg in locked.items():
+            q[:, RIGHT_ARM.index(name)] = deg
+        hand = forward_cm(dict(zip(RIGHT_ARM, q.T)), points=("r_grasp",))["r_grasp"]
+        best = np.minimum(best, cKDTree(hand).query(targets)[0])
+    return best
+
+
+def test_the_ceiling_matches_brute_force():
+    rng = np.random.default_rng(3)
+    _, targets, _ = sample_arm_configs(rng, 60, "table")
+    locked = {"r_shoulder_z": 0.0}
+    fast = nearest_reach_cm(targets, locked=locked)
+    brute = brute_force_cm(targets, locked, rng)
+    assert np.all(fast <= brute + 0.01), "never further than brute force finds"
+    assert np.all(fast >= brute - 0.5), "brute force's random poses lie ~0.3 cm apart at worst"
+    clear = np.abs(brute - 3.0) > 0.5
+    assert np.array_equal((fast <= 3.0)[clear], (brute <= 3.0)[clear])
+    share = ceiling(targets, locked=locked)
+    assert share == np.mean(fast <= 3.0) and 0.75 < share < 0.97, "the locked arm misses a few"
+    assert nearest_reach_cm(targets).max() < 0.1, "the whole arm reaches every table target"
+    far = np.array([[100.0, -20.0, 80.0]])
+    assert nearest_reach_cm(far)[0] == pytest.approx(brute_force_cm(far, {}, rng)[0], abs=0.3)
+
+
+@pytest.mark.slow
+def test_practice_makes_a_later_probe_beat_the_first(tmp_path):
+    (tmp_path / "learns.yaml").write_text(LEARNS)
+    run = cli("run", tmp_path / "learns.yaml", "--db", tmp_path / "l.db", "--quiet")
+    assert run.returncode == 0, run.stderr
+    s = stats_json(tmp_path / "l.db")
+    first, *_, last = s["probe"]
+    assert [p["step"] for p in s["probe"]] == [0, 30, 60]
+    assert first["ceiling"] == last["ceiling"] == 1.0
+    # measured: 86 % -> 96 % within 3 cm, median 1.42 -> 0.89 cm (a ratio of 0.63)
+    assert last["median_cm"] <= 0.8 * first["median_cm"], s["probe"]
+    assert last["success_rate"] >= first["success_rate"], s["probe"]
+    assert last["estimate_cm"] < first["estimate_cm"], "the eye-hand estimate is what improves"
