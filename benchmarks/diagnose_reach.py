@@ -70,7 +70,7 @@ def occlusion(agent, rng: np.random.Generator, n: int) -> dict:
     """Centroid offset (px) of the held ball with the head aimed at its centre, and alone."""
     body, eye = agent.body, agent.eye
     state = body.get_state()
-    q, hand, head = sample_arm_configs(rng, n, agent.scenario.workspace)
+    q, hand, head = sample_arm_configs(rng, n, agent.scenario.workspace, locked=body.locked())
     held, alone = [], []
     for qi, hi, ai in zip(q, hand, head):
         body.move_to({**dict(zip(RIGHT_ARM, qi)), **dict(zip(HEAD, ai))})

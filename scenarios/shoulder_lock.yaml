@@ -12,6 +12,7 @@ schedule:
   babble: {gaze: 2, arm: 5, eye_hand: 2}
   replay_epochs: 1
   reach_attempts: 5
+probe: {every: 100, targets: 100}
 events:
   - at: 500
     lock_joint: {joint: r_shoulder_z, angle_deg: 0}

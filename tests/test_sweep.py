@@ -98,7 +98,14 @@ def test_the_summary_matches_a_hand_computation(swept):
     assert got["ci95"] == pytest.approx([max(0, np.mean(finals) - half), min(1, np.mean(finals) + half)])
     (event,) = point["events"]
     assert event["step"] == 3 and event["event"].startswith("lock_joint")
-    assert set(event) == {"event", "step", "before", "after", "plateau", "recovery_steps"}
+    assert set(event) == {"event", "step", "before", "after", "plateau", "recovery_steps", "probe"}
+    per_run = [stats_json(d / "out" / f"{r}.sqlite") for r in point["runs"]]
+    assert event["probe"]["ceiling"]["values"] == pytest.approx(
+        [s["probe_adaptation"][0]["ceiling"] for s in per_run])
+    assert event["probe"]["before"]["values"] == pytest.approx(
+        [s["probe_adaptation"][0]["before"]["success_rate"] for s in per_run])
+    assert point["final_probe_success_rate"]["values"] == pytest.approx(
+        [s["probe"][-1]["success_rate"] for s in per_run])
     plots = cli("report", d / "out", "--out", d / "plots")
     assert plots.returncode == 0, plots.stderr
     assert {p.name for p in (d / "plots").iterdir()} == {"success.png", "error.png"}

@@ -25,7 +25,7 @@ holds it, withdraws the hand and looks at the whole ball: a sample of the line o
 very point its proprioception knows. After a successful reach it grasps the ball (the ball comes
 to the grasp point) and does the same. In free space a ball cannot be put down: practice is the
 paper's babbling, and a reach that touches the ball (within 1 cm) is a sample at the hand. Newer
-samples supersede older ones within a degree of head angle, so the memory follows the
+samples supersede older ones within half a degree of head angle, so the memory follows the
 better measurements.
 
 Reach: centre the ball -> head joints (with the local readout, corrected by the gaze skill for
@@ -47,7 +47,7 @@ from nico_life.skills.base import Collected, Link, Skill, Tick, World, check_met
 from nico_life.skills.gaze import GazeSkill
 from nico_life.skills.perception import CENTRE_PX
 from nico_life.skills.readout import Blend
-from nico_life.skills.workspace import sample_arm_configs
+from nico_life.skills.workspace import TABLE_BALL_Z_CM, sample_arm_configs
 from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
 
 __all__ = ["EyeHandSkill", "HEAD_PARAMS", "Reach", "SUCCESS_CM", "TOUCH_CM", "head_angles"]
@@ -55,7 +55,7 @@ __all__ = ["EyeHandSkill", "HEAD_PARAMS", "Reach", "SUCCESS_CM", "TOUCH_CM", "he
 HEAD_PARAMS = GWRParams(0.5, 0.9)
 SUCCESS_CM = 3.0  # graspable: the hand within 3 cm of the ball
 TOUCH_CM = 1.0  # a reach this close counts as the hand being where the eye looked
-SUPERSEDE_DEG = 1.0  # a newer look within this much head angle replaces an older one
+SUPERSEDE_DEG = 0.5  # a newer look within this much head angle replaces an older one
 
 
 @dataclass(frozen=True)
@@ -184,8 +184,8 @@ class EyeHandSkill(Skill):
     def after_reach(self, world: World, reach: "Reach") -> np.ndarray:
         """The experience a reach gives, as rows (none, or one).
 
-        On a table a successful reach grasps the ball and puts it down again
-        (:meth:`put_down_and_look`); elsewhere a reach that touches the ball (within
+        On a table a successful reach grasps the ball, brings it to the table's height and puts
+        it down again (:meth:`put_down_and_look`); elsewhere a reach that touches the ball (within
         :data:`TOUCH_CM`) is a sample at the hand: a 3 cm miss recorded as "here is where I
         looked" would teach the head -> hand map a 3 cm error.
         """
@@ -194,12 +194,25 @@ class EyeHandSkill(Skill):
         if world.workspace == "table":
             if not reach.success:
                 return self.layout.empty()
-            world.body.place_ball_in_hand()
+            self._set_down(world)
             row = self.put_down_and_look(world)
             return self.layout.empty() if row is None else row
         if reach.error_cm > TOUCH_CM:
             return self.layout.empty()
         return self.layout.join(hand_cm=reach.hand_cm, arm_deg=reach.reached, head_deg=reach.head)
+
+    def _set_down(self, world: World) -> None:
+        """Grasp the ball (it comes to the grasp point) and bring the hand to the table's height
+        where it is: a reach ends where the estimate put it, a little above or below the table,
+        and a ball left there would teach the estimate its own height error back."""
+        body = world.body
+        body.place_ball_in_hand()
+        target = body.hand_position_cm()
+        target[2] = TABLE_BALL_Z_CM
+        before = arm_angles(body)
+        command = self.arm.command(target)
+        body.move_to(dict(zip(RIGHT_ARM, command)))
+        self.arm.health.observe(before, command, arm_angles(body))
 
     def looked_at(self, world: World, s: np.ndarray) -> np.ndarray:
         """The head angles that centre a ball seen at ``s`` now: with the local readout the

@@ -1,5 +1,6 @@
 """What a sweep found: per grid point, over its seeds, the final success rate and median error
-and each event's before / after / plateau / recovery steps, as means with 95 % intervals."""
+(the last window, and the last probe) and each event's before / after / plateau / recovery
+steps (per-step success, and on the probe with its ceiling), as means with 95 % intervals."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nico_life.agent.probe_report import probe_adaptation, probe_curve
 from nico_life.agent.report import adaptation
 from nico_life.skills.eye_hand import SUCCESS_CM
 from nico_life.store import MemoryStore
@@ -24,12 +26,26 @@ def run_figures(path: Path) -> dict:
         step = st.last_step() or 0
         attempts = [(s, v) for s, _, v in st.metrics("reach_error_cm")]
         events = st.events()
+        probes = probe_curve(st.metrics(prefix="probe:"))
     window = min(100, max(5, step // 10))
     errors = np.array([v for s, v in attempts if s >= step - window])
     return {"step": step, "final_window": [step - window, step],
             "final_success_rate": float(np.mean(errors <= SUCCESS_CM)) if errors.size else None,
             "final_median_cm": float(np.median(errors)) if errors.size else None,
-            "adaptation": adaptation(events, attempts, max(step - 1, 0))}
+            "final_probe": probes[-1] if probes else None,
+            "adaptation": adaptation(events, attempts, max(step - 1, 0)),
+            "probe_adaptation": probe_adaptation(events, probes)}
+
+
+def _probe_event(per: list[dict]) -> dict:
+    """Means and intervals of one event's probe metrics over runs."""
+    rate = lambda w: mean_ci((e[w]["success_rate"] if e[w] else None for e in per), bounds=RATE)
+    out = {w: rate(w) for w in ("before", "after", "plateau")}
+    for key in ("recovery_steps", "ceiling", "ceiling_steps", "plateau_vs_ceiling",
+                "backward_transfer"):
+        if any(key in e for e in per):
+            out[key] = mean_ci(e.get(key) for e in per)
+    return out
 
 
 def summarize(sweep: Sweep, out_dir: Path) -> dict:
@@ -41,7 +57,12 @@ def summarize(sweep: Sweep, out_dir: Path) -> dict:
         entry = {"point": dict(point), "label": point_label(point),
                  "runs": [r.run_id for r in runs], "seeds": [r.seed for r in runs],
                  "final_success_rate": mean_ci((f["final_success_rate"] for f in figs), bounds=RATE),
-                 "final_median_cm": mean_ci(f["final_median_cm"] for f in figs), "events": []}
+                 "final_median_cm": mean_ci(f["final_median_cm"] for f in figs),
+                 "final_probe_success_rate": mean_ci(
+                     (f["final_probe"]["success_rate"] for f in figs if f["final_probe"]), bounds=RATE),
+                 "final_probe_median_cm": mean_ci(
+                     f["final_probe"]["median_cm"] for f in figs if f["final_probe"]),
+                 "events": []}
         for k, first in enumerate(figs[0]["adaptation"] if figs else []):
             per = [f["adaptation"][k] for f in figs if len(f["adaptation"]) > k]
             entry["events"].append({
@@ -49,7 +70,9 @@ def summarize(sweep: Sweep, out_dir: Path) -> dict:
                 **{w: {"success_rate": mean_ci((e[w]["success_rate"] for e in per), bounds=RATE),
                        "median_cm": mean_ci(e[w]["median_cm"] for e in per)}
                    for w in ("before", "after", "plateau")},
-                "recovery_steps": mean_ci(e["recovery_steps"] for e in per)})
+                "recovery_steps": mean_ci(e["recovery_steps"] for e in per),
+                "probe": _probe_event([f["probe_adaptation"][k] for f in figs
+                                       if len(f["probe_adaptation"]) > k])})
         points.append(entry)
     return {"name": sweep.name, "sweep": sweep.source, "seeds": list(sweep.seeds),
             "grid": sweep.grid, "points": points}
@@ -68,15 +91,20 @@ def _fmt(stat: dict, scale: float = 1.0, unit: str = "") -> str:
 def summary_rows(summary: dict) -> tuple[list[str], list[list[str]]]:
     """The printed table: a header and one row per grid point."""
     events = [e["event"] for e in summary["points"][0]["events"]] if summary["points"] else []
-    head = ["grid point", "seeds", "final success % [95 % CI]", "final median cm"]
+    head = ["grid point", "seeds", "final success % [95 % CI]", "final median cm",
+            "last probe %", "last probe median cm"]
     for e in events:
-        head += [f"{e}: before / after / plateau %", "recovery steps"]
+        head += [f"{e}: before / after / plateau %", "recovery steps",
+                 "probe: before / after / plateau %", "probe plateau / ceiling %"]
     rows = []
+    means = lambda e: " / ".join(_fmt(e[w], 100).split(" [")[0] for w in ("before", "after", "plateau"))
     for p in summary["points"]:
         row = [p["label"], str(len(p["seeds"])), _fmt(p["final_success_rate"], 100),
-               _fmt(p["final_median_cm"])]
+               _fmt(p["final_median_cm"]), _fmt(p["final_probe_success_rate"], 100),
+               _fmt(p["final_probe_median_cm"])]
         for e in p["events"]:
-            row += [" / ".join(_fmt(e[w]["success_rate"], 100).split(" [")[0]
-                               for w in ("before", "after", "plateau")), _fmt(e["recovery_steps"])]
+            row += [means({w: e[w]["success_rate"] for w in ("before", "after", "plateau")}),
+                    _fmt(e["recovery_steps"]), means(e["probe"]),
+                    _fmt(e["probe"].get("plateau_vs_ceiling", {"mean": None}), 100)]
         rows.append(row)
     return head, rows
