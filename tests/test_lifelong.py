@@ -6,6 +6,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 from conftest import cli, stats_json
+from nico_life.agent.probe_report import probe_adaptation
 from nico_life.body.kinematics import RIGHT_ARM, forward_cm
 from nico_life.skills.reachability import ceiling, nearest_reach_cm
 from nico_life.skills.workspace import joint_bounds, sample_arm_configs
@@ -70,3 +71,26 @@ def test_practice_makes_a_later_probe_beat_the_first(tmp_path):
     assert last["median_cm"] <= 0.8 * first["median_cm"], s["probe"]
     assert last["success_rate"] >= first["success_rate"], s["probe"]
     assert last["estimate_cm"] < first["estimate_cm"], "the eye-hand estimate is what improves"
+
+
+def test_the_probe_metrics_of_each_event():
+    lock = (300, "lock_joint", {"joint": "r_shoulder_z", "angle_deg": 0.0})
+    unlock = (600, "unlock_joint", {"joint": "r_shoulder_z"})
+    rates = {0: 0.80, 100: 0.90, 200: 0.94, 300: 0.96, 400: 0.70, 500: 0.80, 600: 0.82,
+             700: 0.93, 800: 0.97, 900: 0.98}
+    probes = [{"step": s, "success_rate": r, "median_cm": 2 - r, "ceiling": 0.85 if 300 < s <= 600
+               else 1.0} for s, r in rates.items()]
+    first, second = probe_adaptation([unlock, lock], probes)  # any order: sorted by step
+    assert first["event"] == "lock_joint(joint=r_shoulder_z, angle_deg=0.0)"
+    assert first["before"]["step"] == 300 and first["after"]["step"] == 400
+    assert first["plateau"]["success_rate"] == pytest.approx((0.70 + 0.80 + 0.82) / 3)
+    assert first["recovery_steps"] is None, "never back at 96 % while locked"
+    assert first["ceiling"] == 0.85 and first["ceiling_steps"] == 200, "0.80 >= 0.9 * 0.85"
+    assert first["plateau_vs_ceiling"] == pytest.approx(first["plateau"]["success_rate"] / 0.85)
+    assert "backward_transfer" not in first
+    assert second["before"]["step"] == 600
+    assert second["recovery_steps"] == 200, "back at the 96 % from before the lock at step 800"
+    assert second["ceiling"] == 1.0
+    assert second["backward_transfer"] == pytest.approx((0.93 + 0.97 + 0.98) / 3 - 0.96)
+    assert probe_adaptation([lock], []) == [{**probe_adaptation([lock], [])[0]}]
+    assert probe_adaptation([lock], [])[0]["before"] is None

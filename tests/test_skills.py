@@ -14,7 +14,7 @@ from nico_life.skills.base import World
 from nico_life.skills.eye_hand import EyeHandSkill
 from nico_life.skills.gaze import GazeSkill
 from nico_life.skills.perception import Eye
-from nico_life.skills.workspace import centring_head_angles, sample_arm_configs
+from nico_life.skills.workspace import TABLE_BALL_Z_CM, centring_head_angles, sample_arm_configs
 
 ITER = QUICK_PROTOCOL.gaze_iterations
 EPOCHS = QUICK_PROTOCOL.epochs
@@ -83,6 +83,38 @@ def test_eye_hand_learns(trained, method):
         assert after["median_cm"] < 0.5 * before["median_cm"], (after, before)
         assert after["success_rate"] > before["success_rate"] + 0.2
         assert after["seen_rate"] >= 0.95  # the quickly trained gaze may lose a ball now and then
+    finally:
+        gaze.method = arm.method = "paper"
+
+
+def test_practice_looks_at_the_whole_ball_where_the_hand_put_it(trained):
+    world, gaze, _, arm, _ = trained
+    gaze.method = arm.method = "local"
+    try:
+        skill = EyeHandSkill(arm, gaze, rng=world.rng, epochs=EPOCHS, method="local")
+        off = {}
+        for how in ("collect", "practise"):  # the ball held in the hand, then put down
+            rows = getattr(skill, how)(world, 25).rows
+            f = skill.fields(rows)
+            ideal, ok = centring_head_angles(f["hand_cm"])
+            assert ok.all() and len(rows) >= 20
+            off[how] = np.median(np.linalg.norm(f["head_deg"] - ideal, axis=1))
+            skill.learn(rows)
+        # measured: 1.4 degrees off with the fingers hiding part of the ball, 0.08 put down
+        assert off["practise"] < 0.2 and off["practise"] < off["collect"] / 4, off
+        _, targets, _ = sample_arm_configs(np.random.default_rng(5), 8, "table")
+        got = []
+        for target in targets:
+            world.body.place_ball(target)
+            reach = skill.reach(world)
+            row = skill.after_reach(world, reach)
+            assert len(row) == (1 if reach.success else 0)
+            got += [row] if len(row) else []
+        f = skill.fields(np.vstack(got))
+        # at the table's height as well as this quickly trained arm goes (0.39 cm at worst)
+        assert np.abs(f["hand_cm"][:, 2] - TABLE_BALL_Z_CM).max() < 0.5, "set down on the table"
+        ideal, _ = centring_head_angles(f["hand_cm"])
+        assert np.linalg.norm(f["head_deg"] - ideal, axis=1).max() < 0.3
     finally:
         gaze.method = arm.method = "paper"
 

@@ -9,11 +9,11 @@ event are its segment):
 | ``before`` | the last probe at or before the event |
 | ``after`` | the first probe after it |
 | ``plateau`` | the mean of the segment's last three probes (success; median error) |
-| ``recovery_steps`` | steps from the event to the first probe back at the pre-event success (None: not within the segment); the recovery time of DARPA L2M's lifelong-learning metrics |
+| ``recovery_steps`` | steps from the event to the first probe back at the pre-event success (for an unlock: the success before the joint's lock) (None: not within the segment); the recovery time of DARPA L2M's lifelong-learning metrics |
 | ``ceiling`` | the share of probe targets the body could reach in the segment (forward kinematics) |
 | ``ceiling_steps`` | steps to the first probe at >= 90 % of the ceiling (None: not reached) |
 | ``plateau_vs_ceiling`` | plateau success / ceiling |
-| ``backward_transfer`` | an unlock only: the plateau after it minus the probe before the joint's lock |
+| ``backward_transfer`` | an unlock only: the plateau after it minus the probe before the joint's lock (what the full body kept, or gained, through the locked time) |
 """
 
 from __future__ import annotations
@@ -64,32 +64,36 @@ def probe_adaptation(events: list[tuple[int, str, dict]], probes: list[dict]) ->
     out = []
     for i, (at, kind, args) in enumerate(ordered):
         nxt = ordered[i + 1][0] if i + 1 < len(ordered) else None
-        before = next((p for p in reversed(probes) if p["step"] <= at), None)
+        before = _probe_before(probes, at)
         segment = [p for p in probes if p["step"] > at and (nxt is None or p["step"] <= nxt)]
         plateau = _plateau(segment)
         ceiling = segment[-1].get("ceiling") if segment else None
+        # an unlock recovers when the full body is back at what it did before the lock
+        lock = _lock_before(ordered[:i], args["joint"]) if kind == "unlock_joint" else None
+        level = _probe_before(probes, lock) if lock is not None else before
         entry = {"event": f"{kind}(" + ", ".join(f"{k}={v}" for k, v in args.items()) + ")",
                  "step": int(at), "before": _point(before),
                  "after": _point(segment[0] if segment else None), "plateau": plateau,
-                 "recovery_steps": None if before is None else
-                 _first_step(segment, at, before["success_rate"]),
+                 "recovery_steps": None if level is None else
+                 _first_step(segment, at, level["success_rate"]),
                  "ceiling": ceiling,
                  "ceiling_steps": None if ceiling is None else
                  _first_step(segment, at, CEILING_SHARE * ceiling),
                  "plateau_vs_ceiling": None if plateau is None or not ceiling else
                  plateau["success_rate"] / ceiling}
         if kind == "unlock_joint":
-            entry["backward_transfer"] = _backward_transfer(ordered[:i], args["joint"], probes,
-                                                            plateau)
+            entry["backward_transfer"] = None if level is None or plateau is None or lock is None \
+                else plateau["success_rate"] - level["success_rate"]
         out.append(entry)
     return out
 
 
-def _backward_transfer(earlier, joint: str, probes: list[dict], plateau: dict | None):
-    """The plateau after an unlock minus the probe before the same joint's last lock."""
-    lock = next((at for at, kind, a in reversed(earlier)
+def _probe_before(probes: list[dict], step: int) -> dict | None:
+    """The last probe at or before ``step``."""
+    return next((p for p in reversed(probes) if p["step"] <= step), None)
+
+
+def _lock_before(earlier, joint: str) -> int | None:
+    """The step of the last lock of ``joint`` among earlier events."""
+    return next((at for at, kind, a in reversed(earlier)
                  if kind == "lock_joint" and a["joint"] == joint), None)
-    before = None if lock is None else next((p for p in reversed(probes) if p["step"] <= lock), None)
-    if before is None or plateau is None:
-        return None
-    return plateau["success_rate"] - before["success_rate"]

@@ -19,7 +19,7 @@ err = Console(stderr=True)
 
 RAY_OPTION = typer.Option(None, "--ray", is_flag=False, flag_value="local", metavar="[ADDRESS]",
                           help="Run on Ray: a local instance, or join the cluster at ADDRESS "
-                          "(or `auto`). Needs `pip install 'nico-life[ray]'`.")
+                          "(or `auto`). Needs `pip install 'nico-life\\[ray]'`.")
 
 
 def default_jobs() -> int:
