@@ -115,16 +115,24 @@ def main() -> None:
     timed(readout.Blend, "__call__", "readout")
     timed(readout.LocalInverse, "__call__", "readout")
     timed(MemoryStore, "checkpoint", "checkpointing")
+    try:  # the probe (held-out targets, every 100 steps by default) spans the buckets above
+        from nico_life.agent.probe import Probe
+        timed(Probe, "run", "probe")
+    except ImportError:  # code from before the probe, for a comparison in the same run
+        pass
     total, per_step, frames, cpu = run(args.steps, args.watch)
     watching = "" if args.watch is None else f", watched every {args.watch:g} s"
     print(f"{args.steps} steps{watching} in {total:.1f} s: {args.steps / total:.2f} steps/s "
           f"(median step {1e3 * np.median(per_step):.0f} ms)")
     # nested calls (a GWR fit inside a readout refresh) do not happen: the buckets are disjoint
-    other = total - sum(SPENT.values())
+    other = total - sum(v for k, v in SPENT.items() if k != "probe")
     for bucket in ("rendering", "physics", "learning", "readout", "checkpointing"):
         print(f"  {bucket:14s} {100 * SPENT[bucket] / total:5.1f} %  ({SPENT[bucket]:.1f} s)")
     print(f"  {'other':14s} {100 * other / total:5.1f} %  (target sampling, vision, bookkeeping)")
     print(f"  frames rendered: {frames} in all (bootstrap included)")
+    if SPENT.get("probe"):
+        print(f"  of all that, the probe: {100 * SPENT['probe'] / total:.1f} %  "
+              f"({SPENT['probe']:.1f} s; its bootstrap probe not counted)")
     if cpu is not None:
         print(f"  watch used {cpu[0]:.2f} s of CPU in all ({100 * cpu[0] / total:.1f} % of one core, "
               f"its start-up included); once started {100 * cpu[1]:.2f} % of one core")

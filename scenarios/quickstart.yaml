@@ -1,5 +1,6 @@
 # A first run in under two minutes: a small curriculum, then 60 steps of lifelong learning with a
-# shoulder lock half-way. `nico-life stats` and `nico-life report` show what happened.
+# shoulder lock half-way, probed every 15 steps. `nico-life stats` and `nico-life report` show
+# what happened.
 name: quickstart
 seed: 1
 steps: 60
@@ -11,6 +12,7 @@ schedule:
   babble: {gaze: 1, arm: 3, eye_hand: 1}
   replay_epochs: 1
   reach_attempts: 5
+probe: {every: 15, targets: 50}
 events:
   - at: 30
     lock_joint: {joint: r_shoulder_z, angle_deg: 0}

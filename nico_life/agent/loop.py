@@ -251,10 +251,11 @@ class Agent:
         errors, reached = self._reach_attempts()
         for skill in self.skills:
             self._learn(skill, np.vstack([babbled[skill.name], *reached.get(skill.name, [])]))
-        summary = StepSummary(self.step, float(np.mean(errors <= SUCCESS_CM)),
-                              float(np.median(errors)), events, time.perf_counter() - t0)
+        step = self.step
         self.step += 1
         self.run_probe()
+        summary = StepSummary(step, float(np.mean(errors <= SUCCESS_CM)), float(np.median(errors)),
+                              events, time.perf_counter() - t0)
         if self.step % sc.checkpoint_every == 0:
             self.checkpoint()
         return summary

@@ -41,10 +41,10 @@ def _probe_event(per: list[dict]) -> dict:
     """Means and intervals of one event's probe metrics over runs."""
     rate = lambda w: mean_ci((e[w]["success_rate"] if e[w] else None for e in per), bounds=RATE)
     out = {w: rate(w) for w in ("before", "after", "plateau")}
-    for key in ("recovery_steps", "ceiling", "ceiling_steps", "plateau_vs_ceiling",
-                "backward_transfer"):
+    for key, bounds in (("recovery_steps", None), ("ceiling", RATE), ("ceiling_steps", None),
+                        ("plateau_vs_ceiling", RATE), ("backward_transfer", (-1.0, 1.0))):
         if any(key in e for e in per):
-            out[key] = mean_ci(e.get(key) for e in per)
+            out[key] = mean_ci((e.get(key) for e in per), bounds=bounds)
     return out
 
 
