@@ -17,7 +17,7 @@ SCHEMA_1 = TESTS / "data" / "schema1.db"
 SCHEMA_1_DIGEST = "b0be5cd01e97a5f56270d80b7018f6df6b9d0e8b00e6df52afc341641024afbc"
 # what this code makes of it in 3 more steps (0.1.0 itself resumed it to afa1febf...; lifelong
 # practice has since changed: on the table the ball is put down and looked at)
-SCHEMA_1_RESUMED_DIGEST = "f3488aee3071d15caeacd47eb985a2c5b345d1b878cfef75cf30267cbe62a5f6"
+SCHEMA_1_RESUMED_DIGEST = "4cf0ce4d494300aa3cdf7b66e109029dc32a038b4f9ac724dfdf47ef6244702c"
 
 
 def schema_of(db) -> int:
@@ -89,7 +89,7 @@ def test_an_unknown_step_is_refused(old, monkeypatch):
 
 
 @pytest.mark.slow
-def test_the_old_memory_resumes_as_a_new_run_of_its_scenario_would(old, tmp_path):
+def test_the_old_memory_resumes_deterministically(old, tmp_path):
     out = cli("resume", old, "--steps", 3)
     assert out.returncode == 0, out.stderr
     assert "upgraded from schema 1" in out.stderr
