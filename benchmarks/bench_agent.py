@@ -1,6 +1,6 @@
 """The lifelong agent's speed: steps per second and where the time goes.
 
-Run:  python benchmarks/bench_agent.py [--steps 100] [--watch SECONDS]
+Run:  python benchmarks/bench_agent.py [--steps 100] [--watch SECONDS] [--probe-every N]
 A real agent (small bootstrap, the typical schedule: babble 2/5/2, 5 reach attempts, replay 1,
 checkpoint every 25) runs ``--steps`` steps; rendering, physics, learning (GWR and Hebbian),
 readouts and checkpointing are timed by wrapping the functions that do them. ``--watch S`` runs
@@ -73,15 +73,16 @@ class Watcher:
         return cpu, steady
 
 
-def run(steps: int, watch: float | None) -> tuple[float, list, int, tuple | None]:
+def run(steps: int, watch: float | None, probe_every: int | None) -> tuple[float, list, int, tuple | None]:
     """The agent's steps (after a small bootstrap): total time, step times, frames, watch CPU."""
+    probe = "" if probe_every is None else f"probe: {{every: {probe_every}}}\n"
     sc = parse_scenario(f"""name: bench
 seed: 2
 steps: {steps}
 checkpoint_every: 25
 bootstrap: {{gaze_iterations: 300, arm_iterations: 300, eye_hand_iterations: 300, epochs: 10}}
 schedule: {{babble: {{gaze: 2, arm: 5, eye_hand: 2}}, replay_epochs: 1, reach_attempts: 5}}
-""")
+{probe}""")
     with tempfile.TemporaryDirectory() as d, \
             MemoryStore.create(Path(d) / "bench.db", scenario=sc.text, seed=sc.seed) as store:
         agent = Agent(sc, store)
@@ -107,6 +108,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--watch", type=float, default=None, help="run `nico-life watch --every S`")
+    ap.add_argument("--probe-every", type=int, default=None,
+                    help="the probe's interval (default: the scenario default, 100; 0: none)")
     args = ap.parse_args()
     timed(NicoBody, "render_eye", "rendering")
     timed(NicoBody, "_settle", "physics")
@@ -120,7 +123,7 @@ def main() -> None:
         timed(Probe, "run", "probe")
     except ImportError:  # code from before the probe, for a comparison in the same run
         pass
-    total, per_step, frames, cpu = run(args.steps, args.watch)
+    total, per_step, frames, cpu = run(args.steps, args.watch, args.probe_every)
     watching = "" if args.watch is None else f", watched every {args.watch:g} s"
     print(f"{args.steps} steps{watching} in {total:.1f} s: {args.steps / total:.2f} steps/s "
           f"(median step {1e3 * np.median(per_step):.0f} ms)")

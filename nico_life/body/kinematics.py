@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from functools import lru_cache
+
 import numpy as np
 
 __all__ = ["JOINTS", "HEAD", "RIGHT_ARM", "JointSpec", "POINTS", "forward_cm", "frames", "rpy_matrix"]
@@ -77,14 +79,32 @@ def rpy_matrix(rpy) -> np.ndarray:
                      [-sp, cp * sr, cp * cr]])
 
 
-def _axis_rotations(axis, q_rad: np.ndarray) -> np.ndarray:
-    """Rodrigues' rotation about a unit axis for many angles: (N, 3, 3)."""
+@lru_cache(maxsize=None)
+def _rpy_of(rpy: tuple) -> np.ndarray:
+    """:func:`rpy_matrix` of a joint's fixed rotation, computed once (kinematics runs per pose
+    batch, many times a step)."""
+    R = rpy_matrix(rpy)
+    R.flags.writeable = False  # shared by every call
+    return R
+
+
+@lru_cache(maxsize=None)
+def _axis_matrices(axis: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """The cross-product matrix K of a unit axis, and K @ K (Rodrigues' constants)."""
     a = np.asarray(axis, np.float64)
     a = a / np.linalg.norm(a)
     K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    KK = K @ K
+    K.flags.writeable = KK.flags.writeable = False  # shared by every call
+    return K, KK
+
+
+def _axis_rotations(axis, q_rad: np.ndarray) -> np.ndarray:
+    """Rodrigues' rotation about a unit axis for many angles: (N, 3, 3)."""
+    K, KK = _axis_matrices(tuple(axis))
     s = np.sin(q_rad)[:, None, None]
     c = np.cos(q_rad)[:, None, None]
-    return np.eye(3)[None] + s * K[None] + (1 - c) * (K @ K)[None]
+    return np.eye(3)[None] + s * K[None] + (1 - c) * KK[None]
 
 
 def _as_angle_arrays(angles_deg) -> tuple[dict[str, np.ndarray], int]:
@@ -111,7 +131,7 @@ def frames(angles_deg: dict[str, np.ndarray | float]) -> dict[str, tuple[np.ndar
             R0, p0 = np.broadcast_to(np.eye(3), (n, 3, 3)), np.zeros((n, 3))
         p = p0 + R0 @ np.asarray(spec.xyz)
         q = np.deg2rad(np.broadcast_to(arrays.get(name, np.zeros(1)), (n,)))
-        out[name] = (R0 @ rpy_matrix(spec.rpy) @ _axis_rotations(spec.axis, q), p)
+        out[name] = (R0 @ _rpy_of(spec.rpy) @ _axis_rotations(spec.axis, q), p)
     return out
 
 

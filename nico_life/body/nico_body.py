@@ -24,6 +24,7 @@ __all__ = ["NicoBody", "NotSettledWarning"]
 
 PREFIX = "nico/"
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+_SETTLED_RAD = math.radians(0.5)  # a joint this close to its command (and at rest) has settled
 
 
 class NotSettledWarning(RuntimeWarning):
@@ -145,8 +146,9 @@ class NicoBody:
             steps += 5
             if self._observer is not None:
                 self._observer()
-            if np.max(np.abs(d.qvel[self._vadr])) < 0.005 and \
-                    np.max(np.abs(d.qpos[self._qadr] - target)) < math.radians(0.5):
+            # ndarray.max, not np.max: this test runs after every 5 physics steps
+            if np.abs(d.qvel[self._vadr]).max() < 0.005 and \
+                    np.abs(d.qpos[self._qadr] - target).max() < _SETTLED_RAD:
                 settled = True
                 break
         self.last_move_settled = settled
