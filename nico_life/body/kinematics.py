@@ -115,16 +115,33 @@ def _as_angle_arrays(angles_deg) -> tuple[dict[str, np.ndarray], int]:
     return arrays, max((len(v) for v in arrays.values()), default=1)
 
 
-def frames(angles_deg: dict[str, np.ndarray | float]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+@lru_cache(maxsize=None)
+def _chain(joints: tuple[str, ...]) -> frozenset[str]:
+    """The joints and every joint above them."""
+    out = set()
+    for name in joints:
+        while name and name not in out:
+            out.add(name)
+            name = JOINTS[name].parent
+    return frozenset(out)
+
+
+def frames(angles_deg: dict[str, np.ndarray | float], *,
+           joints: tuple[str, ...] | None = None) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Every joint's frame in the torso frame after its rotation: name -> (R (N,3,3), p (N,3) m).
 
     Args:
         angles_deg: joint name -> angle(s) in degrees (scalars or arrays of one length N);
             missing joints are 0.
+        joints: only these joints' frames (and those above them) are computed (None: all);
+            target sampling runs the kinematics of thousands of poses a step.
     """
     arrays, n = _as_angle_arrays(angles_deg)
+    needed = None if joints is None else _chain(tuple(joints))
     out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     for name, spec in JOINTS.items():  # parents come before their children
+        if needed is not None and name not in needed:
+            continue
         if spec.parent:
             R0, p0 = out[spec.parent]
         else:
@@ -146,7 +163,7 @@ def forward_cm(angles_deg: dict[str, np.ndarray | float], points=tuple(POINTS)) 
     Returns:
         point name -> (N, 3) positions in the torso frame, in centimetres.
     """
-    tf = frames(angles_deg)
+    tf = frames(angles_deg, joints=tuple(POINTS[name][0] for name in points))
     out = {}
     for name in points:
         joint, offset = POINTS[name]

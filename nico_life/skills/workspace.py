@@ -46,7 +46,7 @@ def centring_head_angles(points_cm: np.ndarray, *, iterations: int = 8) -> tuple
     n = len(P)
     ang = np.zeros((n, 2))
     for _ in range(iterations):
-        tf = frames({"head_z": ang[:, 0], "head_y": ang[:, 1]})
+        tf = frames({"head_z": ang[:, 0], "head_y": ang[:, 1]}, joints=("head_y",))
         R, _ = tf["head_y"]
         eye = forward_cm({"head_z": ang[:, 0], "head_y": ang[:, 1]}, points=("right_eye",))
         d = np.einsum("nji,nj->ni", R, P - eye["right_eye"] / 100.0)  # in the head frame
