@@ -30,6 +30,7 @@ from nico_life.skills import readout
 from nico_life.store import MemoryStore
 
 SPENT: dict[str, float] = defaultdict(float)
+CALLS: dict[str, int] = defaultdict(int)  # work counts: machine-independent, unlike the times
 
 
 def timed(owner, name: str, bucket: str) -> None:
@@ -41,6 +42,7 @@ def timed(owner, name: str, bucket: str) -> None:
             return fn(*args, **kw)
         finally:
             SPENT[bucket] += time.perf_counter() - t
+            CALLS[bucket] += 1
 
     setattr(owner, name, wrapper)
 
@@ -89,6 +91,7 @@ schedule: {{babble: {{gaze: 2, arm: 5, eye_hand: 2}}, replay_epochs: 1, reach_at
         agent.bootstrap()
         watcher = None if watch is None else Watcher(store.path, watch)
         SPENT.clear()
+        CALLS.clear()
         per_step = []
         t0 = time.perf_counter()
         while agent.step < steps:
@@ -133,6 +136,8 @@ def main() -> None:
         print(f"  {bucket:14s} {100 * SPENT[bucket] / total:5.1f} %  ({SPENT[bucket]:.1f} s)")
     print(f"  {'other':14s} {100 * other / total:5.1f} %  (target sampling, vision, bookkeeping)")
     print(f"  frames rendered: {frames} in all (bootstrap included)")
+    print(f"  per step: {CALLS['rendering'] / args.steps:.1f} renders, {CALLS['physics'] / args.steps:.1f} "
+          f"settled moves, {CALLS['readout'] / args.steps:.1f} readouts (probes included)")
     if SPENT.get("probe"):
         print(f"  of all that, the probe: {100 * SPENT['probe'] / total:.1f} %  "
               f"({SPENT['probe']:.1f} s; its bootstrap probe not counted)")
