@@ -48,7 +48,7 @@ def stats_command(
                   f"{last['rows_written']} rows in {1e3 * last['seconds']:.1f} ms" if last else ""))
     if report.get("adaptation"):
         ad = Table("event", "step", "before", "after", "plateau", "recovery steps",
-                   title="adaptation (success rate, median error)")
+                   title="adaptation, per-step reaches (success rate, median error)")
         fmt = lambda w: "-" if w is None or w["success_rate"] is None else \
             f"{100 * w['success_rate']:.1f} %, {w['median_cm']:.2f} cm"
         for e in report["adaptation"]:
