@@ -6,7 +6,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 from conftest import cli, stats_json
-from nico_life.agent.probe_report import probe_adaptation
+from nico_life.agent.probe_report import probe_adaptation, probe_curve
 from nico_life.body.kinematics import RIGHT_ARM, forward_cm
 from nico_life.skills.reachability import ceiling, nearest_reach_cm
 from nico_life.skills.workspace import joint_bounds, sample_arm_configs
@@ -94,3 +94,11 @@ def test_the_probe_metrics_of_each_event():
     assert second["backward_transfer"] == pytest.approx((0.93 + 0.97 + 0.98) / 3 - 0.96)
     assert probe_adaptation([lock], []) == [{**probe_adaptation([lock], [])[0]}]
     assert probe_adaptation([lock], [])[0]["before"] is None
+
+
+def test_a_probe_that_saw_nothing_has_no_estimate_error():
+    (point,) = probe_curve([(0, "probe:success_rate", 0.0), (0, "probe:median_cm", 12.5),
+                            (0, "probe:seen_rate", 0.0), (0, "probe:ceiling", 1.0),
+                            (0, "reach_error_cm", 3.0)])
+    assert point == {"step": 0, "success_rate": 0.0, "median_cm": 12.5, "estimate_cm": None,
+                     "arm_cm": None, "seen_rate": 0.0, "ceiling": 1.0}

@@ -267,7 +267,8 @@ class Agent:
             return None
         result = self.probe.run(self.skills, self.body, step=self.step, noise_px=self.eye.noise_px)
         for name, value in result.metrics().items():
-            self.store.record_metric(self.step, name, value)
+            if np.isfinite(value):  # no target seen leaves the estimate's error undefined
+                self.store.record_metric(self.step, name, value)
         log.info("probe at step %d: success %.1f %% (ceiling %.1f %%), median %.2f cm (estimate "
                  "%.2f cm, arm %.2f cm)", self.step, 100 * result.success_rate,
                  100 * result.ceiling, result.median_cm, result.estimate_cm, result.arm_cm)

@@ -29,11 +29,13 @@ CEILING_SHARE = 0.9  # "close to the ceiling"
 
 
 def probe_curve(metrics: list[tuple[int, str, float]]) -> list[dict]:
-    """``[{step, success_rate, median_cm, ...}]`` from stored ``probe:*`` metrics, by step."""
+    """``[{step, success_rate, median_cm, ...}]`` from stored ``probe:*`` metrics, by step (None
+    where a figure is undefined: the estimate's error of a probe that saw no target)."""
     by_step: dict[int, dict] = {}
     for step, name, value in metrics:
         if name.startswith("probe:") and name[6:] in PROBE_FIELDS:
-            by_step.setdefault(int(step), {"step": int(step)})[name[6:]] = float(value)
+            point = by_step.setdefault(int(step), {"step": int(step), **dict.fromkeys(PROBE_FIELDS)})
+            point[name[6:]] = float(value)
     return [by_step[s] for s in sorted(by_step)]
 
 

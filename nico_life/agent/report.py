@@ -186,13 +186,14 @@ def _probe(plt, probes: list[dict], events: list):
         + [steps.max()]
     for k, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:])):
         inside = [p for p in probes if lo < p["step"] <= hi or (k == 0 and p["step"] == lo)]
-        if inside and "ceiling" in inside[-1]:
+        if inside and inside[-1]["ceiling"] is not None:
             a1.hlines(100 * inside[-1]["ceiling"], lo, hi, colors="0.4", linestyles="--",
                       label="ceiling (forward kinematics)" if k == 0 else None)
     a2.plot(steps, [p["median_cm"] for p in probes], "o-", color="tab:red", ms=3, label="median")
-    a2.plot(steps, [p.get("estimate_cm", np.nan) for p in probes], ".:", color="tab:purple",
+    nan = lambda v: np.nan if v is None else v
+    a2.plot(steps, [nan(p["estimate_cm"]) for p in probes], ".:", color="tab:purple",
             label="eye-hand estimate")
-    a2.plot(steps, [p.get("arm_cm", np.nan) for p in probes], ".:", color="tab:blue", label="arm")
+    a2.plot(steps, [nan(p["arm_cm"]) for p in probes], ".:", color="tab:blue", label="arm")
     _mark_events(a1, a2, events)
     a1.set_title(f"probe: {len(probes)} probes of the same held-out targets, no learning")
     a1.set_ylabel("success within 3 cm (%)")

@@ -71,8 +71,9 @@ def _print_probes(console, report: dict, rows: int = 12) -> None:
         t = Table("step", "success", "median", "estimate", "arm", "ceiling",
                   title=f"probe: held-out targets, no learning ({len(probes)} probes)")
         for p in shown:
-            t.add_row(str(p["step"]), _pct(p["success_rate"]), f"{p['median_cm']:.2f} cm",
-                      f"{p['estimate_cm']:.2f} cm", f"{p['arm_cm']:.2f} cm", _pct(p["ceiling"]))
+            cm = lambda v: "-" if v is None else f"{v:.2f} cm"
+            t.add_row(str(p["step"]), _pct(p["success_rate"]), cm(p["median_cm"]),
+                      cm(p["estimate_cm"]), cm(p["arm_cm"]), _pct(p["ceiling"]))
         console.print(t)
     events = [e for e in report.get("probe_adaptation") or [] if e["before"] or e["after"]]
     if events:
