@@ -38,13 +38,12 @@ def estimate_bias(agent, targets: np.ndarray) -> dict:
     along, across, total = [], [], []
     for t in targets:
         body.place_ball(t)
-        body.move_to(dict.fromkeys(RIGHT_ARM, 0.0))
-        if eh.gaze.centre(world) is None:
+        r = eh.reach(world)  # the agent's own reach: its estimate as the agent makes it
+        if not r.seen:
             continue
-        est = eh.estimate(np.array([body.angles()[j] for j in HEAD]))
-        eye = body.camera_pose()[0]
+        eye = body.camera_pose()[0]  # the head stays where it centred the ball
         sight = (t - eye) / np.linalg.norm(t - eye)
-        e = est - t
+        e = r.estimate_cm - t
         along.append(e @ sight)
         across.append(np.linalg.norm(e - (e @ sight) * sight))
         total.append(np.linalg.norm(e))

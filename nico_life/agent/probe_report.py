@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from nico_life.agent.probe import PROBE_FIELDS
+from nico_life.scenario import Event
 
 __all__ = ["CEILING_SHARE", "PLATEAU_PROBES", "probe_adaptation", "probe_curve"]
 
@@ -73,7 +74,7 @@ def probe_adaptation(events: list[tuple[int, str, dict]], probes: list[dict]) ->
         # an unlock recovers when the full body is back at what it did before the lock
         lock = _lock_before(ordered[:i], args["joint"]) if kind == "unlock_joint" else None
         level = _probe_before(probes, lock) if lock is not None else before
-        entry = {"event": f"{kind}(" + ", ".join(f"{k}={v}" for k, v in args.items()) + ")",
+        entry = {"event": Event(at, kind, args).describe(),
                  "step": int(at), "before": _point(before),
                  "after": _point(segment[0] if segment else None), "plateau": plateau,
                  "recovery_steps": None if level is None else

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from nico_life.agent.probe_report import probe_adaptation, probe_curve
+from nico_life.scenario import Event
 from nico_life.skills.eye_hand import SUCCESS_CM
 from nico_life.store import MemoryStore, stats
 
@@ -64,7 +65,7 @@ def adaptation(events: list[tuple[int, str, dict]], attempts: list[tuple[int, fl
                 if n and hits / n >= goal:
                     recovery = s
                     break
-        label = f"{kind}(" + ", ".join(f"{k}={v}" for k, v in args.items()) + ")"
+        label = Event(at, kind, args).describe()
         out.append({"event": label, "step": int(at), "before": before, "after": after,
                     "plateau": plateau, "recovery_steps": recovery, "window_steps": w})
     return out

@@ -124,11 +124,8 @@ class EyeHandSkill(Skill):
                                             locked=body.locked())
         H, Q, A = [], [], []
         cancelled = 0
-        body.place_ball_in_hand()
         for q in commands:
-            before = arm_angles(body)
-            body.move_to(dict(zip(RIGHT_ARM, q)))
-            self.arm.health.observe(before, q, arm_angles(body))
+            self._carry_ball_to(body, q)
             s = self.gaze.centre(world)
             if s is None:
                 cancelled += 1
@@ -149,10 +146,7 @@ class EyeHandSkill(Skill):
         commands = sample_arm_configs(world.rng, iterations, "table", locked=body.locked())[0]
         rows, cancelled = [], 0
         for q in commands:
-            body.place_ball_in_hand()
-            before = arm_angles(body)
-            body.move_to(dict(zip(RIGHT_ARM, q)))
-            self.arm.health.observe(before, q, arm_angles(body))
+            self._carry_ball_to(body, q)
             row = self.put_down_and_look(world)
             if row is None:
                 cancelled += 1
@@ -201,6 +195,14 @@ class EyeHandSkill(Skill):
             return self.layout.empty()
         return self.layout.join(hand_cm=reach.hand_cm, arm_deg=reach.reached, head_deg=reach.head)
 
+    def _carry_ball_to(self, body, command: np.ndarray) -> None:
+        """Hold the ball in the open hand and move the arm to ``command`` (degrees); the move is
+        proprioceptive evidence of which joints obey."""
+        body.place_ball_in_hand()
+        before = arm_angles(body)
+        body.move_to(dict(zip(RIGHT_ARM, command)))
+        self.arm.health.observe(before, command, arm_angles(body))
+
     def _set_down(self, world: World) -> None:
         """Grasp the ball (it comes to the grasp point) and bring the hand to the table's height
         where it is: a reach ends where the estimate put it, a little above or below the table,
@@ -209,10 +211,7 @@ class EyeHandSkill(Skill):
         body.place_ball_in_hand()
         target = body.hand_position_cm()
         target[2] = TABLE_BALL_Z_CM
-        before = arm_angles(body)
-        command = self.arm.command(target)
-        body.move_to(dict(zip(RIGHT_ARM, command)))
-        self.arm.health.observe(before, command, arm_angles(body))
+        self._carry_ball_to(body, self.arm.command(target))
 
     def looked_at(self, world: World, s: np.ndarray) -> np.ndarray:
         """The head angles that centre a ball seen at ``s`` now: with the local readout the
