@@ -6,7 +6,7 @@ seed: 7
 steps: 3000            # agent steps; null runs until stopped
 checkpoint_every: 25   # steps
 workspace: table       # where targets lie: table | free
-method: local          # readout: paper | local
+method: local          # readout: paper | local | stereo (two eyes)
 bootstrap: {gaze_iterations: 1000, arm_iterations: 1000, eye_hand_iterations: 1000, epochs: 40}
 schedule:
   babble: {gaze: 2, arm: 5, eye_hand: 2}   # babbling iterations per step (0 skips one)

@@ -6,6 +6,11 @@ pixels that INTER_AREA blends at the ball's rim count in proportion to how much 
 that is what gives sub-pixel precision at 80 x 60.
 
 Pixel coordinates put the centre of the top-left pixel at (0, 0); x grows to the right, y down.
+
+Part of a ball held in the hand is hidden behind the arm and fingers, and the centroid is that of
+the visible part (1-2 px off the ball's centre at 80 x 60). :func:`ball_outline_centre` fits a
+circle to the blob's outline instead, dropping the outline the occluder makes (it lies inside the
+ball's circle): the binocular readout takes the disparity from it.
 """
 
 from __future__ import annotations
@@ -15,7 +20,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-__all__ = ["BallObservation", "find_ball", "DOWNSCALE", "SMALL_WIDTH", "SMALL_HEIGHT"]
+__all__ = ["BallObservation", "ball_outline_centre", "find_ball", "DOWNSCALE", "SMALL_WIDTH",
+           "SMALL_HEIGHT"]
 
 DOWNSCALE = 8
 SMALL_WIDTH, SMALL_HEIGHT = 80, 60
@@ -101,6 +107,63 @@ def find_ball(image: np.ndarray) -> BallObservation | None:
     xf, yf = (x0 + full[0], y0 + full[1]) if full else ((x + 0.5) * DOWNSCALE - 0.5,
                                                           (y + 0.5) * DOWNSCALE - 0.5)
     return BallObservation(float(x), float(y), area, float(xf), float(yf))
+
+
+_OUTLINE_UPSAMPLE = 4  # the outline is traced on the redness upsampled 4x: sub-pixel points
+_OUTLINE_TRIM_PX = 0.5  # outline points this far inside the fitted circle are an occluder's
+_MIN_OUTLINE_POINTS = 12
+
+
+def _small(image: np.ndarray) -> np.ndarray:
+    h, w = image.shape[:2]
+    if (w, h) == (SMALL_WIDTH, SMALL_HEIGHT):
+        return image
+    return cv2.resize(image, (w // DOWNSCALE, h // DOWNSCALE), interpolation=cv2.INTER_AREA)
+
+
+def _fit_circle(points: np.ndarray) -> tuple[float, float, float]:
+    """Least-squares circle through ``points`` (N, 2): centre x, y and radius (Kasa's fit)."""
+    x, y = points[:, 0], points[:, 1]
+    c = np.linalg.lstsq(np.column_stack([x, y, np.ones_like(x)]), x * x + y * y, rcond=None)[0]
+    cx, cy = c[0] / 2.0, c[1] / 2.0
+    return cx, cy, float(np.sqrt(max(c[2] + cx * cx + cy * cy, 0.0)))
+
+
+def ball_outline_centre(image: np.ndarray, *, iterations: int = 4) -> np.ndarray | None:
+    """The centre of the circle that fits the red ball's outline, pixels of the 80 x 60 image.
+
+    The outline (where the redness crosses half its peak) is fitted by a circle; points well
+    inside that circle are where something in front of the ball (the arm, a finger, the image's
+    edge) cuts it off, and the fit is repeated without them. On a whole ball it agrees with the
+    centroid; on a half-hidden one it finds the whole ball's centre.
+
+    Args:
+        image: uint8 RGB, 80 x 60 or a size :func:`find_ball` accepts.
+
+    Returns:
+        (x, y), or None when there is no ball or too little of its outline.
+    """
+    weight = red_weight(_small(np.asarray(image)))
+    peak = float(weight.max())
+    if peak <= 0:
+        return None
+    up = _OUTLINE_UPSAMPLE
+    h, w = weight.shape
+    big = cv2.resize(weight, (w * up, h * up), interpolation=cv2.INTER_LINEAR)
+    contours, _ = cv2.findContours((big >= 0.5 * peak).astype(np.uint8), cv2.RETR_EXTERNAL,
+                                   cv2.CHAIN_APPROX_NONE)
+    if not contours:
+        return None
+    points = max(contours, key=cv2.contourArea)[:, 0, :].astype(np.float64)
+    keep = np.ones(len(points), bool)
+    for _ in range(iterations):
+        if keep.sum() < _MIN_OUTLINE_POINTS:
+            return None
+        cx, cy, r = _fit_circle(points[keep])
+        inside = r - np.hypot(points[:, 0] - cx, points[:, 1] - cy)
+        keep = inside < _OUTLINE_TRIM_PX * up
+    # contour points are pixel centres of the upsampled image: back to the 80 x 60 grid
+    return np.array([(cx + 0.5) / up - 0.5, (cy + 0.5) / up - 0.5])
 
 
 def pinhole_project(point_cam: np.ndarray, *, width: int, height: int, fovy_deg: float):

@@ -1,4 +1,4 @@
-"""The NICO robot as an MJCF entity (dm_control.mjcf): torso, head with the right-eye camera,
+"""The NICO robot as an MJCF entity (dm_control.mjcf): torso, head with the two eye cameras,
 the right arm with an open hand, a fixed left arm.
 
 Joint origins, axes and practical ranges come from :mod:`nico_life.body.kinematics`; masses and
@@ -12,8 +12,8 @@ import mujoco
 import numpy as np
 from dm_control import mjcf
 
-from nico_life.body.kinematics import (GRASP_IN_PALM, HEAD, JOINTS, RIGHT_ARM, RIGHT_EYE_IN_HEAD,
-                                       rpy_matrix)
+from nico_life.body.kinematics import (GRASP_IN_PALM, HEAD, JOINTS, LEFT_EYE_IN_HEAD, RIGHT_ARM,
+                                       RIGHT_EYE_IN_HEAD, rpy_matrix)
 
 __all__ = ["NicoEntity", "EYE_FOVY_DEG", "EYE_WIDTH", "EYE_HEIGHT"]
 
@@ -130,10 +130,11 @@ class NicoEntity:
         for name, dy in (("right_eye", 0.0), ("left_eye", 0.07)):
             pos = np.add(RIGHT_EYE_IN_HEAD, (-0.008, dy, 0.0))  # behind the camera, not around it
             _geom(head, name=f"{name}_lens", type="sphere", size=[0.006], pos=pos, rgba=DARK)
-        # MuJoCo cameras look along their -z with +y up: x_cam = -y_head, y_cam = +z_head.
-        head.add("camera", name="right_eye", pos=RIGHT_EYE_IN_HEAD, xyaxes=[0, -1, 0, 0, 0, 1],
-                 fovy=EYE_FOVY_DEG)
-        head.add("site", name="right_eye", pos=RIGHT_EYE_IN_HEAD, size=[0.004], group=4)
+        # MuJoCo cameras look along their -z with +y up: x_cam = -y_head, y_cam = +z_head. The
+        # two eyes look straight ahead, parallel (no vergence), with the same intrinsics.
+        for name, pos in (("right_eye", RIGHT_EYE_IN_HEAD), ("left_eye", LEFT_EYE_IN_HEAD)):
+            head.add("camera", name=name, pos=pos, xyaxes=[0, -1, 0, 0, 0, 1], fovy=EYE_FOVY_DEG)
+            head.add("site", name=name, pos=pos, size=[0.004], group=4)
 
     def _build_right_arm(self, torso) -> None:
         shoulder = self._child(torso, "r_shoulder_z", "r_shoulder")

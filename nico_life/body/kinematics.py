@@ -17,7 +17,7 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["JOINTS", "HEAD", "RIGHT_ARM", "JointSpec", "POINTS", "forward_cm", "frames", "rpy_matrix"]
+__all__ = ["JOINTS", "HEAD", "RIGHT_ARM", "JointSpec", "POINTS", "EYE_BASELINE_M", "forward_cm", "frames", "rpy_matrix"]
 
 
 @dataclass(frozen=True)
@@ -56,6 +56,8 @@ RIGHT_ARM = ("r_shoulder_z", "r_shoulder_y", "r_arm_x", "r_elbow_y")
 # 7 cm forward of and 8 cm above the pitch axis (an estimate from the CAD drawings, +-1.5 cm;
 # the eye holes are 70 mm apart).
 RIGHT_EYE_IN_HEAD = (0.07, -0.023 - 0.035, 0.08)
+EYE_BASELINE_M = 0.07  # between the two eyes' optical centres; the left eye mirrors the right
+LEFT_EYE_IN_HEAD = (0.07, -0.023 + 0.035, 0.08)
 # The grasp point: in the open palm, on the thumb's side, 4.7 cm past the r_wrist_x axis (where a
 # 5 cm ball sits when the hand would close on it: 4-5 cm past the wrist, in the palm).
 GRASP_IN_PALM = (-0.018, 0.025, -0.035)
@@ -67,6 +69,7 @@ POINTS: dict[str, tuple[str, tuple[float, float, float]]] = {
     "r_wrist": ("r_wrist_x", (0.0, 0.0, 0.0)),
     "r_grasp": ("r_wrist_x", GRASP_IN_PALM),
     "right_eye": ("head_y", RIGHT_EYE_IN_HEAD),
+    "left_eye": ("head_y", LEFT_EYE_IN_HEAD),
 }
 
 

@@ -2,8 +2,8 @@
 
 Joints are driven by position servos; :meth:`NicoBody.move_to` steps the physics until the arm and
 head have settled. A locked joint (a damaged servo) is held by an equality constraint at its lock
-angle whatever is commanded. The right-eye camera, and a third-person scene camera for people,
-render headless through EGL.
+angle whatever is commanded. The two eye cameras (right and left, 7 cm apart, parallel, the same
+intrinsics), and a third-person scene camera for people, render headless through EGL.
 """
 
 from __future__ import annotations
@@ -20,11 +20,12 @@ from nico_life.body.arena import BALL_RADIUS_M, SCENE_CAMERA, SCENE_MAX_SIZE, Ar
 from nico_life.body.entity import ALL_JOINTS, EYE_HEIGHT, EYE_WIDTH
 from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM
 
-__all__ = ["NicoBody", "NotSettledWarning"]
+__all__ = ["EYES", "NicoBody", "NotSettledWarning"]
 
 PREFIX = "nico/"
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 _SETTLED_RAD = math.radians(0.5)  # a joint this close to its command (and at rest) has settled
+EYES = ("right", "left")
 
 
 class NotSettledWarning(RuntimeWarning):
@@ -42,7 +43,7 @@ def _finite_position(position_cm, what: str) -> np.ndarray:
 
 
 class NicoBody:
-    """The simulated NICO: head (head_z, head_y), right arm (4 joints), right-eye camera, red ball.
+    """The simulated NICO: head (head_z, head_y), right arm (4 joints), two eye cameras, red ball.
 
     Args:
         seed: seeds :attr:`rng`, the body's own generator (used by :meth:`random_angles`).
@@ -70,7 +71,7 @@ class NicoBody:
         self._eq = np.array([m.equality(PREFIX + "lock_" + j).id for j in ALL_JOINTS])
         self._index = {j: i for i, j in enumerate(ALL_JOINTS)}
         self._sites = {p: m.site(PREFIX + p).id for p in POINTS}
-        self._camera = m.camera(PREFIX + "right_eye").id
+        self._cameras = {eye: m.camera(f"{PREFIX}{eye}_eye").id for eye in EYES}
         self._scene_camera = m.camera(SCENE_CAMERA).id
         self._observer: Callable[[], None] | None = None  # called as moves run (videos)
         self._ball = m.body("ball").mocapid[0]
@@ -233,12 +234,22 @@ class NicoBody:
     ball_radius_cm = 100.0 * BALL_RADIUS_M
 
     # ------------------------------------------------------------------------------- camera
-    def render_eye(self, *, width: int = EYE_WIDTH, height: int = EYE_HEIGHT) -> np.ndarray:
-        """The right eye's view: uint8 RGB, (height, width, 3); 640 x 480 by default."""
+    def render_eye(self, *, width: int = EYE_WIDTH, height: int = EYE_HEIGHT,
+                   eye: str = "right") -> np.ndarray:
+        """One eye's view: uint8 RGB, (height, width, 3); 640 x 480 by default.
+
+        Args:
+            eye: ``right`` (the eye every skill looks with) or ``left``.
+        """
         if not (0 < width <= EYE_WIDTH and 0 < height <= EYE_HEIGHT):
             raise ValueError(f"render_eye: size {(int(width), int(height))} must lie within "
                              f"{EYE_WIDTH}x{EYE_HEIGHT}")
-        return self._render(self._camera, width, height)
+        return self._render(self._eye_camera(eye, "render_eye"), width, height)
+
+    def _eye_camera(self, eye: str, what: str) -> int:
+        if eye not in self._cameras:
+            raise ValueError(f"{what}: unknown eye {eye!r}; NICO's eyes are {', '.join(EYES)}")
+        return self._cameras[eye]
 
     def _render(self, camera: int, width: int, height: int) -> np.ndarray:
         key = (camera, int(width), int(height))
@@ -270,10 +281,11 @@ class NicoBody:
         finally:
             self._observer = None
 
-    def camera_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """The eye camera's position (cm) and rotation (columns: image right, image up, backward)."""
-        return 100.0 * self.data.cam_xpos[self._camera].copy(), \
-            self.data.cam_xmat[self._camera].reshape(3, 3).copy()
+    def camera_pose(self, *, eye: str = "right") -> tuple[np.ndarray, np.ndarray]:
+        """An eye camera's position (cm) and rotation (columns: image right, image up, backward)."""
+        camera = self._eye_camera(eye, "camera_pose")
+        return 100.0 * self.data.cam_xpos[camera].copy(), \
+            self.data.cam_xmat[camera].reshape(3, 3).copy()
 
     # -------------------------------------------------------------------------------- state
     def get_state(self) -> dict:

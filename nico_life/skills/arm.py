@@ -25,6 +25,7 @@ from nico_life.gwr import GWRParams
 from nico_life.skills.base import Collected, MapPairSkill, Tick, World
 from nico_life.skills.gaze import spread
 from nico_life.skills.health import JointHealth
+from nico_life.skills.options import interpolates
 from nico_life.skills.readout import LocalInverse
 from nico_life.skills.workspace import joint_bounds
 from nico_life.store.experience import ExperienceLayout
@@ -97,7 +98,7 @@ class ArmSkill(MapPairSkill):
     def command(self, target_cm: np.ndarray) -> np.ndarray:
         """Joint angles (degrees) that put the hand at ``target_cm``."""
         target = np.asarray(target_cm, np.float64)[None]
-        if self.method == "local":
+        if interpolates(self.method):
             return self._inverse(target, fixed=self.health.stuck())[0]
         return self.assoc.predict(target)[0]
 

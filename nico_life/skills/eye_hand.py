@@ -44,6 +44,7 @@ from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
 from nico_life.skills.arm import REST_POSE, ArmSkill, arm_angles
 from nico_life.skills.base import Collected, Link, Skill, Tick, World, check_method
+from nico_life.skills.options import interpolates
 from nico_life.skills.gaze import GazeSkill
 from nico_life.skills.perception import CENTRE_PX
 from nico_life.skills.readout import Blend
@@ -71,6 +72,7 @@ class Reach:
     head: np.ndarray | None = None  # head joints that centred the ball
     estimate_cm: np.ndarray | None = None  # where the eye-hand map put the ball
     hand_cm: np.ndarray | None = None  # where the hand ended
+    view: dict | None = None  # the sensory fields the estimate came from (see EyeHandSkill.view)
 
     @property
     def success(self) -> bool:
@@ -90,12 +92,15 @@ class EyeHandSkill(Skill):
         gaze: the gaze skill that centres the hand and the ball.
         rng: the generator the head map draws from.
         epochs: GWR epochs per :meth:`learn`.
-        method: readout, ``paper`` or ``local``.
+        method: readout, ``paper``, ``local`` or ``stereo`` (with ``stereo`` this monocular skill
+            reads out as ``local``; :class:`~nico_life.skills.stereo.StereoEyeHandSkill` adds the
+            second eye).
         experience_capacity: samples remembered for the local readout and replay.
     """
 
     name = "eye_hand"
     layout = ExperienceLayout(hand_cm=3, arm_deg=4, head_deg=2)
+    supersede = ("head_deg", SUPERSEDE_DEG)  # on a table a line of sight is a place
 
     def __init__(self, arm: ArmSkill, gaze: GazeSkill, *, rng: np.random.Generator,
                  epochs: int = 40, method: str = "paper", experience_capacity: int = 50_000):
@@ -105,7 +110,7 @@ class EyeHandSkill(Skill):
         self.method = check_method(method)
         # the local readout regresses on these samples
         self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity, rng=rng,
-                                       supersede=("head_deg", SUPERSEDE_DEG))
+                                       supersede=self.supersede)
         self._blend = Blend(self.assoc, k=12, samples=lambda: self.remembered("head_deg", "hand_cm"))
 
     def maps(self) -> dict[str, GWR]:
@@ -122,20 +127,19 @@ class EyeHandSkill(Skill):
         body = world.body
         commands, _, _ = sample_arm_configs(world.rng, iterations, world.workspace,
                                             locked=body.locked())
-        H, Q, A = [], [], []
-        cancelled = 0
+        rows, cancelled = [], 0
         for q in commands:
             self._carry_ball_to(body, q)
             s = self.gaze.centre(world)
-            if s is None:
+            view = None if s is None else self.view(world, s)
+            if view is None:
                 cancelled += 1
             else:
-                H.append(body.hand_position_cm())
-                Q.append(arm_angles(body))
-                A.append(self.looked_at(world, s))
+                rows.append(self.layout.join(hand_cm=body.hand_position_cm(),
+                                             arm_deg=arm_angles(body), **view))
             if tick:
                 tick(1)
-        return Collected(self.layout.join(hand_cm=H, arm_deg=Q, head_deg=A), cancelled)
+        return Collected(np.vstack([self.layout.empty(), *rows]), cancelled)
 
     def practise(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
         """On a table: carry the ball to random poses on it, put it down, look at it (see
@@ -171,9 +175,10 @@ class EyeHandSkill(Skill):
             heads, hands = self.remembered("head_deg", "hand_cm")
             body.move_to(dict(zip(HEAD, heads[np.argmin(((hands - hand) ** 2).sum(1))])))
         s = self.gaze.centre(world)
-        if s is None:
+        view = None if s is None else self.view(world, s)
+        if view is None:
             return None
-        return self.layout.join(hand_cm=hand, arm_deg=q, head_deg=self.looked_at(world, s))
+        return self.layout.join(hand_cm=hand, arm_deg=q, **view)
 
     def after_reach(self, world: World, reach: "Reach") -> np.ndarray:
         """The experience a reach gives, as rows (none, or one).
@@ -191,9 +196,9 @@ class EyeHandSkill(Skill):
             self._set_down(world)
             row = self.put_down_and_look(world)
             return self.layout.empty() if row is None else row
-        if reach.error_cm > TOUCH_CM:
+        if reach.error_cm > TOUCH_CM or reach.view is None:
             return self.layout.empty()
-        return self.layout.join(hand_cm=reach.hand_cm, arm_deg=reach.reached, head_deg=reach.head)
+        return self.layout.join(hand_cm=reach.hand_cm, arm_deg=reach.reached, **reach.view)
 
     def _carry_ball_to(self, body, command: np.ndarray) -> None:
         """Hold the ball in the open hand and move the arm to ``command`` (degrees); the move is
@@ -214,13 +219,18 @@ class EyeHandSkill(Skill):
         self._carry_ball_to(body, self.arm.command(target))
 
     def looked_at(self, world: World, s: np.ndarray) -> np.ndarray:
-        """The head angles that centre a ball seen at ``s`` now: with the local readout the
-        present angles plus the gaze skill's change for what is left of the offset (the gaze
+        """The head angles that centre a ball seen at ``s`` now: with an interpolating readout
+        the present angles plus the gaze skill's change for what is left of the offset (the gaze
         accepts up to 0.75 px, about a centimetre on the table); the paper's: the angles."""
         head = head_angles(world.body)
-        if self.method != "local":
+        if not interpolates(self.method):
             return head
         return head + self.gaze.command(np.asarray(s, np.float64))
+
+    def view(self, world: World, s: np.ndarray) -> dict[str, np.ndarray] | None:
+        """The sensory fields of a look that centred the ball at ``s`` (one eye: ``head_deg``);
+        None when the look gives no usable view."""
+        return {"head_deg": self.looked_at(world, s)}
 
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
         """Transfer: the arm learns the hand positions and joints; the head map learns the gaze
@@ -237,10 +247,11 @@ class EyeHandSkill(Skill):
         """The head map replays; the arm replays its own memory (which holds these poses)."""
         self.head.fit(self.fields(rows)["head_deg"], epochs)
 
-    def estimate(self, head_deg: np.ndarray) -> np.ndarray:
-        """Where the hand should go (cm) for a ball centred at these head angles."""
+    def estimate(self, head_deg: np.ndarray, **cues) -> np.ndarray:
+        """Where the hand should go (cm) for a ball centred at these head angles (the monocular
+        skill takes no other cue)."""
         head = np.asarray(head_deg, np.float64)[None]
-        if self.method == "local":
+        if interpolates(self.method):
             return self._blend(head)[0]
         return self.assoc.predict(head)[0]
 
@@ -252,11 +263,12 @@ class EyeHandSkill(Skill):
         s = self.gaze.centre(world)
         if s is None:
             return Reach(float(np.linalg.norm(body.hand_position_cm() - ball)), False, np.nan)
-        head = self.looked_at(world, s)
+        view = self.view(world, s)
+        head = head_angles(body) if view is None else view["head_deg"]
         before = arm_angles(body)
-        estimate = self.estimate(head)
+        estimate = self.estimate(**(view or {"head_deg": head}))
         command = self.arm.command(estimate)
         body.move_to(dict(zip(RIGHT_ARM, command)))
         hand = body.hand_position_cm()
         return Reach(float(np.linalg.norm(hand - ball)), True, float(np.linalg.norm(s - CENTRE_PX)),
-                     before, command, arm_angles(body), head, estimate, hand)
+                     before, command, arm_angles(body), head, estimate, hand, view)

@@ -27,6 +27,7 @@ import numpy as np
 from nico_life.body import HEAD
 from nico_life.gwr import GWRParams
 from nico_life.skills.base import Collected, MapPairSkill, Tick, World
+from nico_life.skills.options import interpolates
 from nico_life.skills.perception import CENTRE_PX
 from nico_life.skills.readout import Blend
 from nico_life.skills.workspace import joint_bounds
@@ -98,7 +99,7 @@ class GazeSkill(MapPairSkill):
     # -------------------------------------------------------------------------------- control
     def command(self, s: np.ndarray) -> np.ndarray:
         """The head change (degrees, head_z and head_y) that centres a ball seen at ``s``."""
-        if self.method == "local":
+        if interpolates(self.method):
             return self._blend(s)[0]
         return self.assoc.predict(np.asarray(s, np.float64)[None])[0]
 

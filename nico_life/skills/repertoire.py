@@ -12,6 +12,7 @@ from nico_life.skills.arm import ArmSkill
 from nico_life.skills.base import Link, Skill
 from nico_life.skills.eye_hand import EyeHandSkill
 from nico_life.skills.gaze import GazeSkill
+from nico_life.skills.stereo import StereoEyeHandSkill
 
 __all__ = ["Repertoire"]
 
@@ -22,7 +23,8 @@ class Repertoire:
     Args:
         rng: the generator every map and memory draws from.
         epochs: GWR epochs per learning call of the curriculum.
-        method: readout of every skill, ``paper`` or ``local``.
+        method: readout of every skill, ``paper``, ``local`` or ``stereo`` (the eye-hand skill
+            with two eyes: :class:`~nico_life.skills.stereo.StereoEyeHandSkill`).
         experience_capacity: samples each skill remembers.
     """
 
@@ -31,7 +33,8 @@ class Repertoire:
         kw = dict(rng=rng, epochs=epochs, method=method, experience_capacity=experience_capacity)
         self.gaze = GazeSkill(**kw)
         self.arm = ArmSkill(**kw)
-        self.eye_hand = EyeHandSkill(self.arm, self.gaze, **kw)
+        eye_hand = StereoEyeHandSkill if method == "stereo" else EyeHandSkill
+        self.eye_hand = eye_hand(self.arm, self.gaze, **kw)
         self._skills: tuple[Skill, ...] = (self.gaze, self.arm, self.eye_hand)
 
     def __iter__(self) -> Iterator[Skill]:

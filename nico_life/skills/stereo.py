@@ -1,0 +1,118 @@
+"""Binocular eye-hand coordination: depth from the disparity between NICO's two eyes.
+
+From one eye's gaze a point's depth along the line of sight is ambiguous: on the table its height
+settles it, in free space nothing does. Once the right eye has centred the ball, the skill looks
+once with the left eye (7 cm to the left, parallel): the ball appears right of the left image's
+centre by the disparity f * baseline / depth (f ~ 69 px at 80 x 60: ~12 px at 40 cm, ~0.3 cm
+of depth per 0.1 px there).
+
+Experience rows (:data:`StereoEyeHandSkill.layout`), those of the monocular skill and one more:
+
+| field | width | unit | what |
+|---|---|---|---|
+| ``hand_cm`` | 3 | cm, torso frame | the grasp point (the ball's centre) |
+| ``arm_deg`` | 4 | degrees, the arm's joints | the arm pose that put it there |
+| ``head_deg`` | 2 | degrees (head_z, head_y), absolute | the head pose that centres it |
+| ``disparity_px`` | 1 | pixels of the 80 x 60 image | how far right of the right eye's centroid the left eye sees it |
+
+Maps: ``eye_hand_head`` (head_deg, as the monocular skill's: the fallback when the left eye does
+not see the ball) and ``eye_hand_stereo`` (head_deg and the disparity, weighted by
+:data:`DISPARITY_WEIGHT_DEG`), linked to the arm's ``arm_sensory`` by ``eye_hand_stereo``.
+
+Why this route: it is the paper's framework with one more sensory dimension, as a map of its own
+rather than a wider ``eye_hand_head``: the Hebbian links, the arm and the readouts are unchanged,
+the monocular map keeps its meaning (and a fallback), and a memory without the stereo map is
+still a complete monocular one. The readout interpolates (as ``local``) over the remembered
+samples in the stereo map's input space.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nico_life.gwr import GWR
+from nico_life.hebbian import Association
+from nico_life.skills.base import Link, World
+from nico_life.skills.eye_hand import EyeHandSkill
+from nico_life.skills.perception import disparity_px
+from nico_life.skills.readout import Blend
+from nico_life.store.experience import ExperienceLayout
+
+__all__ = ["DISPARITY_WEIGHT_DEG", "StereoEyeHandSkill"]
+
+# One pixel of disparity counts as this many degrees of head angle in the stereo map's input:
+# about the same distance in space at 30-40 cm (a degree across is 0.5-0.7 cm there, a pixel of
+# disparity 1.9-3.3 cm of depth), so that nearest neighbours are near in space.
+DISPARITY_WEIGHT_DEG = 4.0
+SUPERSEDE_CM = 0.5  # a newer look at a grasp point within this distance replaces an older one
+
+
+class StereoEyeHandSkill(EyeHandSkill):
+    """The eye-hand skill with two eyes; arguments as :class:`EyeHandSkill`'s (``method``
+    ``stereo``)."""
+
+    layout = ExperienceLayout(hand_cm=3, arm_deg=4, head_deg=2, disparity_px=1)
+    # in free space one line of sight holds many places: a look supersedes one at the same place
+    supersede = ("hand_cm", SUPERSEDE_CM)
+
+    def __init__(self, arm, gaze, *, rng: np.random.Generator, epochs: int = 40,
+                 method: str = "stereo", experience_capacity: int = 50_000):
+        super().__init__(arm, gaze, rng=rng, epochs=epochs, method=method,
+                         experience_capacity=experience_capacity)
+        self.stereo = GWR(3, self.head.params, rng=rng)
+        self.stereo_assoc = Association(self.stereo, arm.sensory)
+        self._stereo_blend = Blend(self.stereo_assoc, k=12, samples=self._stereo_samples)
+
+    def maps(self) -> dict[str, GWR]:
+        return {**super().maps(), "eye_hand_stereo": self.stereo}
+
+    def links(self) -> tuple[Link, ...]:
+        return (*super().links(),
+                Link("eye_hand_stereo", self.stereo_assoc, "eye_hand_stereo", "arm_sensory"))
+
+    @staticmethod
+    def stereo_input(head_deg, disparity) -> np.ndarray:
+        """The stereo map's input: (head_z, head_y, weighted disparity), (N, 3)."""
+        head = np.asarray(head_deg, np.float64).reshape(-1, 2)
+        d = np.asarray(disparity, np.float64).reshape(-1, 1)
+        return np.hstack([head, DISPARITY_WEIGHT_DEG * d])
+
+    def _stereo_samples(self) -> tuple[np.ndarray, np.ndarray]:
+        head, d, hand = self.remembered("head_deg", "disparity_px", "hand_cm")
+        return self.stereo_input(head, d), hand
+
+    def view(self, world: World, s: np.ndarray) -> dict[str, np.ndarray] | None:
+        """The right eye's head angles and the disparity: the left eye looks once, with the head
+        where the right eye centred the ball, and the disparity is that of the ball's outline in
+        the two images (the centroids of a ball half hidden in the hand differ by ~0.5 px more
+        than a whole ball's: ~1.5 cm of depth at 40 cm). None when the left eye does not see it."""
+        eye = world.eye
+        if eye.look(eye="left") is None:
+            return None
+        right, left = eye.outline(eye="right"), eye.outline(eye="left")
+        if right is None or left is None:
+            return None
+        return {"head_deg": self.looked_at(world, right),
+                "disparity_px": np.array([disparity_px(right, left)])}
+
+    def estimate(self, head_deg: np.ndarray, *, disparity_px: np.ndarray | float | None = None,
+                 **cues) -> np.ndarray:
+        """Where the hand should go (cm) for a ball centred at these head angles and seen with
+        this disparity; without a disparity, the monocular estimate."""
+        if disparity_px is None:
+            return super().estimate(head_deg)
+        return self._stereo_blend(self.stereo_input(head_deg, disparity_px))[0]
+
+    def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
+        """As the monocular skill's, and the stereo map and its links on the same rows."""
+        super().learn(rows, epochs=epochs)
+        if len(rows):
+            f = self.fields(rows)
+            x = self.stereo_input(f["head_deg"], f["disparity_px"])
+            self.stereo.fit(x, epochs)
+            self.stereo_assoc.learn(x, f["hand_cm"])
+
+    def replay(self, rows: np.ndarray, *, epochs: int) -> None:
+        super().replay(rows, epochs=epochs)
+        f = self.fields(rows)
+        self.stereo.fit(self.stereo_input(f["head_deg"], f["disparity_px"]), epochs)
