@@ -110,19 +110,35 @@ def arm_trials(world: World, arm, rng, trials, tick) -> dict:
     return _stats(np.array(errors), "cm")
 
 
+def _depth_error_cm(body: NicoBody, estimate_cm: np.ndarray, ball_cm: np.ndarray) -> float:
+    """How far the estimate lies beyond (+) or short of (-) the ball along the right eye's line
+    of sight to it: the component one eye cannot see."""
+    sight = ball_cm - body.point_cm("right_eye")
+    return float((estimate_cm - ball_cm) @ sight / np.linalg.norm(sight))
+
+
 def reach_trials(world: World, eye_hand, targets, tick) -> dict:
-    errors = []
+    """Reach for each target; the hand's error, and the estimate's error along the line of sight
+    (``depth_*``: the median and 90th percentile of its size, and its median sign: the bias)."""
+    errors, depth = [], []
     seen = 0
     for p in targets:
         world.body.place_ball(p)
         r = eye_hand.reach(world)
         errors.append(r.error_cm)
         seen += r.seen
+        if r.seen:
+            depth.append(_depth_error_cm(world.body, r.estimate_cm, np.asarray(p)))
         tick(1)
     errors = np.array(errors)
     out = _stats(errors, "cm")
     out["success_rate"] = float(np.mean(errors <= SUCCESS_CM))
     out["seen_rate"] = seen / len(errors)
+    if depth:
+        depth = np.array(depth)
+        out.update(depth_median_cm=float(np.median(np.abs(depth))),
+                   depth_p90_cm=float(np.percentile(np.abs(depth), 90)),
+                   depth_bias_cm=float(np.median(depth)))
     return out
 
 
@@ -287,6 +303,7 @@ def format_table(result: dict) -> str:
         for side in ("original", "adapted"):
             add(f"locked shoulder, {side} (cm)", result["env_change"][side],
                 PAPER_TABLE["env_change"][side], "cm")
+    depth = result.get("eye_hand", {})
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))
@@ -294,4 +311,9 @@ def format_table(result: dict) -> str:
             f"{len(result['seeds'])} repeat(s), seeds {result['seeds']}")
     secs = result["seconds"]
     stage_times = ", ".join(f"{k} {v['mean']:.1f} s" for k, v in secs.items() if k != "total")
-    return "\n".join([head, *lines, f"time per repeat: {stage_times}; total {secs['total']:.1f} s"])
+    out = [head, *lines]
+    if "depth_median_cm" in depth:
+        out.append(f"eye-hand estimate, error along the line of sight (depth): median "
+                   f"{_fmt(depth['depth_median_cm'])} cm, 90th percentile {_fmt(depth['depth_p90_cm'])} "
+                   f"cm, bias {_fmt(depth['depth_bias_cm'])} cm")
+    return "\n".join([*out, f"time per repeat: {stage_times}; total {secs['total']:.1f} s"])

@@ -129,13 +129,14 @@ def _fit_circle(points: np.ndarray) -> tuple[float, float, float]:
     return cx, cy, float(np.sqrt(max(c[2] + cx * cx + cy * cy, 0.0)))
 
 
-def ball_outline_centre(image: np.ndarray, *, iterations: int = 4) -> np.ndarray | None:
+def ball_outline_centre(image: np.ndarray, *, iterations: int = 10) -> np.ndarray | None:
     """The centre of the circle that fits the red ball's outline, pixels of the 80 x 60 image.
 
     The outline (where the redness crosses half its peak) is fitted by a circle; points well
     inside that circle are where something in front of the ball (the arm, a finger, the image's
-    edge) cuts it off, and the fit is repeated without them. On a whole ball it agrees with the
-    centroid; on a half-hidden one it finds the whole ball's centre.
+    edge) cuts it off, and the fit is repeated without them until it keeps the same points (at
+    most ``iterations`` fits). On a whole ball it agrees with the centroid; on one half hidden in
+    the hand it lands nearer the whole ball's centre (0.6 px at the median, the centroid 1.7).
 
     Args:
         image: uint8 RGB, 80 x 60 or a size :func:`find_ball` accepts.
@@ -161,7 +162,9 @@ def ball_outline_centre(image: np.ndarray, *, iterations: int = 4) -> np.ndarray
             return None
         cx, cy, r = _fit_circle(points[keep])
         inside = r - np.hypot(points[:, 0] - cx, points[:, 1] - cy)
-        keep = inside < _OUTLINE_TRIM_PX * up
+        kept, keep = keep, inside < _OUTLINE_TRIM_PX * up
+        if np.array_equal(kept, keep):
+            break
     # contour points are pixel centres of the upsampled image: back to the 80 x 60 grid
     return np.array([(cx + 0.5) / up - 0.5, (cy + 0.5) / up - 0.5])
 
