@@ -1,6 +1,7 @@
 """The lifelong agent's speed: steps per second and where the time goes.
 
 Run:  python benchmarks/bench_agent.py [--steps 100] [--watch SECONDS] [--probe-every N]
+                                       [--method local|paper|stereo] [--workspace table|free]
 A real agent (small bootstrap, the typical schedule: babble 2/5/2, 5 reach attempts, replay 1,
 checkpoint every 25) runs ``--steps`` steps; rendering, physics, learning (GWR and Hebbian),
 readouts and checkpointing are timed by wrapping the functions that do them. ``--watch S`` runs
@@ -75,11 +76,16 @@ class Watcher:
         return cpu, steady
 
 
-def run(steps: int, watch: float | None, probe_every: int | None) -> tuple[float, list, int, tuple | None]:
+def run(steps: int, watch: float | None, probe_every: int | None, *, method: str = "local",
+        workspace: str = "table") -> tuple[float, list, int, tuple | None]:
     """The agent's steps (after a small bootstrap): total time, step times, frames, watch CPU."""
     probe = "" if probe_every is None else f"probe: {{every: {probe_every}}}\n"
+    # method and workspace only when asked for: code from before they existed parses it too
+    options = "".join(f"{k}: {v}\n" for k, v in (("method", method), ("workspace", workspace))
+                      if v != {"method": "local", "workspace": "table"}[k])
     sc = parse_scenario(f"""name: bench
 seed: 2
+{options}
 steps: {steps}
 checkpoint_every: 25
 bootstrap: {{gaze_iterations: 300, arm_iterations: 300, eye_hand_iterations: 300, epochs: 10}}
@@ -113,6 +119,8 @@ def main() -> None:
     ap.add_argument("--watch", type=float, default=None, help="run `nico-life watch --every S`")
     ap.add_argument("--probe-every", type=int, default=None,
                     help="the probe's interval (default: the scenario default, 100; 0: none)")
+    ap.add_argument("--method", default="local", help="the readout (stereo: two eyes)")
+    ap.add_argument("--workspace", default="table")
     args = ap.parse_args()
     timed(NicoBody, "render_eye", "rendering")
     timed(NicoBody, "_settle", "physics")
@@ -126,9 +134,10 @@ def main() -> None:
         timed(Probe, "run", "probe")
     except ImportError:  # code from before the probe, for a comparison in the same run
         pass
-    total, per_step, frames, cpu = run(args.steps, args.watch, args.probe_every)
+    total, per_step, frames, cpu = run(args.steps, args.watch, args.probe_every,
+                                       method=args.method, workspace=args.workspace)
     watching = "" if args.watch is None else f", watched every {args.watch:g} s"
-    print(f"{args.steps} steps{watching} in {total:.1f} s: {args.steps / total:.2f} steps/s "
+    print(f"{args.method}, {args.workspace}: {args.steps} steps{watching} in {total:.1f} s: {args.steps / total:.2f} steps/s "
           f"(median step {1e3 * np.median(per_step):.0f} ms)")
     # nested calls (a GWR fit inside a readout refresh) do not happen: the buckets are disjoint
     other = total - sum(v for k, v in SPENT.items() if k != "probe")

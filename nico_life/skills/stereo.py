@@ -40,10 +40,11 @@ from nico_life.store.experience import ExperienceLayout
 
 __all__ = ["DISPARITY_WEIGHT_DEG", "StereoEyeHandSkill"]
 
-# One pixel of disparity counts as this many degrees of head angle in the stereo map's input:
-# about the same distance in space at 30-40 cm (a degree across is 0.5-0.7 cm there, a pixel of
-# disparity 1.9-3.3 cm of depth), so that nearest neighbours are near in space.
-DISPARITY_WEIGHT_DEG = 4.0
+# One pixel of disparity counts as this many degrees of head angle in the stereo map's input.
+# At 30-40 cm a degree across is 0.5-0.7 cm and a pixel of disparity 1.9-3.3 cm of depth, so 4
+# would make space isotropic; twice that picks neighbours closer in depth, what one eye lacks
+# (free space, 1000 babbling samples: 96.7 % / 0.84 cm against 95.7 % / 0.93 cm with 4).
+DISPARITY_WEIGHT_DEG = 8.0
 SUPERSEDE_CM = 0.5  # a newer look at a grasp point within this distance replaces an older one
 
 

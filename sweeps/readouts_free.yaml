@@ -1,0 +1,7 @@
+# One eye or two in free space: the three readouts over three seeds (the stereo scenario, its
+# method replaced by each in turn).
+name: readouts-free
+scenario: ../scenarios/free_stereo.yaml
+seeds: {first: 1, count: 3}
+grid:
+  method: [paper, local, stereo]
