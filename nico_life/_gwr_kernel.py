@@ -214,6 +214,20 @@ def _top2(x, W, ctr, par, gh, gnext, gcell, offs, offs_lb, qc, cell, frac):
     return _scan_top2(x, W, n)
 
 
+@_jit
+def bmu_rows(X, W, ctr, par, gh, gnext, gcell, offs, offs_lb, out_slot, out_d2):
+    """Nearest neuron of every row of X, on this thread: for the few rows of a readout's query,
+    where waking the worker threads of :func:`bmu_batch` costs more than the search."""
+    dim = X.shape[1]
+    qc = np.empty(dim, np.int64)
+    cell = np.empty(dim, np.int64)
+    frac = np.empty(dim)
+    for t in range(X.shape[0]):
+        i1, b1, _, _ = _top2(X[t], W, ctr, par, gh, gnext, gcell, offs, offs_lb, qc, cell, frac)
+        out_slot[t] = i1
+        out_d2[t] = b1
+
+
 @nb.njit(cache=True, nogil=True, parallel=True)
 def bmu_batch(X, W, ctr, par, gh, gnext, gcell, offs, offs_lb, out_slot, out_d2):
     """Nearest neuron of every row of X; read-only, so the rows are split across the cores."""

@@ -25,6 +25,9 @@ from nico_life import _gwr_kernel as K
 
 __all__ = ["GWR", "GWRParams", "MapChanges"]
 
+# queries of fewer rows are searched on the calling thread (a readout asks for one or a few)
+_PARALLEL_ROWS = 256
+
 
 def _check_range(name: str, value: float, lo: float, hi: float, *, lo_open: bool, hi_open: bool):
     number = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
@@ -329,8 +332,9 @@ class GWR:
             raise ValueError("GWR.bmu: the map is empty; train it first (fit or partial_fit)")
         slots = np.empty(len(X), np.int64)
         d2 = np.empty(len(X))
-        K.bmu_batch(X, self._W, self._ctr, self._par, self._gh, self._gnext, self._gcell,
-                    self._offs, self._offs_lb, slots, d2)
+        search = K.bmu_batch if len(X) >= _PARALLEL_ROWS else K.bmu_rows
+        search(X, self._W, self._ctr, self._par, self._gh, self._gnext, self._gcell, self._offs,
+               self._offs_lb, slots, d2)
         return self._ids[slots], np.sqrt(d2)
 
     def weights_of(self, ids) -> np.ndarray:

@@ -95,11 +95,17 @@ def sample_arm_configs(rng: np.random.Generator, n: int, workspace: str, *,
         hand = forward_cm(dict(zip(RIGHT_ARM, q.T)), points=("r_grasp",))["r_grasp"]
         keep = _in_workspace(hand, workspace)
         q, hand = q[keep], hand[keep]
-        ang, ok = centring_head_angles(hand)
-        out_q.append(q[ok])
-        out_h.append(hand[ok])
-        out_a.append(ang[ok])
-        have += int(ok.sum())
+        # centre the candidates in draw order, a chunk at a time, until enough are visible: the
+        # same poses as centring them all (rows are independent), at a fraction of the cost
+        start = 0
+        while start < len(hand) and have < n:
+            chunk = slice(start, start + 2 * (n - have) + 32)
+            ang, ok = centring_head_angles(hand[chunk])
+            out_q.append(q[chunk][ok])
+            out_h.append(hand[chunk][ok])
+            out_a.append(ang[ok])
+            have += int(ok.sum())
+            start = chunk.stop
         if have >= n:
             break
     else:  # pragma: no cover - every shipped workspace has a large reachable area
