@@ -170,8 +170,8 @@ def test_state_round_trip_is_bit_identical():
 
 
 def test_not_settling_is_reported():
-    with pytest.warns(Warning, match="settle"):
-        b = NicoBody(seed=0, max_settle_steps=10)
+    b = NicoBody(seed=0, max_settle_steps=10)  # it starts at rest where it is commanded to be
+    assert b.last_move_settled
     with b, pytest.warns(Warning, match="settle"):
         b.move_to({"r_shoulder_y": 90})
         assert not b.last_move_settled

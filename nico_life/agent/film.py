@@ -163,7 +163,7 @@ def film(memory, out, *, reaches: int = 5, workspace: str | None = None, seed: i
 def _reach_clip(agent, cam: _Camera, target, label: str, frames: int, fps: float):
     """One reach for a ball at ``target`` and its clip of ``frames`` frames."""
     body = agent.body
-    every = max(1, round(SLOW_MOTION / fps / 0.01))  # the body calls back every 10 ms simulated
+    every = max(1, round(SLOW_MOTION / fps / body.observe_interval_s))
     body.place_ball(target)
     cam.caption, cam.colour = f"{label}: a ball appears", TEXT
     first, moving, calls = cam.frame(), [], [0]

@@ -12,7 +12,8 @@ import numpy as np
 
 from nico_life.body.entity import EYE_HEIGHT, EYE_WIDTH, NicoEntity
 
-__all__ = ["Arena", "BALL_RADIUS_M", "SCENE_CAMERA", "SCENE_MAX_SIZE", "SEAT_TOP_Z", "TABLE_TOP_Z"]
+__all__ = ["Arena", "BALL_RADIUS_M", "SCENE_CAMERA", "SCENE_MAX_SIZE", "SEAT_TOP_Z", "TABLE_TOP_Z",
+           "TIMESTEP_S"]
 
 BALL_RADIUS_M = 0.025
 # NICO sits on a 25 cm cuboid (as in the paper); r_shoulder_z's anchor is 0.749 m above the torso
@@ -33,6 +34,7 @@ SCENE_CAMERA = "scene"
 SCENE_POS = (0.75, -1.05, 1.45)
 SCENE_LOOK_AT = (0.19, -0.11, 0.86)
 SCENE_FOVY_DEG = 36.0
+TIMESTEP_S = 0.004
 SCENE_MAX_SIZE = (1280, 960)  # the offscreen buffer: the largest scene image
 
 
@@ -57,7 +59,8 @@ class Arena:
         self.mjcf_model = mjcf.RootElement(model="nico_arena")
         root = self.mjcf_model
         root.compiler.angle = "radian"
-        root.option.timestep = 0.002
+        # 4 ms: a move settles in half the steps of 2 ms; the servos' equilibria are the same
+        root.option.timestep = TIMESTEP_S
         root.option.integrator = "implicitfast"
         root.option.gravity = [0, 0, -9.81]
         glob = getattr(root.visual, "global")

@@ -24,8 +24,15 @@ __all__ = ["EYES", "NicoBody", "NotSettledWarning"]
 
 PREFIX = "nico/"
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
-_SETTLED_RAD = math.radians(0.5)  # a joint this close to its command (and at rest) has settled
+# A move has settled once every joint is this close to its command and this slow: a joint
+# stopped there drifts on by 0.05 deg (median; 0.22 at most) as it comes to rest, and ends
+# where waiting for 0.005 rad/s put it (gravity sags it 0.1-0.2 deg either way), in a third of
+# the physics steps
+_SETTLED_RAD = math.radians(0.5)
+_AT_REST_RAD_S = 0.05
+_STEPS_PER_CHECK = 5
 EYES = ("right", "left")
+EYE_SLICES, EYE_STACKS = 16, 8  # facets of the round shapes an eye sees (MuJoCo's default: 28, 16)
 
 
 class NotSettledWarning(RuntimeWarning):
@@ -48,7 +55,7 @@ class NicoBody:
     Args:
         seed: seeds :attr:`rng`, the body's own generator (used by :meth:`random_angles`).
         table: put the table of the table workspace in front of NICO.
-        max_settle_steps: physics steps (2 ms each) a move may take before it gives up settling.
+        max_settle_steps: physics steps (4 ms each) a move may take before it gives up settling.
 
     Positions are in cm in NICO's torso frame (x forward, y left, z up), angles in degrees.
     """
@@ -143,12 +150,12 @@ class NicoBody:
         steps = 0
         settled = False
         while steps < self.max_settle_steps:
-            mujoco.mj_step(m, d, nstep=5)
-            steps += 5
+            mujoco.mj_step(m, d, nstep=_STEPS_PER_CHECK)
+            steps += _STEPS_PER_CHECK
             if self._observer is not None:
                 self._observer()
-            # ndarray.max, not np.max: this test runs after every 5 physics steps
-            if np.abs(d.qvel[self._vadr]).max() < 0.005 and \
+            # ndarray.max, not np.max: this test runs after every few physics steps
+            if np.abs(d.qvel[self._vadr]).max() < _AT_REST_RAD_S and \
                     np.abs(d.qpos[self._qadr] - target).max() < _SETTLED_RAD:
                 settled = True
                 break
@@ -255,10 +262,27 @@ class NicoBody:
         key = (camera, int(width), int(height))
         renderer = self._renderers.get(key)
         if renderer is None:
-            renderer = self._renderers[key] = mujoco.Renderer(self.model, key[2], key[1])
+            renderer = self._renderers[key] = self._renderer(camera, key[1], key[2])
         self._sync_ball()
         renderer.update_scene(self.data, camera=camera)
         return renderer.render()
+
+    def _renderer(self, camera: int, width: int, height: int) -> mujoco.Renderer:
+        """A renderer whose offscreen buffer is the image's size (the model's is the largest
+        scene image, 1280 x 960, multisampled: clearing and resolving it cost an 80 x 60 look
+        more than drawing it); an eye's draws round shapes with fewer facets (the ball's
+        centroid is as precise, the view 2-3x cheaper to render)."""
+        vis = self.model.vis
+        saved = (vis.global_.offwidth, vis.global_.offheight, vis.quality.numslices,
+                 vis.quality.numstacks)
+        vis.global_.offwidth, vis.global_.offheight = width, height
+        if camera in self._cameras.values():
+            vis.quality.numslices, vis.quality.numstacks = EYE_SLICES, EYE_STACKS
+        try:
+            return mujoco.Renderer(self.model, height, width)
+        finally:
+            (vis.global_.offwidth, vis.global_.offheight, vis.quality.numslices,
+             vis.quality.numstacks) = saved
 
     def render_scene(self, *, width: int = 640, height: int = 480) -> np.ndarray:
         """NICO, the table and the ball seen from front-right (for people): uint8 RGB."""
@@ -267,9 +291,15 @@ class NicoBody:
                              f"{SCENE_MAX_SIZE[0]}x{SCENE_MAX_SIZE[1]}")
         return self._render(self._scene_camera, width, height)
 
+    @property
+    def observe_interval_s(self) -> float:
+        """Simulated seconds between two calls of an :meth:`observed` callback."""
+        return _STEPS_PER_CHECK * float(self.model.opt.timestep)
+
     @contextmanager
     def observed(self, callback: Callable[[], None]) -> Iterator[None]:
-        """Call ``callback`` after every 5 physics steps (10 ms) of every move inside the block.
+        """Call ``callback`` every :attr:`observe_interval_s` of simulated time (5 physics steps)
+        of every move inside the block.
 
         The state it sees is the simulation's own; it must not change it (render, read).
         """
