@@ -2,6 +2,10 @@
 
 Run:  python benchmarks/bench_agent.py [--steps 100] [--watch SECONDS] [--probe-every N]
                                        [--method local|paper|stereo] [--workspace table|free]
+      python benchmarks/bench_agent.py --against DIR [--runs 3] [...]
+``--against DIR`` times the code in DIR (e.g. an older commit checked out there) and this code,
+alternately, ``--runs`` times each, each run a fresh process, and prints both medians and their
+ratio: a comparison in one run on one machine.
 A real agent (small bootstrap, the typical schedule: babble 2/5/2, 5 reach attempts, replay 1,
 checkpoint every 25) runs ``--steps`` steps; rendering, physics, learning (GWR and Hebbian),
 readouts and checkpointing are timed by wrapping the functions that do them. ``--watch S`` runs
@@ -113,6 +117,23 @@ schedule: {{babble: {{gaze: 2, arm: 5, eye_hand: 2}}, replay_epochs: 1, reach_at
     return total, per_step, frames, cpu
 
 
+def against(folder: Path, runs: int, argv: list[str]) -> None:
+    """This benchmark on the code in ``folder`` and on this code, alternately, ``runs`` times."""
+    here = Path(__file__).resolve().parent.parent
+    rates: dict[str, list[float]] = {"baseline": [], "this code": []}
+    for r in range(runs):
+        for label, root in (("baseline", folder), ("this code", here)):
+            env = dict(os.environ, PYTHONPATH=str(root))
+            out = subprocess.run([sys.executable, __file__, *argv], env=env, capture_output=True,
+                                 text=True, check=True).stdout
+            line = next(l for l in out.splitlines() if "steps/s" in l)
+            rates[label].append(float(line.split(" steps/s")[0].rsplit(" ", 1)[1]))
+            print(f"run {r + 1}, {label} ({root}): {line}", flush=True)
+    base, new = (float(np.median(v)) for v in rates.values())
+    print(f"median steps/s: baseline {base:.2f}, this code {new:.2f}; ratio {new / base:.2f}x "
+          f"(per run: {', '.join(f'{n / b:.2f}' for b, n in zip(*rates.values()))})")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--steps", type=int, default=100)
@@ -121,7 +142,17 @@ def main() -> None:
                     help="the probe's interval (default: the scenario default, 100; 0: none)")
     ap.add_argument("--method", default="local", help="the readout (stereo: two eyes)")
     ap.add_argument("--workspace", default="table")
+    ap.add_argument("--against", type=Path, default=None,
+                    help="a folder with other code to time against this (see above)")
+    ap.add_argument("--runs", type=int, default=3, help="runs of each, with --against")
     args = ap.parse_args()
+    if args.against is not None:
+        argv = ["--steps", str(args.steps), "--method", args.method, "--workspace", args.workspace]
+        for flag, value in (("--probe-every", args.probe_every), ("--watch", args.watch)):
+            if value is not None:
+                argv += [flag, str(value)]
+        against(args.against, args.runs, argv)
+        return
     timed(NicoBody, "render_eye", "rendering")
     timed(NicoBody, "_settle", "physics")
     for owner, name in ((GWR, "fit"), (GWR, "partial_fit"), (Association, "learn")):

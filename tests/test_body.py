@@ -67,6 +67,21 @@ def test_servos_reach_every_commanded_pose(body):
             assert abs(reached[j] - deg) < 0.5, (j, deg, reached[j])
 
 
+def test_a_settled_joint_is_at_rest(body):
+    """A move stops within 0.5 deg of its command and slow: left alone, the joints stay within
+    0.3 deg of where it stopped."""
+    import mujoco  # after nico_life, which has chosen the headless GL backend
+
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        body.move_to(body.random_angles(NicoBody.RIGHT_ARM + NicoBody.HEAD, rng=rng))
+        stopped = body.angles_of(NicoBody.JOINTS)
+        state = body.get_state()
+        mujoco.mj_step(body.model, body.data, nstep=500)
+        assert np.abs(body.angles_of(NicoBody.JOINTS) - stopped).max() < 0.3
+        body.set_state(state)
+
+
 def test_commands_are_clipped_to_the_limits(body):
     lo, hi = body.limits()["r_elbow_y"]
     assert body.move_to({"r_elbow_y": 40})["r_elbow_y"] == pytest.approx(hi, abs=0.5)

@@ -77,6 +77,7 @@ class NicoBody:
         self._act = np.array([m.actuator(PREFIX + j).id for j in ALL_JOINTS])
         self._eq = np.array([m.equality(PREFIX + "lock_" + j).id for j in ALL_JOINTS])
         self._index = {j: i for i, j in enumerate(ALL_JOINTS)}
+        self._group: dict[tuple[str, ...], np.ndarray] = {}  # joint group -> qpos addresses
         self._sites = {p: m.site(PREFIX + p).id for p in POINTS}
         self._cameras = {eye: m.camera(f"{PREFIX}{eye}_eye").id for eye in EYES}
         self._scene_camera = m.camera(SCENE_CAMERA).id
@@ -101,6 +102,18 @@ class NicoBody:
         """Current joint angles, degrees."""
         q = np.rad2deg(self.data.qpos[self._qadr])
         return {j: float(v) for j, v in zip(ALL_JOINTS, q)}
+
+    def angles_of(self, joints: tuple[str, ...]) -> np.ndarray:
+        """Current angles of ``joints`` (e.g. :attr:`RIGHT_ARM`), degrees, in that order."""
+        key = tuple(joints)
+        idx = self._group.get(key)
+        if idx is None:
+            for name in key:
+                if name not in self._index:
+                    raise ValueError(f"angles_of: unknown joint {name!r}; NICO's joints here are "
+                                     f"{', '.join(ALL_JOINTS)}")
+            idx = self._group[key] = self._qadr[[self._index[j] for j in key]]
+        return np.rad2deg(self.data.qpos[idx])
 
     def _check(self, targets: Mapping[str, float], what: str) -> dict[str, float]:
         if not isinstance(targets, Mapping):

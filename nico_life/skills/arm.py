@@ -39,8 +39,7 @@ REST_POSE = dict.fromkeys(RIGHT_ARM, 0.0)  # hanging down, out of the eye's view
 
 
 def arm_angles(body) -> np.ndarray:
-    a = body.angles()
-    return np.array([a[j] for j in RIGHT_ARM])
+    return body.angles_of(RIGHT_ARM)
 
 
 class ArmSkill(MapPairSkill):

@@ -80,8 +80,7 @@ class Reach:
 
 
 def head_angles(body) -> np.ndarray:
-    a = body.angles()
-    return np.array([a[j] for j in HEAD])
+    return body.angles_of(HEAD)
 
 
 class EyeHandSkill(Skill):

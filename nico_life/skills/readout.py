@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from nico_life._nearest_kernel import k_nearest
 from nico_life.hebbian import Association
 
 __all__ = ["Blend", "LocalInverse"]
@@ -82,11 +83,10 @@ class Blend:
         X = np.atleast_2d(np.asarray(X, np.float64))
         dim = X.shape[1]
         k = min(self.k or 4 * (dim + 1), len(self._points))
-        d2 = ((X[:, None, :] - self._points[None]) ** 2).sum(-1)
-        near = np.argpartition(d2, k - 1, axis=1)[:, :k]
+        near, d2 = k_nearest(self._points, X, k)
         out = np.empty((len(X), self._means.shape[1]))
         for i, idx in enumerate(near):
-            dd = d2[i, idx]
+            dd = d2[i]
             w = np.exp(-dd / (2 * max(float(np.median(dd)), 1e-9)))
             if k <= dim + 1:  # too few neighbours for a linear fit: weighted mean
                 out[i] = (w[:, None] * self._means[idx]).sum(0) / w.sum()
@@ -155,11 +155,10 @@ class LocalInverse:
             q[j] = angle
             free[j] = False
         for _ in range(self.iterations):
-            d2 = ((Q - q) ** 2).sum(1)
-            near = np.argpartition(d2, k - 1)[:k]
+            near, d2 = (a[0] for a in k_nearest(Q, q, k))
             dq = Q[near] - q
-            sigma2 = max(float(np.median(d2[near])), 1e-6)
-            w = np.exp(-d2[near] / (2 * sigma2))
+            sigma2 = max(float(np.median(d2)), 1e-6)
+            w = np.exp(-d2 / (2 * sigma2))
             X = np.column_stack([np.ones(k), dq])
             XtW = X.T * w
             B = np.linalg.solve(XtW @ X + 1e-6 * np.eye(X.shape[1]), XtW @ H[near])

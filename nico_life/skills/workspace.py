@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from nico_life.body.arena import BALL_RADIUS_M, TABLE_CENTER, TABLE_HALF, TABLE_TOP_Z
-from nico_life.body.kinematics import HEAD, JOINTS, RIGHT_ARM, forward_cm, frames
+from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM, forward_cm, frames
 from nico_life.skills.options import WORKSPACES
 
 __all__ = ["WORKSPACES", "centring_head_angles", "sample_arm_configs", "joint_bounds",
@@ -25,6 +25,7 @@ __all__ = ["WORKSPACES", "centring_head_angles", "sample_arm_configs", "joint_bo
 TABLE_BALL_Z_CM = 100.0 * (TABLE_TOP_Z + BALL_RADIUS_M)
 _TABLE_BAND_CM = 0.25  # the ball rests on the table: its height is known to a few mm
 _MIN_EYE_DISTANCE_CM = 18.0  # closer than this the ball fills the view
+_EYE_FRAME, _RIGHT_EYE_M = POINTS["right_eye"][0], np.asarray(POINTS["right_eye"][1])
 
 
 def joint_bounds(group=RIGHT_ARM) -> tuple[np.ndarray, np.ndarray]:
@@ -46,10 +47,9 @@ def centring_head_angles(points_cm: np.ndarray, *, iterations: int = 8) -> tuple
     n = len(P)
     ang = np.zeros((n, 2))
     for _ in range(iterations):
-        tf = frames({"head_z": ang[:, 0], "head_y": ang[:, 1]}, joints=("head_y",))
-        R, _ = tf["head_y"]
-        eye = forward_cm({"head_z": ang[:, 0], "head_y": ang[:, 1]}, points=("right_eye",))
-        d = np.einsum("nji,nj->ni", R, P - eye["right_eye"] / 100.0)  # in the head frame
+        R, p = frames({"head_z": ang[:, 0], "head_y": ang[:, 1]}, joints=(_EYE_FRAME,))[_EYE_FRAME]
+        eye_m = p + R @ _RIGHT_EYE_M  # the right eye in the torso frame, m
+        d = np.einsum("nji,nj->ni", R, P - eye_m)  # in the head frame
         ang[:, 0] += np.degrees(np.arctan2(d[:, 1], d[:, 0]))
         ang[:, 1] -= np.degrees(np.arctan2(d[:, 2], np.hypot(d[:, 0], d[:, 1])))
     lo, hi = joint_bounds(HEAD)
