@@ -90,6 +90,9 @@ class NicoBody:
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
         self.last_move_settled = True
         self.last_move_steps = 0
+        # no geom collides (see the entity): skip collision detection
+        m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+        self._constrain_locks()
         mujoco.mj_forward(m, self.data)
         self.move_to({})
 
@@ -204,12 +207,22 @@ class NicoBody:
         eq = self._eq[self._index[name]]
         self.model.eq_data[eq, :5] = (math.radians(self._locks[name]), 0, 0, 0, 0)
         self.data.eq_active[eq] = 1
+        self._constrain_locks()
+
+    def _constrain_locks(self) -> None:
+        """Equality constraints (the locks) take part in the physics only while a joint is
+        locked: the solver's pass over inactive ones costs a tenth of a step."""
+        if self._locks:
+            self.model.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_EQUALITY)
+        else:
+            self.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_EQUALITY
 
     def unlock_joint(self, name: str) -> None:
         """Free a locked joint; it keeps its angle until commanded."""
         self._check({name: 0.0}, "unlock_joint")
         if self._locks.pop(name, None) is not None:
             self.data.eq_active[self._eq[self._index[name]]] = 0
+            self._constrain_locks()
 
     def locked(self) -> dict[str, float]:
         """The locked joints and their lock angles, degrees."""
@@ -350,6 +363,7 @@ class NicoBody:
         self._locks = locks
         for name in locks:
             self._apply_lock(name)
+        self._constrain_locks()
         self._ball_in_hand = bool(state.get("ball_in_hand", False))
         mujoco.mj_forward(self.model, self.data)
 
