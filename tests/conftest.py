@@ -4,6 +4,7 @@ import json
 import os
 import subprocess
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -70,3 +71,27 @@ def tiny(tmp_path_factory):
     run = cli("run", d / "tiny.yaml", "--db", d / "ref.db")
     assert run.returncode == 0, run.stderr
     return d / "tiny.yaml", d / "ref.db", stats_json(d / "ref.db"), run
+
+
+@contextmanager
+def restored_agents(scenario_text: str, db: Path, *, steps: int):
+    """An agent that bootstrapped, ran ``steps`` steps and checkpointed into ``db``, and a second
+    agent restored from that checkpoint: (first, again); both closed on the way out."""
+    from nico_life.agent import Agent
+    from nico_life.scenario import parse_scenario
+    from nico_life.store import MemoryStore
+
+    sc = parse_scenario(scenario_text)
+    with MemoryStore.create(db, scenario=sc.text, seed=sc.seed) as store:
+        first = Agent(sc, store)
+        first.bootstrap()
+        for _ in range(steps):
+            first.run_step()
+        first.checkpoint()
+        with MemoryStore.open(db, writer=False) as reader:
+            again = Agent(sc, reader)
+        try:
+            yield first, again
+        finally:
+            first.close()
+            again.close()

@@ -4,12 +4,10 @@ whose restored skills are whole (no rebinding), continuing exactly as the origin
 import numpy as np
 import pytest
 
-from conftest import TINY
-from nico_life.agent import Agent
-from nico_life.scenario import parse_scenario
+from conftest import TINY, restored_agents
 from nico_life.skills.base import Skill
 from nico_life.skills.repertoire import Repertoire
-from nico_life.store import ExperienceBuffer, ExperienceLayout, MemoryStore
+from nico_life.store import ExperienceBuffer, ExperienceLayout
 
 
 def test_layout_reads_and_writes_fields_by_name():
@@ -57,16 +55,7 @@ def test_every_skill_declares_its_maps_links_and_rows():
 
 @pytest.mark.slow
 def test_a_restored_agent_is_whole_and_continues_exactly(tmp_path):
-    sc = parse_scenario(TINY)
-    db = tmp_path / "m.db"
-    with MemoryStore.create(db, scenario=sc.text, seed=sc.seed) as store:
-        first = Agent(sc, store)
-        first.bootstrap()
-        first.run_step()
-        first.run_step()
-        first.checkpoint()
-        with MemoryStore.open(db, writer=False) as reader:
-            again = Agent(sc, reader)  # a second agent, restored from the checkpoint
+    with restored_agents(TINY, tmp_path / "m.db", steps=2) as (first, again):
         assert again.step == first.step == 2 and again.digest() == first.digest()
         for a, b in zip(first.skills, again.skills):
             np.testing.assert_array_equal(a.memory.rows, b.memory.rows)
@@ -81,5 +70,3 @@ def test_a_restored_agent_is_whole_and_continues_exactly(tmp_path):
         first.run_step()
         again.run_step()
         assert again.digest() == first.digest()
-        first.close()
-        again.close()

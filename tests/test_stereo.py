@@ -7,17 +7,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from conftest import TINY, cli, stats_json
-from nico_life.agent import Agent
+from conftest import TINY, cli, restored_agents, stats_json
 from nico_life.body import HEAD, RIGHT_ARM, NicoBody
 from nico_life.body.entity import EYE_FOVY_DEG
 from nico_life.body.kinematics import EYE_BASELINE_M
 from nico_life.evaluation import QUICK_PROTOCOL, evaluate
-from nico_life.scenario import parse_scenario
 from nico_life.skills.arm import REST_POSE
 from nico_life.skills.perception import Eye, disparity_px
 from nico_life.skills.workspace import sample_arm_configs
-from nico_life.store import MemoryStore
 from nico_life.vision import ball_outline_centre, find_ball, pinhole_project
 
 # f = 30 px / tan(23.5 deg) at 80 x 60
@@ -109,19 +106,11 @@ STEREO_TINY = TINY.replace("workspace: table", "workspace: free").replace("metho
 
 
 def test_a_stereo_memory_keeps_its_map_and_links_and_continues_exactly(tmp_path):
-    sc = parse_scenario(STEREO_TINY)
-    db = tmp_path / "m.db"
-    with MemoryStore.create(db, scenario=sc.text, seed=sc.seed) as store:
-        first = Agent(sc, store)
-        first.bootstrap()
-        first.run_step()
-        first.checkpoint()
+    with restored_agents(STEREO_TINY, tmp_path / "m.db", steps=1) as (first, again):
         skill = first.skills.eye_hand
         assert "eye_hand_stereo" in skill.maps() and skill.stereo.n_neurons > 0
         assert skill.stereo_assoc.n_links > 0
         assert skill.memory.layout.names == ("hand_cm", "arm_deg", "head_deg", "disparity_px")
-        with MemoryStore.open(db, writer=False) as reader:
-            again = Agent(sc, reader)
         assert again.digest() == first.digest()
         f = skill.fields(skill.memory.rows[:5])
         for h, d in zip(f["head_deg"], f["disparity_px"]):
@@ -130,8 +119,6 @@ def test_a_stereo_memory_keeps_its_map_and_links_and_continues_exactly(tmp_path)
         first.run_step()
         again.run_step()
         assert again.digest() == first.digest()
-        first.close()
-        again.close()
 
 
 @pytest.mark.slow
