@@ -63,7 +63,8 @@ def _evaluate_on_pool(jobs: int, ray: str | None, quiet: bool, **kw) -> dict:
 def eval_command(
     stage: str = typer.Option("all", help="all | gaze | arm | eye-hand | env-change"),
     workspace: str = typer.Option("table", help="Where targets lie: table | free."),
-    method: str = typer.Option("paper", help="Readout: paper (the reference) | local | stereo (local, and depth from two eyes)."),
+    method: str = typer.Option("paper", help="Readout: paper (the reference) | local | stereo "
+                               "(local, and depth from two eyes)."),
     trials: Optional[int] = typer.Option(None, min=1, help="Test trials per stage (paper: 1000; "
                                          "env-change gets half)."),
     repeats: Optional[int] = typer.Option(None, min=1, help="Repeats, each from scratch (paper: 5)."),

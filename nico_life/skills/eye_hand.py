@@ -44,8 +44,8 @@ from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
 from nico_life.skills.arm import REST_POSE, ArmSkill, arm_angles
 from nico_life.skills.base import Collected, Link, Skill, Tick, World, check_method
-from nico_life.skills.options import interpolates
 from nico_life.skills.gaze import GazeSkill
+from nico_life.skills.options import interpolates
 from nico_life.skills.perception import CENTRE_PX
 from nico_life.skills.readout import Blend
 from nico_life.skills.workspace import TABLE_BALL_Z_CM, sample_arm_configs
@@ -246,9 +246,8 @@ class EyeHandSkill(Skill):
         """The head map replays; the arm replays its own memory (which holds these poses)."""
         self.head.fit(self.fields(rows)["head_deg"], epochs)
 
-    def estimate(self, head_deg: np.ndarray, **cues) -> np.ndarray:
-        """Where the hand should go (cm) for a ball centred at these head angles (the monocular
-        skill takes no other cue)."""
+    def estimate(self, head_deg: np.ndarray) -> np.ndarray:
+        """Where the hand should go (cm) for a ball centred at these head angles."""
         head = np.asarray(head_deg, np.float64)[None]
         if interpolates(self.method):
             return self._blend(head)[0]
@@ -262,8 +261,8 @@ class EyeHandSkill(Skill):
         s = self.gaze.centre(world)
         if s is None:
             return Reach(float(np.linalg.norm(body.hand_position_cm() - ball)), False, np.nan)
-        view = self.view(world, s)
-        head = head_angles(body) if view is None else view["head_deg"]
+        view = self.view(world, s)  # None: the second eye did not see it; one eye's estimate
+        head = self.looked_at(world, s) if view is None else view["head_deg"]
         before = arm_angles(body)
         estimate = self.estimate(**(view or {"head_deg": head}))
         command = self.arm.command(estimate)

@@ -96,8 +96,8 @@ class StereoEyeHandSkill(EyeHandSkill):
         return {"head_deg": self.looked_at(world, right),
                 "disparity_px": np.array([disparity_px(right, left)])}
 
-    def estimate(self, head_deg: np.ndarray, *, disparity_px: np.ndarray | float | None = None,
-                 **cues) -> np.ndarray:
+    def estimate(self, head_deg: np.ndarray, *,
+                 disparity_px: np.ndarray | float | None = None) -> np.ndarray:
         """Where the hand should go (cm) for a ball centred at these head angles and seen with
         this disparity; without a disparity, the monocular estimate."""
         if disparity_px is None:
