@@ -297,7 +297,8 @@ class NicoBody:
         """A renderer whose offscreen buffer is the image's size (the model's is the largest
         scene image, 1280 x 960, multisampled: clearing and resolving it cost an 80 x 60 look
         more than drawing it); an eye's draws round shapes with fewer facets (the ball's
-        centroid is as precise, the view 2-3x cheaper to render)."""
+        centroid is as precise against the pinhole model). An 80 x 60 look rendered in 5.05 ms
+        before both, 1.52 ms after (benchmarks/bench_body.py)."""
         vis = self.model.vis
         saved = (vis.global_.offwidth, vis.global_.offheight, vis.quality.numslices,
                  vis.quality.numstacks)
