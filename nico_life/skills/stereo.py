@@ -34,7 +34,7 @@ from nico_life.gwr import GWR
 from nico_life.hebbian import Association
 from nico_life.skills.base import Link, World
 from nico_life.skills.eye_hand import EyeHandSkill
-from nico_life.skills.perception import disparity_px
+from nico_life.skills import perception
 from nico_life.skills.readout import Blend
 from nico_life.store.experience import ExperienceLayout
 
@@ -94,7 +94,7 @@ class StereoEyeHandSkill(EyeHandSkill):
         if right is None or left is None:
             return None
         return {"head_deg": self.looked_at(world, right),
-                "disparity_px": np.array([disparity_px(right, left)])}
+                "disparity_px": np.array([perception.disparity_px(right, left)])}
 
     def estimate(self, head_deg: np.ndarray, *,
                  disparity_px: np.ndarray | float | None = None) -> np.ndarray:
