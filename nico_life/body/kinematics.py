@@ -17,7 +17,8 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["JOINTS", "HEAD", "RIGHT_ARM", "JointSpec", "POINTS", "EYE_BASELINE_M", "forward_cm", "frames", "rpy_matrix"]
+__all__ = ["JOINTS", "HEAD", "RIGHT_ARM", "JointSpec", "POINTS", "EYE_BASELINE_M", "forward_cm",
+           "frames", "rpy_matrix"]
 
 
 @dataclass(frozen=True)
