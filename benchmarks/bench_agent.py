@@ -168,8 +168,8 @@ def main() -> None:
     total, per_step, frames, cpu = run(args.steps, args.watch, args.probe_every,
                                        method=args.method, workspace=args.workspace)
     watching = "" if args.watch is None else f", watched every {args.watch:g} s"
-    print(f"{args.method}, {args.workspace}: {args.steps} steps{watching} in {total:.1f} s: {args.steps / total:.2f} steps/s "
-          f"(median step {1e3 * np.median(per_step):.0f} ms)")
+    print(f"{args.method}, {args.workspace}: {args.steps} steps{watching} in {total:.1f} s: "
+          f"{args.steps / total:.2f} steps/s (median step {1e3 * np.median(per_step):.0f} ms)")
     # nested calls (a GWR fit inside a readout refresh) do not happen: the buckets are disjoint
     other = total - sum(v for k, v in SPENT.items() if k != "probe")
     for bucket in ("rendering", "physics", "learning", "readout", "checkpointing"):
