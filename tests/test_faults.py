@@ -27,7 +27,11 @@ def check_recovers(db: Path, reference: dict, stderr: str, cause: str) -> None:
     line = one_error_line(stderr)
     assert "3 checkpoints in a row failed" in line and cause in line, line
     assert f"nico-life resume {db}" in line and str(db) in line
-    assert len(warnings(stderr)) == 2, stderr  # one per failure before the last
+    # one warning per failure; the two before the last in a row (a failure followed by a
+    # checkpoint that fits again, under a size limit, resets the count)
+    failed = warnings(stderr)
+    assert len(failed) >= 2 and "failure 1 of 3" in failed[-2] and "failure 2 of 3" in failed[-1], \
+        stderr
     conn = sqlite3.connect(db)
     assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
     conn.close()
