@@ -231,18 +231,13 @@ def bmu_rows(X, W, ctr, par, gh, gnext, gcell, offs, offs_lb, out_slot, out_d2):
 @nb.njit(cache=True, nogil=True, parallel=True)
 def bmu_batch(X, W, ctr, par, gh, gnext, gcell, offs, offs_lb, out_slot, out_d2):
     """Nearest neuron of every row of X; read-only, so the rows are split across the cores."""
-    dim = X.shape[1]
     chunks = 8
     step = (X.shape[0] + chunks - 1) // chunks
     for c in nb.prange(chunks):
-        qc = np.empty(dim, np.int64)
-        cell = np.empty(dim, np.int64)
-        frac = np.empty(dim)
-        for t in range(c * step, min((c + 1) * step, X.shape[0])):
-            i1, b1, _, _ = _top2(X[t], W, ctr, par, gh, gnext, gcell, offs, offs_lb, qc, cell,
-                                 frac)
-            out_slot[t] = i1
-            out_d2[t] = b1
+        a, b = c * step, min((c + 1) * step, X.shape[0])
+        if a < b:
+            bmu_rows(X[a:b], W, ctr, par, gh, gnext, gcell, offs, offs_lb, out_slot[a:b],
+                     out_d2[a:b])
 
 
 @_jit

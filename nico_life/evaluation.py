@@ -303,7 +303,7 @@ def format_table(result: dict) -> str:
         for side in ("original", "adapted"):
             add(f"locked shoulder, {side} (cm)", result["env_change"][side],
                 PAPER_TABLE["env_change"][side], "cm")
-    depth = result.get("eye_hand", {})
+    eye_hand = result.get("eye_hand", {})
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))
@@ -312,8 +312,8 @@ def format_table(result: dict) -> str:
     secs = result["seconds"]
     stage_times = ", ".join(f"{k} {v['mean']:.1f} s" for k, v in secs.items() if k != "total")
     out = [head, *lines]
-    if "depth_median_cm" in depth:
+    if "depth_median_cm" in eye_hand:
         out.append(f"eye-hand estimate, error along the line of sight (depth): median "
-                   f"{_fmt(depth['depth_median_cm'])} cm, 90th percentile {_fmt(depth['depth_p90_cm'])} "
-                   f"cm, bias {_fmt(depth['depth_bias_cm'])} cm")
+                   f"{_fmt(eye_hand['depth_median_cm'])} cm, 90th percentile "
+                   f"{_fmt(eye_hand['depth_p90_cm'])} cm, bias {_fmt(eye_hand['depth_bias_cm'])} cm")
     return "\n".join([*out, f"time per repeat: {stage_times}; total {secs['total']:.1f} s"])

@@ -62,6 +62,15 @@ def red_weight(image_rgb: np.ndarray) -> np.ndarray:
     return np.where(red, sat / 255.0, 0.0).astype(np.float32)
 
 
+def _small(image: np.ndarray) -> np.ndarray:
+    """The image at 80 x 60: as it is when rendered so (multisampled: its rims blend like
+    INTER_AREA), else downscaled by 8 with INTER_AREA."""
+    h, w = image.shape[:2]
+    if (w, h) == (SMALL_WIDTH, SMALL_HEIGHT):
+        return image
+    return cv2.resize(image, (w // DOWNSCALE, h // DOWNSCALE), interpolation=cv2.INTER_AREA)
+
+
 def _centroid(weight: np.ndarray) -> tuple[float, float, float] | None:
     mom = cv2.moments(weight, binaryImage=False)
     if mom["m00"] <= 0:
@@ -84,10 +93,7 @@ def find_ball(image: np.ndarray) -> BallObservation | None:
         raise ValueError(f"find_ball: expected a uint8 RGB image (H, W, 3), got {image.dtype} "
                          f"{image.shape}")
     h, w = image.shape[:2]
-    if (w, h) == (SMALL_WIDTH, SMALL_HEIGHT):
-        small = image  # rendered at 80 x 60 directly (multisampled: its rims blend like INTER_AREA)
-    else:
-        small = cv2.resize(image, (w // DOWNSCALE, h // DOWNSCALE), interpolation=cv2.INTER_AREA)
+    small = _small(image)
     weight = red_weight(small)
     found = _centroid(weight)
     if found is None or found[2] < _MIN_AREA:
@@ -112,13 +118,6 @@ def find_ball(image: np.ndarray) -> BallObservation | None:
 _OUTLINE_UPSAMPLE = 4  # the outline is traced on the redness upsampled 4x: sub-pixel points
 _OUTLINE_TRIM_PX = 0.5  # outline points this far inside the fitted circle are an occluder's
 _MIN_OUTLINE_POINTS = 12
-
-
-def _small(image: np.ndarray) -> np.ndarray:
-    h, w = image.shape[:2]
-    if (w, h) == (SMALL_WIDTH, SMALL_HEIGHT):
-        return image
-    return cv2.resize(image, (w // DOWNSCALE, h // DOWNSCALE), interpolation=cv2.INTER_AREA)
 
 
 def _fit_circle(points: np.ndarray) -> tuple[float, float, float]:

@@ -46,6 +46,21 @@ def test_eval_free_workspace_with_the_local_readout(tmp_path):
     assert 0 <= res["eye_hand"]["success_rate"]["mean"] <= 1
 
 
+@pytest.mark.slow
+def test_eval_stereo_from_the_command_line(tmp_path):
+    out = tmp_path / "stereo.json"
+    run = cli("eval", "--quick", "--quiet", "--stage", "eye-hand", "--workspace", "free",
+              "--method", "stereo", "--trials", "30", "--json", out)
+    assert run.returncode == 0, run.stderr
+    assert "error along the line of sight (depth)" in run.stdout
+    res = json.loads(out.read_text())
+    assert (res["workspace"], res["method"]) == ("free", "stereo")
+    assert res["maps"]["eye_hand_stereo"]["neurons"]["mean"] > 0
+    assert res["links"]["eye_hand_stereo"]["links"]["mean"] > 0
+    for key in ("depth_median_cm", "depth_p90_cm", "depth_bias_cm"):
+        assert set(res["eye_hand"][key]) == {"mean", "std"}
+
+
 @pytest.mark.parametrize("args,needle", [
     (("--stage", "legs"), "--stage"),
     (("--workspace", "moon"), "--workspace"),

@@ -127,12 +127,11 @@ class NicoEntity:
         # The face ends 2 mm behind the eye so that the camera never looks out through the head.
         _geom(head, name="head", type="ellipsoid", size=[0.068, 0.075, 0.1],
               pos=[0.0, RIGHT_EYE_IN_HEAD[1] + 0.035, 0.095], rgba=WHITE)
-        for name, dy in (("right_eye", 0.0), ("left_eye", 0.07)):
-            pos = np.add(RIGHT_EYE_IN_HEAD, (-0.008, dy, 0.0))  # behind the camera, not around it
-            _geom(head, name=f"{name}_lens", type="sphere", size=[0.006], pos=pos, rgba=DARK)
         # MuJoCo cameras look along their -z with +y up: x_cam = -y_head, y_cam = +z_head. The
         # two eyes look straight ahead, parallel (no vergence), with the same intrinsics.
         for name, pos in (("right_eye", RIGHT_EYE_IN_HEAD), ("left_eye", LEFT_EYE_IN_HEAD)):
+            lens = np.add(pos, (-0.008, 0.0, 0.0))  # behind the camera, not around it
+            _geom(head, name=f"{name}_lens", type="sphere", size=[0.006], pos=lens, rgba=DARK)
             head.add("camera", name=name, pos=pos, xyaxes=[0, -1, 0, 0, 0, 1], fovy=EYE_FOVY_DEG)
             head.add("site", name=name, pos=pos, size=[0.004], group=4)
 

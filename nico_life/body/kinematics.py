@@ -12,7 +12,6 @@ API, as in NICO's motor API.
 from __future__ import annotations
 
 from dataclasses import dataclass
-
 from functools import lru_cache
 
 import numpy as np

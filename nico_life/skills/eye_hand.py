@@ -262,11 +262,11 @@ class EyeHandSkill(Skill):
         if s is None:
             return Reach(float(np.linalg.norm(body.hand_position_cm() - ball)), False, np.nan)
         view = self.view(world, s)  # None: the second eye did not see it; one eye's estimate
-        head = self.looked_at(world, s) if view is None else view["head_deg"]
+        cues = view or {"head_deg": self.looked_at(world, s)}
         before = arm_angles(body)
-        estimate = self.estimate(**(view or {"head_deg": head}))
+        estimate = self.estimate(**cues)
         command = self.arm.command(estimate)
         body.move_to(dict(zip(RIGHT_ARM, command)))
         hand = body.hand_position_cm()
         return Reach(float(np.linalg.norm(hand - ball)), True, float(np.linalg.norm(s - CENTRE_PX)),
-                     before, command, arm_angles(body), head, estimate, hand, view)
+                     before, command, arm_angles(body), cues["head_deg"], estimate, hand, view)
