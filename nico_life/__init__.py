@@ -5,4 +5,20 @@ import os
 # Headless rendering by default: MuJoCo (and dm_control) read MUJOCO_GL when first imported.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+# Mesa's software rasteriser (llvmpipe) draws on the calling thread by default: an eye's 80 x 60
+# image is too small to share out, and handing each one to worker threads cost a third of a look
+# (0.93 -> 0.60 ms a render, median). Large frames (videos) gain from the threads:
+# :func:`render_threads_per_core` asks for them. A user's own LP_NUM_THREADS stands.
+_USER_RENDER_THREADS = "LP_NUM_THREADS" in os.environ
+os.environ.setdefault("LP_NUM_THREADS", "0")
+
+
+def render_threads_per_core() -> None:
+    """Let the software rasteriser split each image over every core (a 640 x 480 scene frame:
+    24 -> 15 ms on 2 cores). Mesa reads this when the process's first renderer is made: call it
+    before that."""
+    if not _USER_RENDER_THREADS:
+        os.environ["LP_NUM_THREADS"] = str(os.cpu_count() or 1)
+
+
 __version__ = "0.1.0"

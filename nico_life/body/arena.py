@@ -1,4 +1,5 @@
-"""The scene NICO sits in: floor, a 25 cm seat, even lighting, an optional table and the red ball.
+"""The scene NICO sits in: a room (floor, light walls and ceiling), a 25 cm seat, even lighting, an
+optional table and the red ball.
 
 The arena's frame is NICO's torso frame (the robot is attached at its origin): a position in the
 world is a position relative to NICO's torso, and the seat top lies 0.405 m above that origin.
@@ -36,6 +37,16 @@ SCENE_LOOK_AT = (0.19, -0.11, 0.86)
 SCENE_FOVY_DEG = 36.0
 TIMESTEP_S = 0.004
 SCENE_MAX_SIZE = (1280, 960)  # the offscreen buffer: the largest scene image
+# The room: walls this far from the torso origin and this high above the floor. What the eye sees
+# behind the ball is a light blue-grey (the ball's rim blends with it, and the red weight of a rim
+# pixel follows how much ball it holds). Walls rather than a skybox: MuJoCo's skybox cost 40 % of
+# an 80 x 60 look on the software rasteriser (1.10 -> 0.70 ms a render with the walls).
+ROOM_HALF_M = 2.5
+ROOM_HEIGHT_M = 2.5
+WALL_RGB = (0.78, 0.8, 0.84)  # the colour a wall shows the eye, lit
+_WALL_EMISSION = 0.6
+# even light: a strong ambient headlight, no specular highlights to bias the ball's centroid
+HEADLIGHT_AMBIENT, HEADLIGHT_DIFFUSE = 0.55, 0.35
 
 
 def _look_at(pos, target) -> list[float]:
@@ -66,13 +77,13 @@ class Arena:
         glob = getattr(root.visual, "global")
         glob.offwidth, glob.offheight = max(EYE_WIDTH, SCENE_MAX_SIZE[0]), max(EYE_HEIGHT, SCENE_MAX_SIZE[1])
         root.visual.quality.shadowsize = 0
-        # even light: a strong ambient headlight, no specular highlights to bias the ball's centroid
-        root.visual.headlight.ambient = [0.55, 0.55, 0.55]
-        root.visual.headlight.diffuse = [0.35, 0.35, 0.35]
+        root.visual.headlight.ambient = [HEADLIGHT_AMBIENT] * 3
+        root.visual.headlight.diffuse = [HEADLIGHT_DIFFUSE] * 3
         root.visual.headlight.specular = [0, 0, 0]
         root.visual.map.znear = 0.005
-        root.asset.add("texture", name="sky", type="skybox", builtin="flat", rgb1=[0.78, 0.8, 0.84],
-                       rgb2=[0.78, 0.8, 0.84], width=16, height=16)
+        # emissive, so a wall looks nearly the same whichever way it faces the lights
+        root.asset.add("material", name="wall", specular=0, shininess=0, reflectance=0,
+                       emission=_WALL_EMISSION)
         root.asset.add("material", name="ball", specular=0, shininess=0, reflectance=0,
                        rgba=[0.85, 0.05, 0.05, 1])
         root.asset.add("material", name="matte", specular=0, shininess=0, reflectance=0)
@@ -82,6 +93,7 @@ class Arena:
                    diffuse=[0.25, 0.25, 0.25], specular=[0, 0, 0])
         wb.add("geom", name="floor", type="plane", size=[3, 3, 0.1], pos=[0, 0, FLOOR_Z],
                rgba=[0.55, 0.56, 0.58, 1], material="matte", contype=0, conaffinity=0)
+        self._add_room(wb)
         wb.add("geom", name="seat", type="box", size=[0.15, 0.15, SEAT_HEIGHT / 2],
                pos=[0.0, 0.0, FLOOR_Z + SEAT_HEIGHT / 2], rgba=[0.3, 0.32, 0.36, 1],
                material="matte", contype=0, conaffinity=0)
@@ -98,6 +110,22 @@ class Arena:
                  contype=0, conaffinity=0)
         self.nico = NicoEntity()
         wb.attach(self.nico.mjcf_model)
+
+    @staticmethod
+    def _add_room(worldbody) -> None:
+        """Four walls and a ceiling around NICO (thin boxes; their inner faces face it)."""
+        r, half_h, t = ROOM_HALF_M, ROOM_HEIGHT_M / 2, 0.01
+        z = FLOOR_Z + half_h
+        # a wall facing the eye is lit by its emission and the headlight (the sun lights miss it)
+        lit = _WALL_EMISSION + HEADLIGHT_AMBIENT + HEADLIGHT_DIFFUSE
+        rgba = [*(np.asarray(WALL_RGB) / lit), 1]
+        for name, pos, size in (("wall_front", (r, 0, z), (t, r, half_h)),
+                                ("wall_back", (-r, 0, z), (t, r, half_h)),
+                                ("wall_left", (0, r, z), (r, t, half_h)),
+                                ("wall_right", (0, -r, z), (r, t, half_h)),
+                                ("ceiling", (0, 0, FLOOR_Z + ROOM_HEIGHT_M), (r, r, t))):
+            worldbody.add("geom", name=name, type="box", pos=pos, size=size, rgba=rgba,
+                          material="wall", contype=0, conaffinity=0)
 
     def to_xml(self) -> str:
         return self.mjcf_model.to_xml_string()

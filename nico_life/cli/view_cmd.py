@@ -15,6 +15,7 @@ from rich.panel import Panel
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.text import Text
 
+from nico_life import render_threads_per_core
 from nico_life.cli.errors import fail
 
 err = Console(stderr=True)
@@ -57,6 +58,7 @@ def video_command(
     if not out.parent.is_dir():
         fail(f"--out: the folder {out.parent} does not exist")
     dims = _size(size)
+    render_threads_per_core()  # big frames: before the film's renderers are made
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), console=err, transient=True, disable=quiet) as bars:
         task = bars.add_task(f"filming {memory.name}", total=reaches)

@@ -35,7 +35,7 @@ def _die_with_parent() -> None:
 # One thread a worker: the pool is the parallelism. Left alone, each worker's software renderer
 # (Mesa llvmpipe), numba's parallel BMU search and BLAS would each start a thread per core, and
 # two workers on two cores would spend their time contending (measured: --jobs 2 no faster).
-WORKER_ENV = {"MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"), "LP_NUM_THREADS": "1",
+WORKER_ENV = {"MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"), "LP_NUM_THREADS": "0",
               "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
               "MKL_NUM_THREADS": "1"}
 
