@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nico_life._nearest_kernel import k_nearest
+from nico_life._local_fit_kernel import blend, inverse_steps
 from nico_life.hebbian import Association
 
 __all__ = ["Blend", "LocalInverse"]
@@ -81,22 +81,8 @@ class Blend:
     def __call__(self, X) -> np.ndarray:
         self._refresh()
         X = np.atleast_2d(np.asarray(X, np.float64))
-        dim = X.shape[1]
-        k = min(self.k or 4 * (dim + 1), len(self._points))
-        near, d2 = k_nearest(self._points, X, k)
-        out = np.empty((len(X), self._means.shape[1]))
-        for i, idx in enumerate(near):
-            dd = d2[i]
-            w = np.exp(-dd / (2 * max(float(np.median(dd)), 1e-9)))
-            if k <= dim + 1:  # too few neighbours for a linear fit: weighted mean
-                out[i] = (w[:, None] * self._means[idx]).sum(0) / w.sum()
-                continue
-            A = np.column_stack([np.ones(k), self._points[idx] - X[i]])
-            AtW = A.T * w
-            # ridge on the slope only: with nearly collinear neighbours this falls back to the mean
-            reg = 1e-6 * np.diag([0.0] + [float(np.median(dd))] * dim)
-            out[i] = np.linalg.solve(AtW @ A + reg + 1e-12 * np.eye(dim + 1), AtW @ self._means[idx])[0]
-        return out
+        k = min(self.k or 4 * (X.shape[1] + 1), len(self._points))
+        return blend(self._points, self._means, X, k)
 
 
 class LocalInverse:
@@ -154,21 +140,5 @@ class LocalInverse:
         for j, angle in fixed.items():
             q[j] = angle
             free[j] = False
-        for _ in range(self.iterations):
-            near, d2 = (a[0] for a in k_nearest(Q, q, k))
-            dq = Q[near] - q
-            sigma2 = max(float(np.median(d2)), 1e-6)
-            w = np.exp(-d2 / (2 * sigma2))
-            X = np.column_stack([np.ones(k), dq])
-            XtW = X.T * w
-            B = np.linalg.solve(XtW @ X + 1e-6 * np.eye(X.shape[1]), XtW @ H[near])
-            offset, J = B[0], B[1:].T  # hand ~ offset + J (q' - q)
-            J = J * free  # a stuck joint cannot help
-            err = p - offset
-            step = J.T @ np.linalg.solve(J @ J.T + 1e-3 * np.eye(3), err)
-            limit = 2.0 * np.sqrt(sigma2)  # trust region: stay where the local model was fitted
-            norm = np.linalg.norm(step)
-            if norm > limit:
-                step *= limit / norm
-            q = np.clip(q + step, self.lower, self.upper)
-        return q
+        return inverse_steps(Q, H, p, q, free, k=k, iterations=self.iterations, lower=self.lower,
+                             upper=self.upper)

@@ -1,0 +1,59 @@
+"""The compiled local fits of the interpolating readouts against their numpy references."""
+
+import numpy as np
+import pytest
+
+from nico_life._local_fit_kernel import (blend, blend_reference, inverse_steps,
+                                         inverse_steps_reference)
+
+
+def _smooth(x: np.ndarray) -> np.ndarray:
+    """A smooth nonlinear map for the fits to interpolate."""
+    return np.column_stack([np.sin(x[:, 0] / 9) * 20 + x[:, 1], x[:, 0] * x[:, 1] / 40])
+
+
+@pytest.mark.parametrize("dim,k", [(2, 2), (2, 12), (3, 12), (2, 400)])
+def test_blend_matches_the_reference(dim, k):
+    rng = np.random.default_rng(dim * 10 + k)
+    rows = rng.uniform(-30, 30, (2000, dim + 2))
+    points = rows[:, 1:dim + 1]  # a strided view, as a readout passes a field of its rows
+    means = _smooth(points) + rng.normal(0, 0.1, (len(points), 2))
+    X = rng.uniform(-25, 25, (9, dim))
+    got, want = blend(points, means, X, k), blend_reference(points, means, X, k)
+    np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9)
+    if (dim, k) == (2, 12):  # a local linear fit on dense samples interpolates the map
+        assert np.abs(got - _smooth(X)).max() < 1.0
+
+
+def _arm(q: np.ndarray) -> np.ndarray:
+    """A planar 3-link arm with a twist: joints (degrees) -> hand (cm)."""
+    a = np.radians(q)
+    c = np.cumsum(a[:, :3], axis=1)
+    x = 20 * np.cos(c[:, 0]) + 15 * np.cos(c[:, 1]) + 8 * np.cos(c[:, 2])
+    y = 20 * np.sin(c[:, 0]) + 15 * np.sin(c[:, 1]) + 8 * np.sin(c[:, 2])
+    return np.column_stack([x * np.cos(a[:, 3]), y, x * np.sin(a[:, 3])])
+
+
+@pytest.mark.parametrize("free", [(True, True, True, True), (True, False, True, True)])
+def test_inverse_steps_match_the_reference_and_reach(free):
+    rng = np.random.default_rng(7)
+    lo, hi = np.array([-10.0, 0, 0, -30]), np.array([90.0, 100, 100, 30])
+    Q = rng.uniform(lo, hi, (20000, 4))
+    H = _arm(Q)
+    goal_q = rng.uniform(lo + 10, hi - 10, (6, 4))
+    start = goal_q + rng.uniform(-6, 6, goal_q.shape)
+    start[:, 1] = np.where(free[1], start[:, 1], goal_q[:, 1])  # a stuck joint is where it is
+    kw = dict(k=12, iterations=5, lower=lo, upper=hi)
+    for g, s in zip(goal_q, start):
+        target = _arm(g[None])[0]
+        got = inverse_steps(Q, H, target, s, np.array(free), **kw)
+        want = inverse_steps_reference(Q, H, target, s, np.array(free), **kw)
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9)
+        assert got[1] == s[1] or free[1]  # a joint not free never moves
+        assert np.linalg.norm(_arm(got[None])[0] - target) < \
+            0.5 * np.linalg.norm(_arm(s[None])[0] - target)
+
+
+def test_blend_refuses_a_bad_k():
+    with pytest.raises(ValueError, match="k must lie in 1..3"):
+        blend(np.zeros((3, 2)), np.zeros((3, 1)), np.zeros(2), 4)
