@@ -5,7 +5,7 @@ import pytest
 
 from nico_life.body import NicoBody
 from nico_life.body.entity import EYE_FOVY_DEG
-from nico_life.body.kinematics import forward_cm, frames
+from nico_life.body.kinematics import forward_cm, frames, frames_reference
 from nico_life.vision import find_ball, pinhole_project
 
 # From tools/urdf_fk.py run on NICO's complete.urdf (NICO-software 7098cce): pose (r_shoulder_z,
@@ -55,6 +55,18 @@ def test_forward_kinematics_matches_the_urdf(body, pose, elbow, wrist):
     fk = forward_cm(arm(pose), points=("r_elbow", "r_wrist"))
     np.testing.assert_allclose(fk["r_elbow"][0], elbow, atol=0.006)
     np.testing.assert_allclose(fk["r_wrist"][0], wrist, atol=0.006)
+
+
+def test_compiled_kinematics_matches_the_reference():
+    rng = np.random.default_rng(3)
+    angles = {j: rng.uniform(-60, 60, 300) for j in NicoBody.RIGHT_ARM + NicoBody.HEAD}
+    angles["head_y"] = 12.0  # a scalar for every pose
+    for joints in (None, ("r_elbow_y",), ("head_y",)):
+        got, want = frames(angles, joints=joints), frames_reference(angles, joints=joints)
+        assert set(got) == set(want)
+        for name in want:
+            for a, b in zip(got[name], want[name]):
+                np.testing.assert_allclose(a, b, rtol=0, atol=1e-14)
 
 
 def test_servos_reach_every_commanded_pose(body):

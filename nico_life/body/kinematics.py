@@ -16,8 +16,10 @@ from functools import lru_cache
 
 import numpy as np
 
+from nico_life.body._kinematics_kernel import chain_frames
+
 __all__ = ["JOINTS", "HEAD", "RIGHT_ARM", "JointSpec", "POINTS", "EYE_BASELINE_M", "forward_cm",
-           "frames", "rpy_matrix"]
+           "frames", "frames_reference", "rpy_matrix"]
 
 
 @dataclass(frozen=True)
@@ -129,6 +131,18 @@ def _chain(joints: tuple[str, ...]) -> frozenset[str]:
     return frozenset(out)
 
 
+@lru_cache(maxsize=None)
+def _tree() -> tuple[np.ndarray, ...]:
+    """The joint tree as arrays for the compiled kernel: parents, origins, fixed rotations and
+    Rodrigues' constants, in :data:`JOINTS` order."""
+    names = list(JOINTS)
+    parent = np.array([names.index(s.parent) if s.parent else -1 for s in JOINTS.values()])
+    xyz = np.array([s.xyz for s in JOINTS.values()], np.float64)
+    fixed = np.array([_rpy_of(s.rpy) if s.rpy != (0, 0, 0) else np.eye(3) for s in JOINTS.values()])
+    K, KK = (np.array(m) for m in zip(*(_axis_matrices(tuple(s.axis)) for s in JOINTS.values())))
+    return parent, xyz, fixed, K, KK
+
+
 def frames(angles_deg: dict[str, np.ndarray | float], *,
            joints: tuple[str, ...] | None = None) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Every joint's frame in the torso frame after its rotation: name -> (R (N,3,3), p (N,3) m).
@@ -137,8 +151,24 @@ def frames(angles_deg: dict[str, np.ndarray | float], *,
         angles_deg: joint name -> angle(s) in degrees (scalars or arrays of one length N);
             missing joints are 0.
         joints: only these joints' frames (and those above them) are computed (None: all);
-            target sampling runs the kinematics of thousands of poses a step.
+            target sampling runs the kinematics of thousands of poses a step (compiled:
+            :mod:`nico_life.body._kinematics_kernel`).
     """
+    arrays, n = _as_angle_arrays(angles_deg)
+    names = list(JOINTS)
+    needed = set(names) if joints is None else _chain(tuple(joints))
+    q = np.zeros((n, len(names)))
+    for name, v in arrays.items():
+        q[:, names.index(name)] = np.deg2rad(np.broadcast_to(v, (n,)))
+    R = np.empty((len(names), n, 3, 3))
+    p = np.empty((len(names), n, 3))
+    chain_frames(*_tree(), q, np.array([name in needed for name in names]), R, p)
+    return {name: (R[i], p[i]) for i, name in enumerate(names) if name in needed}
+
+
+def frames_reference(angles_deg: dict[str, np.ndarray | float], *,
+           joints: tuple[str, ...] | None = None) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """:func:`frames` in plain numpy (the reference the compiled kernel is checked against)."""
     arrays, n = _as_angle_arrays(angles_deg)
     needed = None if joints is None else _chain(tuple(joints))
     out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
