@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from nico_life.body import NicoBody
-from nico_life.body.entity import EYE_FOVY_DEG
+from nico_life.body.entity import EYE_FOVY_DEG, OUT_OF_SIGHT_GROUP
 from nico_life.body.kinematics import forward_cm, frames, frames_reference
 from nico_life.vision import find_ball, pinhole_project
 
@@ -179,6 +179,38 @@ def trajectory(b, steps=100):
         mujoco.mj_step(b.model, b.data)
         out.append(np.concatenate([b.data.qpos, b.data.qvel, b.data.qacc_warmstart]))
     return np.array(out)
+
+
+def test_no_eye_ever_sees_the_geoms_the_eyes_skip():
+    """Segmentation renders of both eyes (every group drawn) over random head and arm poses, the
+    head's corners among them: no geom of the skipped group shows."""
+    import mujoco
+
+    body = NicoBody(seed=0, table=True)
+    m, d = body.model, body.data
+    skipped = {i for i in range(m.ngeom) if m.geom_group[i] == OUT_OF_SIGHT_GROUP}
+    assert len(skipped) >= 10  # the torso, legs, left arm, neck, head, lenses, seat, back wall
+    option = mujoco.MjvOption()
+    option.geomgroup[:] = 1
+    rng = np.random.default_rng(4)
+    limits = body.limits()
+    with mujoco.Renderer(m, 60, 80) as renderer:
+        renderer.enable_segmentation_rendering()
+        for i in range(300):
+            pose = {j: rng.uniform(*limits[j]) for j in NicoBody.RIGHT_ARM + NicoBody.HEAD}
+            if i < 36:  # the head at its limits' corners
+                pose["head_z"] = limits["head_z"][i % 2]
+                pose["head_y"] = limits["head_y"][(i // 2) % 2]
+            for j, deg in pose.items():
+                d.qpos[m.joint("nico/" + j).qposadr[0]] = np.radians(deg)
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_camlight(m, d)
+            for eye in ("right_eye", "left_eye"):
+                renderer.update_scene(d, camera="nico/" + eye, scene_option=option)
+                seg = renderer.render()
+                shown = set(np.unique(seg[..., 0][seg[..., 1] == mujoco.mjtObj.mjOBJ_GEOM]).tolist())
+                assert not shown & skipped, [m.geom(g).name for g in shown & skipped]
+    body.close()
 
 
 def test_state_round_trip_is_bit_identical():

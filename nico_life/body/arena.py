@@ -11,7 +11,7 @@ from dm_control import mjcf
 
 import numpy as np
 
-from nico_life.body.entity import EYE_HEIGHT, EYE_WIDTH, NicoEntity
+from nico_life.body.entity import EYE_HEIGHT, EYE_WIDTH, OUT_OF_SIGHT_GROUP, NicoEntity
 
 __all__ = ["Arena", "BALL_RADIUS_M", "SCENE_CAMERA", "SCENE_MAX_SIZE", "SEAT_TOP_Z", "TABLE_TOP_Z",
            "TIMESTEP_S"]
@@ -96,7 +96,7 @@ class Arena:
         self._add_room(wb)
         wb.add("geom", name="seat", type="box", size=[0.15, 0.15, SEAT_HEIGHT / 2],
                pos=[0.0, 0.0, FLOOR_Z + SEAT_HEIGHT / 2], rgba=[0.3, 0.32, 0.36, 1],
-               material="matte", contype=0, conaffinity=0)
+               material="matte", contype=0, conaffinity=0, group=OUT_OF_SIGHT_GROUP)
         if table:
             cx, cy = TABLE_CENTER
             wb.add("geom", name="table", type="box", size=TABLE_HALF,
@@ -120,12 +120,13 @@ class Arena:
         lit = _WALL_EMISSION + HEADLIGHT_AMBIENT + HEADLIGHT_DIFFUSE
         rgba = [*(np.asarray(WALL_RGB) / lit), 1]
         for name, pos, size in (("wall_front", (r, 0, z), (t, r, half_h)),
-                                ("wall_back", (-r, 0, z), (t, r, half_h)),
+                                ("wall_back", (-r, 0, z), (t, r, half_h)),  # behind NICO
                                 ("wall_left", (0, r, z), (r, t, half_h)),
                                 ("wall_right", (0, -r, z), (r, t, half_h)),
                                 ("ceiling", (0, 0, FLOOR_Z + ROOM_HEIGHT_M), (r, r, t))):
             worldbody.add("geom", name=name, type="box", pos=pos, size=size, rgba=rgba,
-                          material="wall", contype=0, conaffinity=0)
+                          material="wall", contype=0, conaffinity=0,
+                          group=OUT_OF_SIGHT_GROUP if name == "wall_back" else 0)
 
     def to_xml(self) -> str:
         return self.mjcf_model.to_xml_string()

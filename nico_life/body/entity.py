@@ -15,7 +15,7 @@ from dm_control import mjcf
 from nico_life.body.kinematics import (GRASP_IN_PALM, HEAD, JOINTS, LEFT_EYE_IN_HEAD, RIGHT_ARM,
                                        RIGHT_EYE_IN_HEAD, rpy_matrix)
 
-__all__ = ["NicoEntity", "EYE_FOVY_DEG", "EYE_WIDTH", "EYE_HEIGHT"]
+__all__ = ["NicoEntity", "EYE_FOVY_DEG", "EYE_WIDTH", "EYE_HEIGHT", "OUT_OF_SIGHT_GROUP"]
 
 EYE_WIDTH, EYE_HEIGHT = 640, 480
 # the eye's field of view is not documented for the hardware; the simulator the paper used
@@ -61,8 +61,15 @@ def _inertial(body, link: str, size: float) -> None:
     body.add("inertial", pos=com, mass=mass, diaginertia=[i, i, i])
 
 
-def _geom(body, **kw):
-    return body.add("geom", contype=0, conaffinity=0, group=1, **kw)
+# Geoms no eye ever sees (segmentation renders of both eyes over 1500 head and arm poses,
+# the joint limits' corners among them): the body below and behind the eyes, the head around
+# them. The eyes' renderers skip this group (half the geoms an eye's render call would draw);
+# the scene camera for people draws it.
+OUT_OF_SIGHT_GROUP = 2
+
+
+def _geom(body, *, seen: bool = True, **kw):
+    return body.add("geom", contype=0, conaffinity=0, group=1 if seen else OUT_OF_SIGHT_GROUP, **kw)
 
 
 class NicoEntity:
@@ -104,34 +111,35 @@ class NicoEntity:
 
     def _build_torso(self, torso) -> None:
         _geom(torso, name="torso", type="box", size=[0.06, 0.075, 0.12], pos=[0.0, 0.0, 0.63],
-              rgba=WHITE)
+              rgba=WHITE, seen=False)
         _geom(torso, name="hips", type="box", size=[0.06, 0.08, 0.04], pos=[0.0, 0.0, 0.47],
-              rgba=GREY)
+              rgba=GREY, seen=False)
         for side, y in (("r", -0.05), ("l", 0.05)):  # thighs along the seat, shanks hanging
             _geom(torso, name=f"{side}_thigh", type="capsule", size=[0.035],
-                  fromto=[0.0, y, 0.44, 0.2, y, 0.44], rgba=WHITE)
+                  fromto=[0.0, y, 0.44, 0.2, y, 0.44], rgba=WHITE, seen=False)
             _geom(torso, name=f"{side}_shank", type="capsule", size=[0.03],
-                  fromto=[0.2, y, 0.44, 0.22, y, 0.2], rgba=WHITE)
+                  fromto=[0.2, y, 0.44, 0.22, y, 0.2], rgba=WHITE, seen=False)
         _geom(torso, name="neck_base", type="cylinder", size=[0.025, 0.01],
-              pos=[0.0, 0.0, 0.755], rgba=GREY)
+              pos=[0.0, 0.0, 0.755], rgba=GREY, seen=False)
 
     def _build_head(self, torso) -> None:
         neck = self._child(torso, "head_z", "neck")
         _inertial(neck, "neck", 0.05)
         self._joint(neck, "head_z")
         _geom(neck, name="neck", type="capsule", size=[0.02], fromto=[0, 0, 0.0, 0, 0, 0.07],
-              rgba=GREY)
+              rgba=GREY, seen=False)
         head = self._child(neck, "head_y", "head")
         _inertial(head, "head", 0.15)
         self._joint(head, "head_y")
         # The face ends 2 mm behind the eye so that the camera never looks out through the head.
         _geom(head, name="head", type="ellipsoid", size=[0.068, 0.075, 0.1],
-              pos=[0.0, RIGHT_EYE_IN_HEAD[1] + 0.035, 0.095], rgba=WHITE)
+              pos=[0.0, RIGHT_EYE_IN_HEAD[1] + 0.035, 0.095], rgba=WHITE, seen=False)
         # MuJoCo cameras look along their -z with +y up: x_cam = -y_head, y_cam = +z_head. The
         # two eyes look straight ahead, parallel (no vergence), with the same intrinsics.
         for name, pos in (("right_eye", RIGHT_EYE_IN_HEAD), ("left_eye", LEFT_EYE_IN_HEAD)):
             lens = np.add(pos, (-0.008, 0.0, 0.0))  # behind the camera, not around it
-            _geom(head, name=f"{name}_lens", type="sphere", size=[0.006], pos=lens, rgba=DARK)
+            _geom(head, name=f"{name}_lens", type="sphere", size=[0.006], pos=lens, rgba=DARK,
+                  seen=False)
             head.add("camera", name=name, pos=pos, xyaxes=[0, -1, 0, 0, 0, 1], fovy=EYE_FOVY_DEG)
             head.add("site", name=name, pos=pos, size=[0.004], group=4)
 
@@ -141,7 +149,7 @@ class NicoEntity:
         self._joint(shoulder, "r_shoulder_z")
         shoulder.add("site", name="r_shoulder", size=[0.005], group=4)
         _geom(shoulder, name="r_shoulder", type="cylinder", size=[0.03, 0.02], pos=[0, -0.01, 0.02],
-              rgba=WHITE)
+              rgba=WHITE, seen=False)
         collar = self._child(shoulder, "r_shoulder_y", "r_collarbone")
         _inertial(collar, "r_collarbone", 0.04)
         self._joint(collar, "r_shoulder_y")
@@ -180,9 +188,11 @@ class NicoEntity:
         # mirror of the right arm hanging at q = 0; it never moves in the paper's experiments
         y0, z0 = 0.05, 0.749
         _geom(torso, name="l_upper_arm", type="capsule", size=[0.028],
-              fromto=[0.05, y0 + 0.1, z0 - 0.01, 0.05, y0 + 0.12, z0 - 0.17], rgba=WHITE)
+              fromto=[0.05, y0 + 0.1, z0 - 0.01, 0.05, y0 + 0.12, z0 - 0.17], rgba=WHITE,
+              seen=False)
         _geom(torso, name="l_lower_arm", type="capsule", size=[0.024],
-              fromto=[0.05, y0 + 0.12, z0 - 0.17, 0.06, y0 + 0.11, z0 - 0.36], rgba=WHITE)
+              fromto=[0.05, y0 + 0.12, z0 - 0.17, 0.06, y0 + 0.11, z0 - 0.36], rgba=WHITE,
+              seen=False)
 
 
 ALL_JOINTS = HEAD + RIGHT_ARM

@@ -17,7 +17,7 @@ import mujoco  # headless: nico_life/__init__ has set MUJOCO_GL=egl unless it wa
 import numpy as np
 
 from nico_life.body.arena import BALL_RADIUS_M, SCENE_CAMERA, SCENE_MAX_SIZE, Arena
-from nico_life.body.entity import ALL_JOINTS, EYE_HEIGHT, EYE_WIDTH
+from nico_life.body.entity import ALL_JOINTS, EYE_HEIGHT, EYE_WIDTH, OUT_OF_SIGHT_GROUP
 from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM
 
 __all__ = ["EYES", "NicoBody", "NotSettledWarning"]
@@ -88,6 +88,9 @@ class NicoBody:
         self._locks: dict[str, float] = {}
         self._ball_in_hand = False
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        # the eyes skip the geoms no eye ever sees (see the entity)
+        self._eye_option = mujoco.MjvOption()
+        self._eye_option.geomgroup[OUT_OF_SIGHT_GROUP] = 0
         self.last_move_settled = True
         self.last_move_steps = 0
         # no geom collides (see the entity): skip collision detection
@@ -290,7 +293,8 @@ class NicoBody:
         if renderer is None:
             renderer = self._renderers[key] = self._renderer(camera, key[1], key[2])
         self._sync_ball()
-        renderer.update_scene(self.data, camera=camera)
+        option = self._eye_option if camera in self._cameras.values() else None
+        renderer.update_scene(self.data, camera=camera, scene_option=option)
         return renderer.render()
 
     def _renderer(self, camera: int, width: int, height: int) -> mujoco.Renderer:
