@@ -35,7 +35,7 @@ SCENE_CAMERA = "scene"
 SCENE_POS = (0.75, -1.05, 1.45)
 SCENE_LOOK_AT = (0.19, -0.11, 0.86)
 SCENE_FOVY_DEG = 36.0
-TIMESTEP_S = 0.004
+TIMESTEP_S = 0.006
 SCENE_MAX_SIZE = (1280, 960)  # the offscreen buffer: the largest scene image
 # The room: walls this far from the torso origin and this high above the floor. What the eye sees
 # behind the ball is a light blue-grey (the ball's rim blends with it, and the red weight of a rim
@@ -70,7 +70,8 @@ class Arena:
         self.mjcf_model = mjcf.RootElement(model="nico_arena")
         root = self.mjcf_model
         root.compiler.angle = "radian"
-        # 4 ms: a move settles in half the steps of 2 ms; the servos' equilibria are the same
+        # 6 ms: a move settles in a third of the steps of 2 ms (the servos settle in simulated
+        # time); their equilibria are the same and they reach every pose within 0.4 deg
         root.option.timestep = TIMESTEP_S
         root.option.integrator = "implicitfast"
         root.option.gravity = [0, 0, -9.81]

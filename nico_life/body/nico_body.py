@@ -55,7 +55,7 @@ class NicoBody:
     Args:
         seed: seeds :attr:`rng`, the body's own generator (used by :meth:`random_angles`).
         table: put the table of the table workspace in front of NICO.
-        max_settle_steps: physics steps (4 ms each) a move may take before it gives up settling.
+        max_settle_steps: physics steps (6 ms each) a move may take before it gives up settling.
 
     Positions are in cm in NICO's torso frame (x forward, y left, z up), angles in degrees.
     """
