@@ -65,7 +65,7 @@ class Association:
             raise ValueError(f"Association.max_links must be positive; got {max_links!r}")
         self.max_links = int(max_links)
         self._w: dict[int, dict[int, float]] = {}  # sensory id -> {motor id: weight}
-        self._motor_links: dict[int, int] = {}  # motor id -> number of links
+        self._linked_to: dict[int, set[int]] = {}  # motor id -> the sensory ids linked to it
         self._best: dict[int, int] = {}  # cache: sensory id -> strongest motor id
         self._upserted: set[tuple[int, int]] = set()
         self._removed: set[tuple[int, int]] = set()
@@ -92,7 +92,7 @@ class Association:
             row = self._w.setdefault(s, {})
             if m not in row:
                 row[m] = 0.0
-                self._motor_links[m] = self._motor_links.get(m, 0) + 1
+                self._linked_to.setdefault(m, set()).add(s)
             row[m] += g
             self._best.pop(s, None)
             key = (s, m)
@@ -113,13 +113,11 @@ class Association:
         for s in s_keys[~self.sensory.contains(s_keys)].tolist():
             for m in list(self._w[s]):
                 self._drop(s, m)
-        if self._motor_links:
-            m_keys = np.fromiter(self._motor_links.keys(), np.int64, len(self._motor_links))
-            dead = set(m_keys[~self.motor.contains(m_keys)].tolist())
-            if dead:
-                for s in list(self._w):
-                    for m in [m for m in self._w[s] if m in dead]:
-                        self._drop(s, m)
+        if self._linked_to:
+            m_keys = np.fromiter(self._linked_to.keys(), np.int64, len(self._linked_to))
+            for m in m_keys[~self.motor.contains(m_keys)].tolist():
+                for s in sorted(self._linked_to[m]):
+                    self._drop(s, m)
 
     def _drop(self, s: int, m: int) -> None:
         self._version += 1
@@ -128,11 +126,10 @@ class Association:
         if not row:
             del self._w[s]
         self._best.pop(s, None)
-        left = self._motor_links[m] - 1
-        if left:
-            self._motor_links[m] = left
-        else:
-            del self._motor_links[m]
+        linked = self._linked_to[m]
+        linked.discard(s)
+        if not linked:
+            del self._linked_to[m]
         self._upserted.discard((s, m))
         self._removed.add((s, m))
 
@@ -183,7 +180,7 @@ class Association:
         if side not in SIDES:
             raise ValueError(f"Association.connected: side must be 'sensory' or 'motor', not {side!r}")
         self._prune()
-        return len(self._w) if side == "sensory" else len(self._motor_links)
+        return len(self._w) if side == "sensory" else len(self._linked_to)
 
     @property
     def version(self) -> tuple[int, int, int]:
@@ -236,7 +233,7 @@ class Association:
         for (s, m), w in zip(pairs.tolist(), weights.tolist()):
             row = self._w.setdefault(s, {})
             if m not in row:
-                self._motor_links[m] = self._motor_links.get(m, 0) + 1
+                self._linked_to.setdefault(m, set()).add(s)
             row[m] = w
             self._best.pop(s, None)
             self._upserted.add((s, m))

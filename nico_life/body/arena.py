@@ -92,8 +92,11 @@ class Arena:
         for pos, direction in (((0.5, -1.0, 2.0), (-0.25, 0.5, -1)), ((0.5, 1.0, 2.0), (-0.25, -0.5, -1))):
             wb.add("light", pos=pos, dir=direction, directional=True, castshadow=False,
                    diffuse=[0.25, 0.25, 0.25], specular=[0, 0, 0])
-        wb.add("geom", name="floor", type="plane", size=[3, 3, 0.1], pos=[0, 0, FLOOR_Z],
-               rgba=[0.55, 0.56, 0.58, 1], material="matte", contype=0, conaffinity=0)
+        # a slab, not a plane: MuJoCo draws a plane as a grid of quads (here 3600 of them, a
+        # third of a look's render), and with only directional lights one face shades the same
+        wb.add("geom", name="floor", type="box", size=[ROOM_HALF_M, ROOM_HALF_M, 0.01],
+               pos=[0, 0, FLOOR_Z - 0.01], rgba=[0.55, 0.56, 0.58, 1], material="matte",
+               contype=0, conaffinity=0)
         self._add_room(wb)
         wb.add("geom", name="seat", type="box", size=[0.15, 0.15, SEAT_HEIGHT / 2],
                pos=[0.0, 0.0, FLOOR_Z + SEAT_HEIGHT / 2], rgba=[0.3, 0.32, 0.36, 1],
