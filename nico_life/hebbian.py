@@ -144,9 +144,9 @@ class Association:
             raise ValueError("Association: no links yet; call learn() with training pairs first")
         S = np.asarray(S, np.float64)
         s_ids, _ = self.sensory.bmu(S[None, :] if S.ndim == 1 else S)
-        linked = np.fromiter(self._w.keys(), np.int64, len(self._w))
-        has = np.isin(s_ids, linked)
+        has = np.fromiter((s in self._w for s in s_ids.tolist()), bool, len(s_ids))
         if not np.all(has):
+            linked = np.fromiter(self._w.keys(), np.int64, len(self._w))
             W = self.sensory.weights_of(linked)
             Q = self.sensory.weights_of(s_ids[~has])
             nearest = np.empty(len(Q), np.int64)
@@ -202,8 +202,12 @@ class Association:
     def links(self) -> tuple[np.ndarray, np.ndarray]:
         """(pairs, weights): k x 2 (sensory id, motor id) sorted, and their weights."""
         self._prune()
-        pairs = _pairs((s, m) for s, row in self._w.items() for m in row)
-        return pairs, np.array([self._w[s][m] for s, m in pairs.tolist()], np.float64)
+        n = sum(len(row) for row in self._w.values())
+        s_ids = np.fromiter((s for s, row in self._w.items() for _ in row), np.int64, n)
+        m_ids = np.fromiter((m for row in self._w.values() for m in row), np.int64, n)
+        weights = np.fromiter((w for row in self._w.values() for w in row.values()), np.float64, n)
+        order = np.lexsort((m_ids, s_ids))  # by sensory id, then motor id
+        return np.column_stack([s_ids[order], m_ids[order]]), weights[order]
 
     # ---------------------------------------------------------------------------------- journal
     def drain_changes(self) -> AssociationChanges:
