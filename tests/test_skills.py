@@ -141,3 +141,28 @@ def test_runs_are_reproducible_for_a_seed():
     assert a == b
     c = run_repeat(8, tiny, stage="arm")
     assert c["arm"] != a["arm"]
+
+
+@pytest.mark.parametrize("workspace", ["table", "free"])
+def test_a_pose_pool_hands_out_usable_poses_and_resumes_where_it_was(workspace):
+    from nico_life.body.kinematics import RIGHT_ARM, forward_cm
+    from nico_life.skills.workspace import PosePool, _in_workspace
+
+    pool = PosePool(np.random.default_rng(3), workspace)
+    q, hand, head = pool.draw(150)  # more than a table batch holds: two batches
+    assert q.shape == (150, 4) and hand.shape == (150, 3) and head.shape == (150, 2)
+    np.testing.assert_allclose(forward_cm(dict(zip(RIGHT_ARM, q.T)), points=("r_grasp",))["r_grasp"],
+                               hand, atol=1e-9)
+    assert _in_workspace(hand, workspace).all()
+    np.testing.assert_array_equal(centring_head_angles(hand)[0], head)
+    assert len(np.unique(q, axis=0)) == 150  # never the same pose twice
+    state, rng_state = pool.get_state(), pool.rng.bit_generator.state
+    later = pool.draw(40)  # on the table into a third batch, its seed from the generator
+    rng = np.random.default_rng(99)
+    rng.bit_generator.state = rng_state  # as the agent restores its generator with the pool
+    restored = PosePool(rng, workspace)
+    restored.set_state(state)
+    for a, b in zip(later, restored.draw(40)):
+        np.testing.assert_array_equal(a, b)
+    locked = pool.draw(5, locked={"r_shoulder_z": 12.5})[0]
+    assert (locked[:, 0] == 12.5).all()

@@ -36,7 +36,7 @@ from nico_life.skills.curriculum import curriculum
 from nico_life.skills.eye_hand import SUCCESS_CM
 from nico_life.skills.perception import Eye
 from nico_life.skills.repertoire import Repertoire
-from nico_life.skills.workspace import sample_arm_configs
+from nico_life.skills.workspace import PosePool
 from nico_life.store import CheckpointError, CheckpointInfo, MemoryStore, digest_of
 
 __all__ = ["Agent", "MemoryUnwritable", "StepSummary", "MAX_FAILED_CHECKPOINTS"]
@@ -76,6 +76,8 @@ class Agent:
         self.body = NicoBody(seed=sc.seed, table=sc.workspace == "table")
         self.eye = Eye(self.body, rng=self.rng)
         self.world = World(self.body, self.eye, self.rng, sc.workspace)
+        # reach targets: anywhere the whole arm reaches (a locked joint does not move them)
+        self.target_poses = PosePool(self.rng, sc.workspace)
         self.skills = Repertoire(rng=self.rng, epochs=sc.epochs, method=sc.method,
                                  experience_capacity=sc.experience_capacity)
         self.probe = Probe(seed=sc.seed, workspace=sc.workspace, targets=sc.probe_targets) \
@@ -120,6 +122,9 @@ class Agent:
         self.body.set_state({"physics": state["body"], **state["body_meta"]})
         self.eye.noise_px = state["noise_px"]
         self.target_region = state["target_region"]
+        if "poses" in state:  # memories from before the pools drew per call
+            self.world.poses.set_state(state["poses"]["babble"])
+            self.target_poses.set_state(state["poses"]["targets"])
         self.step = int(state["next_step"])
         self.bootstrapped = True
 
@@ -128,6 +133,8 @@ class Agent:
         return {"rng": self.rng.bit_generator.state, "body": body["physics"],
                 "body_meta": {"locks": body["locks"], "ball_in_hand": body["ball_in_hand"]},
                 "noise_px": self.eye.noise_px, "target_region": self.target_region,
+                "poses": {"babble": self.world.poses.get_state(),
+                          "targets": self.target_poses.get_state()},
                 "skills": {s.name: s.get_state() for s in self.skills},
                 "next_step": self.step, "frames": self.eye.frames}
 
@@ -200,17 +207,17 @@ class Agent:
     def _targets(self, n: int) -> np.ndarray:
         """Fresh reach targets in the workspace (within the target region when one is set)."""
         if self.target_region is None:
-            return sample_arm_configs(self.rng, n, self.scenario.workspace)[1]
+            return self.target_poses.draw(n)[1]
         c = np.asarray(self.target_region["center_cm"])
         r = self.target_region["radius_cm"]
         picked = np.zeros((0, 3))
         for _ in range(50):
-            _, hand, _ = sample_arm_configs(self.rng, 64 * n, self.scenario.workspace)
+            hand = self.target_poses.draw(64 * n)[1]
             picked = np.vstack([picked, hand[np.linalg.norm(hand - c, axis=1) <= r]])
             if len(picked) >= n:
                 return picked[:n]
         log.warning("target region %s holds few reachable targets; using the whole workspace", c)
-        return np.vstack([picked, sample_arm_configs(self.rng, n, self.scenario.workspace)[1]])[:n]
+        return np.vstack([picked, self.target_poses.draw(n)[1]])[:n]
 
     def _reach_attempts(self) -> tuple[np.ndarray, dict[str, list]]:
         """Reach for fresh targets; return the errors (cm) and the new rows by skill name."""

@@ -35,6 +35,7 @@ def check_method(method: str) -> str:
 if TYPE_CHECKING:  # the simulator is imported by whoever builds a world, not by this module
     from nico_life.body.nico_body import NicoBody
     from nico_life.skills.perception import Eye
+    from nico_life.skills.workspace import PosePool
 
 __all__ = ["Collected", "Link", "MapPairSkill", "Skill", "Tick", "World"]
 
@@ -50,12 +51,21 @@ class World:
         eye: its right eye.
         rng: the generator every random choice of babbling draws from.
         workspace: where eye-hand babbling puts the hand (``table`` or ``free``).
+        poses: the arm poses babbling draws (default: a pool of the workspace's, seeded from
+            ``rng``); part of the state a run checkpoints.
     """
 
     body: "NicoBody"
     eye: "Eye"
     rng: np.random.Generator
     workspace: str = "table"
+    poses: "PosePool | None" = None
+
+    def __post_init__(self):
+        if self.poses is None:
+            from nico_life.skills.workspace import PosePool
+
+            object.__setattr__(self, "poses", PosePool(self.rng, self.workspace))
 
 
 @dataclass(frozen=True)

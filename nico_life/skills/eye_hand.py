@@ -48,7 +48,7 @@ from nico_life.skills.gaze import GazeSkill
 from nico_life.skills.options import interpolates
 from nico_life.skills.perception import CENTRE_PX
 from nico_life.skills.readout import Blend
-from nico_life.skills.workspace import TABLE_BALL_Z_CM, sample_arm_configs
+from nico_life.skills.workspace import TABLE_BALL_Z_CM
 from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
 
 __all__ = ["EyeHandSkill", "HEAD_PARAMS", "Reach", "SUCCESS_CM", "TOUCH_CM", "head_angles"]
@@ -124,8 +124,7 @@ class EyeHandSkill(Skill):
         if iterations <= 0:
             return Collected(self.layout.empty())
         body = world.body
-        commands, _, _ = sample_arm_configs(world.rng, iterations, world.workspace,
-                                            locked=body.locked())
+        commands = world.poses.draw(iterations, locked=body.locked())[0]
         rows, cancelled = [], 0
         for q in commands:
             self._carry_ball_to(body, q)
@@ -146,7 +145,7 @@ class EyeHandSkill(Skill):
         if world.workspace != "table" or iterations <= 0:
             return self.collect(world, iterations, tick=tick)
         body = world.body
-        commands = sample_arm_configs(world.rng, iterations, "table", locked=body.locked())[0]
+        commands = world.poses.draw(iterations, locked=body.locked())[0]
         rows, cancelled = [], 0
         for q in commands:
             self._carry_ball_to(body, q)

@@ -19,7 +19,7 @@ from nico_life.body.arena import BALL_RADIUS_M, TABLE_CENTER, TABLE_HALF, TABLE_
 from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM, forward_cm, frames
 from nico_life.skills.options import WORKSPACES
 
-__all__ = ["WORKSPACES", "centring_head_angles", "sample_arm_configs", "joint_bounds",
+__all__ = ["WORKSPACES", "PosePool", "centring_head_angles", "sample_arm_configs", "joint_bounds",
            "TABLE_BALL_Z_CM"]
 
 TABLE_BALL_Z_CM = 100.0 * (TABLE_TOP_Z + BALL_RADIUS_M)
@@ -111,3 +111,72 @@ def sample_arm_configs(rng: np.random.Generator, n: int, workspace: str, *,
     else:  # pragma: no cover - every shipped workspace has a large reachable area
         raise RuntimeError(f"workspace {workspace!r}: too few reachable, visible targets")
     return (np.concatenate(out_q)[:n], np.concatenate(out_h)[:n], np.concatenate(out_a)[:n])
+
+
+POOL_DRAWS = 16384  # random arm poses a pool draws at a time (about 100 of them lie on the table)
+_EMPTY_BATCHES = 20  # a pool gives up after this many draws in a row without one usable pose
+
+
+class PosePool:
+    """Arm poses as :func:`sample_arm_configs` draws them, drawn many at a time and handed out in
+    order: the agent asks for a few a step, and on the table 1 random pose in 160 lands on it.
+
+    A batch is drawn from a generator seeded from ``rng`` (one number), so the pool's state is
+    that seed and how many poses it has handed out (:meth:`get_state`): a restored pool hands out
+    the same poses. A change of the locked joints starts a new batch.
+
+    Args:
+        rng: the generator the batches' seeds are drawn from.
+        workspace: ``table`` or ``free``.
+    """
+
+    def __init__(self, rng: np.random.Generator, workspace: str):
+        self.rng = rng
+        self.workspace = workspace
+        self._seed: int | None = None
+        self._used = 0
+        self._locked: dict[str, float] = {}
+        self._batch: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+
+    def draw(self, n: int, *, locked: dict[str, float] | None = None
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``n`` poses (as :func:`sample_arm_configs` returns them) with ``locked`` joints held."""
+        locked = {k: float(v) for k, v in (locked or {}).items()}
+        if locked != self._locked:
+            self._locked, self._batch, self._seed = locked, None, None
+        parts, have, empty = [], 0, 0
+        while have < n:
+            if self._batch is None or self._used >= len(self._batch[0]):
+                self._seed, self._used = int(self.rng.integers(2 ** 63)), 0
+                self._batch = self._draw_batch()
+                empty = empty + 1 if len(self._batch[0]) == 0 else 0
+                if empty >= _EMPTY_BATCHES:
+                    raise RuntimeError(f"workspace {self.workspace!r}: too few reachable, visible "
+                                       f"targets with {locked or 'no'} joints locked")
+                continue
+            take = slice(self._used, self._used + n - have)
+            parts.append([a[take] for a in self._batch])
+            have += len(parts[-1][0])
+            self._used = take.start + len(parts[-1][0])
+        if not parts:
+            return np.zeros((0, 4)), np.zeros((0, 3)), np.zeros((0, 2))
+        return tuple(np.concatenate(a) for a in zip(*parts))
+
+    def _draw_batch(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        rng = np.random.default_rng(self._seed)
+        lo, hi = joint_bounds(RIGHT_ARM)
+        q = rng.uniform(lo, hi, (POOL_DRAWS, 4))
+        for name, deg in self._locked.items():
+            q[:, RIGHT_ARM.index(name)] = deg
+        hand = forward_cm(dict(zip(RIGHT_ARM, q.T)), points=("r_grasp",))["r_grasp"]
+        keep = _in_workspace(hand, self.workspace)
+        ang, ok = centring_head_angles(hand[keep])
+        return q[keep][ok], hand[keep][ok], ang[ok]
+
+    def get_state(self) -> dict:
+        return {"seed": self._seed, "used": self._used, "locked": dict(self._locked)}
+
+    def set_state(self, state: dict) -> None:
+        self._seed, self._used = state["seed"], int(state["used"])
+        self._locked = {k: float(v) for k, v in state["locked"].items()}
+        self._batch = None if self._seed is None else self._draw_batch()
