@@ -18,8 +18,9 @@ SCHEMA_1_DIGEST = "b0be5cd01e97a5f56270d80b7018f6df6b9d0e8b00e6df52afc341641024a
 # what this code makes of it in 3 more steps (0.1.0 itself resumed it to afa1febf...; lifelong
 # practice has since changed: on the table the ball is put down and looked at (4cf0ce4d...); the
 # body: 4 ms physics steps, a move settled at 0.05 rad/s, eyes that draw fewer facets
-# (dc3b7f9f...); then 6 ms steps, walls instead of a skybox, compiled readouts and kinematics)
-SCHEMA_1_RESUMED_DIGEST = "d1dac929300e3d4f5cf24739bf1c6e2ee9bd6ba757d3f6c84d1607c461423065"
+# (dc3b7f9f...); then 8 ms steps, walls instead of a skybox, compiled readouts and kinematics,
+# arm poses from pools)
+SCHEMA_1_RESUMED_DIGEST = "a4180a102fa31209f823c9993c8151e813ee3ddc1a2c75d5adf58fbe7125bcc9"
 
 
 def schema_of(db) -> int:

@@ -39,9 +39,10 @@ def test_video_has_the_frames_asked_for_and_moves(tiny, tmp_path):
     assert len(frames) == 60 == int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
     assert frames[0].shape == (240, 320, 3)
     diffs = [np.abs(a.astype(int) - b).mean() for a, b in zip(frames, frames[1:])]
-    # within each reach's clip the arm and head move (after the ball appears, before the outcome)
+    # within each reach's clip the arm and head move (after the ball appears, before the outcome):
+    # a still frame differs from the one before by the codec's noise (0.01 at most)
     for clip in (diffs[:29], diffs[30:59]):
-        assert sum(d > 0.5 for d in clip) >= 5, clip
+        assert sum(d > 0.05 for d in clip) >= 8 and max(clip) > 0.5, " ".join(f"{x:.2f}" for x in clip)
     assert db.read_bytes() == before, "the memory is only read"
 
 

@@ -35,7 +35,7 @@ SCENE_CAMERA = "scene"
 SCENE_POS = (0.75, -1.05, 1.45)
 SCENE_LOOK_AT = (0.19, -0.11, 0.86)
 SCENE_FOVY_DEG = 36.0
-TIMESTEP_S = 0.006
+TIMESTEP_S = 0.008
 SCENE_MAX_SIZE = (1280, 960)  # the offscreen buffer: the largest scene image
 # The room: walls this far from the torso origin and this high above the floor. What the eye sees
 # behind the ball is a light blue-grey (the ball's rim blends with it, and the red weight of a rim
@@ -70,8 +70,9 @@ class Arena:
         self.mjcf_model = mjcf.RootElement(model="nico_arena")
         root = self.mjcf_model
         root.compiler.angle = "radian"
-        # 6 ms: a move settles in a third of the steps of 2 ms (the servos settle in simulated
-        # time); their equilibria are the same and they reach every pose within 0.4 deg
+        # 8 ms: a move settles in a quarter of the steps of 2 ms (the servos settle in simulated
+        # time, 0.3 s); the joints end as close to their commands as at 4 or 6 ms (1000 random
+        # moves: median 0.03, p99 0.21 deg; a move settles within 0.5 deg by definition)
         root.option.timestep = TIMESTEP_S
         root.option.integrator = "implicitfast"
         root.option.gravity = [0, 0, -9.81]

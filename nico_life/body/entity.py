@@ -40,7 +40,7 @@ LINK_INERTIA = {
 }
 
 # Position servos: stiff enough that gravity bends a settled joint by well under 0.5 degree,
-# damped close to critically for the link's inertia (timestep 6 ms, implicit integration).
+# damped close to critically for the link's inertia (timestep 8 ms, implicit integration).
 SERVO_KP = {"head_z": 20.0, "head_y": 40.0, "r_shoulder_z": 120.0, "r_shoulder_y": 300.0,
             "r_arm_x": 300.0, "r_elbow_y": 120.0}
 SERVO_DAMPING = {"head_z": 0.8, "head_y": 1.2, "r_shoulder_z": 2.5, "r_shoulder_y": 5.0,

@@ -55,7 +55,7 @@ class NicoBody:
     Args:
         seed: seeds :attr:`rng`, the body's own generator (used by :meth:`random_angles`).
         table: put the table of the table workspace in front of NICO.
-        max_settle_steps: physics steps (6 ms each) a move may take before it gives up settling.
+        max_settle_steps: physics steps (8 ms each) a move may take before it gives up settling.
 
     Positions are in cm in NICO's torso frame (x forward, y left, z up), angles in degrees.
     """
@@ -169,10 +169,13 @@ class NicoBody:
         steps = 0
         settled = False
         while steps < self.max_settle_steps:
-            mujoco.mj_step(m, d, nstep=_STEPS_PER_CHECK)
+            if self._observer is None:
+                mujoco.mj_step(m, d, nstep=_STEPS_PER_CHECK)
+            else:  # the same steps, one at a time: a video's frames come from each
+                for _ in range(_STEPS_PER_CHECK):
+                    mujoco.mj_step(m, d)
+                    self._observer()
             steps += _STEPS_PER_CHECK
-            if self._observer is not None:
-                self._observer()
             # ndarray.max, not np.max: this test runs after every few physics steps
             if np.abs(d.qvel[self._vadr]).max() < _AT_REST_RAD_S and \
                     np.abs(d.qpos[self._qadr] - target).max() < _SETTLED_RAD:
@@ -325,12 +328,12 @@ class NicoBody:
     @property
     def observe_interval_s(self) -> float:
         """Simulated seconds between two calls of an :meth:`observed` callback."""
-        return _STEPS_PER_CHECK * float(self.model.opt.timestep)
+        return float(self.model.opt.timestep)
 
     @contextmanager
     def observed(self, callback: Callable[[], None]) -> Iterator[None]:
-        """Call ``callback`` every :attr:`observe_interval_s` of simulated time (5 physics steps)
-        of every move inside the block.
+        """Call ``callback`` every :attr:`observe_interval_s` of simulated time (each physics
+        step) of every move inside the block.
 
         The state it sees is the simulation's own; it must not change it (render, read).
         """
