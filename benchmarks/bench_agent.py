@@ -2,7 +2,7 @@
 
 Run:  python benchmarks/bench_agent.py [--steps 100] [--watch SECONDS] [--probe-every N]
                                        [--method local|paper|stereo] [--workspace table|free]
-      python benchmarks/bench_agent.py --against DIR [--runs 3] [...]
+      python benchmarks/bench_agent.py --against DIR [--runs 3] [--baseline-method M] [...]
 ``--against DIR`` times the code in DIR (e.g. an older commit checked out there) and this code,
 alternately, ``--runs`` times each, each run a fresh process, and prints both medians and their
 ratio: a comparison in one run on one machine.
@@ -117,14 +117,15 @@ schedule: {{babble: {{gaze: 2, arm: 5, eye_hand: 2}}, replay_epochs: 1, reach_at
     return total, per_step, frames, cpu
 
 
-def against(folder: Path, runs: int, argv: list[str]) -> None:
-    """This benchmark on the code in ``folder`` and on this code, alternately, ``runs`` times."""
+def against(folder: Path, runs: int, argv: list[str], baseline_argv: list[str]) -> None:
+    """This benchmark on the code in ``folder`` (with ``baseline_argv``) and on this code (with
+    ``argv``), alternately, ``runs`` times."""
     here = Path(__file__).resolve().parent.parent
     rates: dict[str, list[float]] = {"baseline": [], "this code": []}
     for r in range(runs):
-        for label, root in (("baseline", folder), ("this code", here)):
+        for label, root, args in (("baseline", folder, baseline_argv), ("this code", here, argv)):
             env = dict(os.environ, PYTHONPATH=str(root))
-            out = subprocess.run([sys.executable, __file__, *argv], env=env, capture_output=True,
+            out = subprocess.run([sys.executable, __file__, *args], env=env, capture_output=True,
                                  text=True, check=True).stdout
             line = next(l for l in out.splitlines() if "steps/s" in l)
             rates[label].append(float(line.split(" steps/s")[0].rsplit(" ", 1)[1]))
@@ -145,13 +146,17 @@ def main() -> None:
     ap.add_argument("--against", type=Path, default=None,
                     help="a folder with other code to time against this (see above)")
     ap.add_argument("--runs", type=int, default=3, help="runs of each, with --against")
+    ap.add_argument("--baseline-method", default=None,
+                    help="the baseline's readout, with --against (default: --method; code from "
+                         "before the second eye has no stereo)")
     args = ap.parse_args()
     if args.against is not None:
-        argv = ["--steps", str(args.steps), "--method", args.method, "--workspace", args.workspace]
+        argv = ["--steps", str(args.steps), "--workspace", args.workspace]
         for flag, value in (("--probe-every", args.probe_every), ("--watch", args.watch)):
             if value is not None:
                 argv += [flag, str(value)]
-        against(args.against, args.runs, argv)
+        against(args.against, args.runs, argv + ["--method", args.method],
+                argv + ["--method", args.baseline_method or args.method])
         return
     timed(NicoBody, "render_eye", "rendering")
     timed(NicoBody, "_settle", "physics")
