@@ -26,3 +26,19 @@ def test_console_script_help():
     out = cli("--help", timeout=120)
     assert out.returncode == 0, out.stderr
     assert "NICO" in out.stdout
+
+
+def test_rendering_environment_defaults_and_a_users_own_stand():
+    import os
+    import subprocess
+    import sys
+
+    probe = ("import os, nico_life; a = os.environ['LP_NUM_THREADS']; "
+             "nico_life.render_threads_per_core(); print(a, os.environ['LP_NUM_THREADS'], "
+             "os.environ['MUJOCO_GL'])")
+    env = {k: v for k, v in os.environ.items() if k not in ("LP_NUM_THREADS", "MUJOCO_GL")}
+    out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True)
+    assert out.stdout.split() == ["0", str(os.cpu_count() or 1), "egl"], out.stderr
+    env.update(LP_NUM_THREADS="3", MUJOCO_GL="osmesa")
+    out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True)
+    assert out.stdout.split() == ["3", "3", "osmesa"], out.stderr
