@@ -16,8 +16,6 @@ from functools import lru_cache
 
 import numpy as np
 
-from nico_life.body._kinematics_kernel import chain_frames
-
 __all__ = ["JOINTS", "HEAD", "RIGHT_ARM", "JointSpec", "POINTS", "EYE_BASELINE_M", "forward_cm",
            "frames", "frames_reference", "rpy_matrix"]
 
@@ -154,6 +152,9 @@ def frames(angles_deg: dict[str, np.ndarray | float], *,
             target sampling runs the kinematics of thousands of poses a step (compiled:
             :mod:`nico_life.body._kinematics_kernel`).
     """
+    # here, not at the top: scenario validation reads the joint table without the compiler
+    from nico_life.body._kinematics_kernel import chain_frames
+
     arrays, n = _as_angle_arrays(angles_deg)
     names = list(JOINTS)
     needed = set(names) if joints is None else _chain(tuple(joints))
