@@ -26,7 +26,11 @@ from pathlib import Path
 
 import numpy as np
 
-from nico_life.agent import Agent
+# the environment as the user gave it: importing nico_life sets rendering defaults (newer code
+# LP_NUM_THREADS=0), and each run of --against starts from this, as it would alone
+ENV_AT_START = dict(os.environ)
+
+from nico_life.agent import Agent  # noqa: E402 (after the environment is recorded)
 from nico_life.body.nico_body import NicoBody
 from nico_life.gwr import GWR
 from nico_life.hebbian import Association
@@ -124,7 +128,7 @@ def against(folder: Path, runs: int, argv: list[str], baseline_argv: list[str]) 
     rates: dict[str, list[float]] = {"baseline": [], "this code": []}
     for r in range(runs):
         for label, root, args in (("baseline", folder, baseline_argv), ("this code", here, argv)):
-            env = dict(os.environ, PYTHONPATH=str(root))
+            env = dict(ENV_AT_START, PYTHONPATH=str(root))
             out = subprocess.run([sys.executable, __file__, *args], env=env, capture_output=True,
                                  text=True, check=True).stdout
             line = next(l for l in out.splitlines() if "steps/s" in l)
