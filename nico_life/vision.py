@@ -155,17 +155,31 @@ def ball_outline_centre(image: np.ndarray, *, iterations: int = 10) -> np.ndarra
     if not contours:
         return None
     points = max(contours, key=cv2.contourArea)[:, 0, :].astype(np.float64)
+    from nico_life._circle_kernel import trimmed_circle  # compiled; the CLI's quick paths skip it
+
+    centre = trimmed_circle(points, trim=_OUTLINE_TRIM_PX * up, min_points=_MIN_OUTLINE_POINTS,
+                            iterations=iterations)
+    if centre is None:
+        return None
+    cx, cy = centre
+    # contour points are pixel centres of the upsampled image: back to the 80 x 60 grid
+    return np.array([(cx + 0.5) / up - 0.5, (cy + 0.5) / up - 0.5])
+
+
+def trimmed_circle_reference(points: np.ndarray, *, trim: float, min_points: int,
+                             iterations: int) -> tuple[float, float] | None:
+    """:func:`nico_life._circle_kernel.trimmed_circle` in numpy (the tests check one against the
+    other)."""
     keep = np.ones(len(points), bool)
     for _ in range(iterations):
-        if keep.sum() < _MIN_OUTLINE_POINTS:
+        if keep.sum() < min_points:
             return None
         cx, cy, r = _fit_circle(points[keep])
         inside = r - np.hypot(points[:, 0] - cx, points[:, 1] - cy)
-        kept, keep = keep, inside < _OUTLINE_TRIM_PX * up
+        kept, keep = keep, inside < trim
         if np.array_equal(kept, keep):
             break
-    # contour points are pixel centres of the upsampled image: back to the 80 x 60 grid
-    return np.array([(cx + 0.5) / up - 0.5, (cy + 0.5) / up - 0.5])
+    return cx, cy
 
 
 def pinhole_project(point_cam: np.ndarray, *, width: int, height: int, fovy_deg: float):

@@ -57,3 +57,27 @@ def test_inverse_steps_match_the_reference_and_reach(free):
 def test_blend_refuses_a_bad_k():
     with pytest.raises(ValueError, match="k must lie in 1..3"):
         blend(np.zeros((3, 2)), np.zeros((3, 1)), np.zeros(2), 4)
+
+
+def _occluded_outline(rng, n_arc: int, n_chord: int) -> np.ndarray:
+    """Points of a circle's outline (r 24 at 150, 110) with a straight cut through it, as a ball
+    half hidden behind a finger traces it, on a 1-px grid."""
+    t = rng.uniform(0.4, 2 * np.pi - 0.4, n_arc)
+    arc = np.column_stack([150 + 24 * np.cos(t), 110 + 24 * np.sin(t)])
+    s = rng.uniform(-1, 1, n_chord)
+    chord = np.column_stack([150 + 22 * np.cos(0.4) + 0 * s, 110 + 24 * np.sin(0.4) * s])
+    return np.round(np.vstack([arc, chord]))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_trimmed_circle_matches_the_reference(seed):
+    from nico_life._circle_kernel import trimmed_circle
+    from nico_life.vision import trimmed_circle_reference
+
+    rng = np.random.default_rng(seed)
+    points = _occluded_outline(rng, 120, 30)
+    kw = dict(trim=2.0, min_points=12, iterations=10)
+    got, want = trimmed_circle(points, **kw), trimmed_circle_reference(points, **kw)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+    assert np.hypot(got[0] - 150, got[1] - 110) < 1.0  # the cut is dropped: the circle's centre
+    assert trimmed_circle(points[:8], **kw) is None is trimmed_circle_reference(points[:8], **kw)
