@@ -52,8 +52,10 @@ def test_run_stats_and_report(tiny, tmp_path):
 
 
 def test_kill_and_resume_gives_the_same_memory(tmp_path):
+    # long enough that the run is still going after the checks below (a step takes ~40 ms)
+    steps = 200
     scenario = tmp_path / "longer.yaml"
-    scenario.write_text(TINY.replace("steps: 16", "steps: 48"))
+    scenario.write_text(TINY.replace("steps: 16", f"steps: {steps}"))
     ref = cli("run", scenario, "--db", tmp_path / "ref.db", "--quiet")
     assert ref.returncode == 0, ref.stderr
     ref = stats_json(tmp_path / "ref.db")
@@ -76,17 +78,18 @@ def test_kill_and_resume_gives_the_same_memory(tmp_path):
     again = cli("run", scenario, "--db", db)
     assert again.returncode == 2 and "already exists" in again.stderr
     time.sleep(rng.uniform(0.0, 1.0))
-    assert p.poll() is None
+    assert p.poll() is None, "the run ended before the kill: make it longer"
     p.send_signal(signal.SIGKILL)
     p.wait()
     killed_at = stats_json(db)["step"]
-    assert killed_at < 48
+    assert killed_at < steps
     resumed = cli("resume", db, "--quiet")
     assert resumed.returncode == 0, resumed.stderr
     final = stats_json(db)
-    assert final["step"] == 48
+    assert final["step"] == steps
     assert final["digest"] == ref["digest"]
-    assert final["probe"] == ref["probe"] and len(ref["probe"]) == 13, "probes survive the kill"
+    assert final["probe"] == ref["probe"] and len(ref["probe"]) == steps // 4 + 1, \
+        "probes survive the kill"
 
 
 def test_sigterm_finishes_the_step_and_checkpoints(tiny, tmp_path):

@@ -82,7 +82,8 @@ def test_watch_follows_a_running_daemon_until_it_stops(tiny, tmp_path):
                            text=True)
     while not db.exists() and run.poll() is None:
         time.sleep(0.05)
-    watch = subprocess.Popen(cmd("watch", db, "--every", 0.2), stdout=subprocess.PIPE,
+    # looks 20 times a second: the 16 steps take about a second
+    watch = subprocess.Popen(cmd("watch", db, "--every", 0.05), stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 300
     while time.time() < deadline and run.poll() is None:  # until the bootstrap's checkpoint
