@@ -80,18 +80,22 @@ def test_servos_reach_every_commanded_pose(body):
 
 
 def test_a_settled_joint_is_at_rest(body):
-    """A move stops within 0.5 deg of its command and slow: left alone, the joints stay within
-    0.3 deg of where it stopped."""
+    """A move stops within 0.5 deg of its command and slow: left alone, the joints stay near
+    where it stopped (measured over 1200 random moves: 99th percentile 0.07 deg, max 0.23; a
+    joint caught slow at the turn of an overshoot drifts most)."""
     import mujoco  # after nico_life, which has chosen the headless GL backend
 
     rng = np.random.default_rng(4)
-    for _ in range(20):
+    drift = []
+    for _ in range(300):
         body.move_to(body.random_angles(NicoBody.RIGHT_ARM + NicoBody.HEAD, rng=rng))
         stopped = body.angles_of(NicoBody.JOINTS)
         state = body.get_state()
         mujoco.mj_step(body.model, body.data, nstep=500)
-        assert np.abs(body.angles_of(NicoBody.JOINTS) - stopped).max() < 0.3
+        drift.append(np.abs(body.angles_of(NicoBody.JOINTS) - stopped))
         body.set_state(state)
+    drift = np.concatenate(drift)
+    assert np.percentile(drift, 99) < 0.1 and drift.max() < 0.5, np.percentile(drift, [99, 100])
 
 
 def test_commands_are_clipped_to_the_limits(body):

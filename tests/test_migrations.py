@@ -19,8 +19,8 @@ SCHEMA_1_DIGEST = "b0be5cd01e97a5f56270d80b7018f6df6b9d0e8b00e6df52afc341641024a
 # practice has since changed: on the table the ball is put down and looked at (4cf0ce4d...); the
 # body: 4 ms physics steps, a move settled at 0.05 rad/s, eyes that draw fewer facets
 # (dc3b7f9f...); then 8 ms steps, walls instead of a skybox, compiled readouts and kinematics,
-# arm poses from pools)
-SCHEMA_1_RESUMED_DIGEST = "a4180a102fa31209f823c9993c8151e813ee3ddc1a2c75d5adf58fbe7125bcc9"
+# arm poses from pools, a move settled at 0.03 rad/s)
+SCHEMA_1_RESUMED_DIGEST = "b6655e65f160356d8597dac29efefdd3817a63f687b9e087edd2b3623d911e36"
 
 
 def schema_of(db) -> int:
