@@ -48,12 +48,17 @@ def test_disk_full(tiny, tmp_path):
     """``ulimit -f``: writes past the size limit fail with EFBIG (Python ignores SIGXFSZ)."""
     scenario, ref_db, reference, _ = tiny
     size_kb = ref_db.stat().st_size // 1024
-    for fraction in (0.78, 0.7, 0.86):  # a limit that lets the first checkpoints through
+    # a limit that lets the first checkpoints through and stops three in a row: one just above
+    # the checkpoint of step 12 lets only the last two fail (the memory's size varies by a few
+    # pages from run to run: wall times are recorded, the log is folded on a timer), so look for
+    # one that fails earlier
+    for fraction in (0.78, 0.7, 0.62, 0.86):
         db = tmp_path / f"full{fraction}.db"
         argv = " ".join(f"'{a}'" for a in cmd("run", scenario, "--db", db))
         run = subprocess.run(["bash", "-c", f"ulimit -f {int(fraction * size_kb)}; exec {argv}"],
                              capture_output=True, text=True, timeout=600)
-        if run.returncode == 3 and stats_json(db)["step"] is not None:
+        if run.returncode == 3 and stats_json(db)["step"] is not None and \
+                "3 checkpoints in a row failed" in run.stderr:
             break
     assert run.returncode == 3, run.stderr
     check_recovers(db, reference, run.stderr, "file-size limit")

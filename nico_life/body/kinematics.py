@@ -168,7 +168,8 @@ def frames(angles_deg: dict[str, np.ndarray | float], *,
 
 
 def frames_reference(angles_deg: dict[str, np.ndarray | float], *,
-           joints: tuple[str, ...] | None = None) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+                     joints: tuple[str, ...] | None = None
+                     ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """:func:`frames` in plain numpy (the reference the compiled kernel is checked against)."""
     arrays, n = _as_angle_arrays(angles_deg)
     needed = None if joints is None else _chain(tuple(joints))
@@ -181,15 +182,8 @@ def frames_reference(angles_deg: dict[str, np.ndarray | float], *,
         else:
             R0, p0 = np.broadcast_to(np.eye(3), (n, 3, 3)), np.zeros((n, 3))
         p = p0 + R0 @ np.asarray(spec.xyz)
-        # a product with the identity is exact: skip it (no fixed rotation; every angle 0, as
-        # the wrist's always and a joint not given)
-        R = R0 if spec.rpy == (0, 0, 0) else R0 @ _rpy_of(spec.rpy)
-        if name in arrays and np.any(arrays[name]):
-            q = np.deg2rad(np.broadcast_to(arrays[name], (n,)))
-            R = R @ _axis_rotations(spec.axis, q)
-        elif R is R0 and not spec.parent:
-            R = R.copy()  # the torso's identity is a read-only broadcast
-        out[name] = (R, p)
+        q = np.deg2rad(np.broadcast_to(arrays.get(name, np.zeros(1)), (n,)))
+        out[name] = (R0 @ _rpy_of(spec.rpy) @ _axis_rotations(spec.axis, q), p)
     return out
 
 

@@ -25,9 +25,10 @@ __all__ = ["EYES", "NicoBody", "NotSettledWarning"]
 PREFIX = "nico/"
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 # A move has settled once every joint is this close to its command and this slow: a joint
-# stopped there drifts on by 0.07 deg at most in 99 of 100 moves (0.23 at most, 400 random
+# stopped there drifts on by 0.07 deg at most in 99 of 100 moves (0.23 at most, 1200 random
 # moves with 8 ms steps; at 0.05 rad/s it was 0.54) as it comes to rest, and ends where waiting
-# for 0.005 rad/s put it (gravity sags it 0.1-0.2 deg either way), in a third of the steps
+# for 0.005 rad/s put it (gravity sags it 0.1-0.2 deg either way), in 40 steps instead of 50
+# (medians over 600 random moves)
 _SETTLED_RAD = math.radians(0.5)
 _AT_REST_RAD_S = 0.03
 _STEPS_PER_CHECK = 5

@@ -13,6 +13,8 @@ Everything here is vectorised forward kinematics; no simulator is needed to draw
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from nico_life.body.arena import BALL_RADIUS_M, TABLE_CENTER, TABLE_HALF, TABLE_TOP_Z
@@ -59,8 +61,13 @@ def centring_head_angles(points_cm: np.ndarray, *, iterations: int = 8) -> tuple
     return ang, ok
 
 
+@lru_cache(maxsize=None)
+def _eye_at_rest_cm() -> np.ndarray:
+    return forward_cm({}, points=("right_eye",))["right_eye"][0]
+
+
 def _in_workspace(hand_cm: np.ndarray, workspace: str) -> np.ndarray:
-    eye = forward_cm({}, points=("right_eye",))["right_eye"][0]
+    eye = _eye_at_rest_cm()
     ok = (hand_cm[:, 0] > 12.0) & (np.linalg.norm(hand_cm - eye, axis=1) > _MIN_EYE_DISTANCE_CM)
     if workspace == "table":
         cx, cy = 100.0 * np.asarray(TABLE_CENTER)
@@ -70,6 +77,19 @@ def _in_workspace(hand_cm: np.ndarray, workspace: str) -> np.ndarray:
     elif workspace != "free":
         raise ValueError(f"unknown workspace {workspace!r}; choose one of {', '.join(WORKSPACES)}")
     return ok
+
+
+def _in_workspace_draws(rng: np.random.Generator, count: int, workspace: str,
+                       locked: dict[str, float] | None) -> tuple[np.ndarray, np.ndarray]:
+    """``count`` uniform random arm poses (``locked`` joints held), those whose hand lies in
+    ``workspace``: (joints, hand positions cm), in draw order."""
+    lo, hi = joint_bounds(RIGHT_ARM)
+    q = rng.uniform(lo, hi, (count, 4))
+    for name, deg in (locked or {}).items():
+        q[:, RIGHT_ARM.index(name)] = deg
+    hand = forward_cm(dict(zip(RIGHT_ARM, q.T)), points=("r_grasp",))["r_grasp"]
+    keep = _in_workspace(hand, workspace)
+    return q[keep], hand[keep]
 
 
 def sample_arm_configs(rng: np.random.Generator, n: int, workspace: str, *,
@@ -85,16 +105,10 @@ def sample_arm_configs(rng: np.random.Generator, n: int, workspace: str, *,
     Returns:
         (joints (n, 4) degrees, hand positions (n, 3) cm, centring head angles (n, 2) degrees).
     """
-    lo, hi = joint_bounds(RIGHT_ARM)
     out_q, out_h, out_a = [], [], []
     have = 0
     for _ in range(1000):
-        q = rng.uniform(lo, hi, (max(4 * n, 4096), 4))
-        for name, deg in (locked or {}).items():
-            q[:, RIGHT_ARM.index(name)] = deg
-        hand = forward_cm(dict(zip(RIGHT_ARM, q.T)), points=("r_grasp",))["r_grasp"]
-        keep = _in_workspace(hand, workspace)
-        q, hand = q[keep], hand[keep]
+        q, hand = _in_workspace_draws(rng, max(4 * n, 4096), workspace, locked)
         # centre the candidates in draw order, a chunk at a time, until enough are visible: the
         # same poses as centring them all (rows are independent), at a fraction of the cost
         start = 0
@@ -163,15 +177,10 @@ class PosePool:
         return tuple(np.concatenate(a) for a in zip(*parts))
 
     def _draw_batch(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        rng = np.random.default_rng(self._seed)
-        lo, hi = joint_bounds(RIGHT_ARM)
-        q = rng.uniform(lo, hi, (POOL_DRAWS, 4))
-        for name, deg in self._locked.items():
-            q[:, RIGHT_ARM.index(name)] = deg
-        hand = forward_cm(dict(zip(RIGHT_ARM, q.T)), points=("r_grasp",))["r_grasp"]
-        keep = _in_workspace(hand, self.workspace)
-        ang, ok = centring_head_angles(hand[keep])
-        return q[keep][ok], hand[keep][ok], ang[ok]
+        q, hand = _in_workspace_draws(np.random.default_rng(self._seed), POOL_DRAWS,
+                                      self.workspace, self._locked)
+        ang, ok = centring_head_angles(hand)
+        return q[ok], hand[ok], ang[ok]
 
     def get_state(self) -> dict:
         return {"seed": self._seed, "used": self._used, "locked": dict(self._locked)}
