@@ -62,8 +62,14 @@ class Event:
     args: dict
 
     def describe(self) -> str:
+        """``lock_joint(joint=r_shoulder_z, angle_deg=0.0)``: the kind and every argument (what
+        ``stats --json`` and the logs carry)."""
         inner = ", ".join(f"{k}={v}" for k, v in self.args.items())
         return f"{self.kind}({inner})"
+
+    def label(self) -> str:
+        """``lock r_shoulder_z at 0°``: a short label for tables and plots."""
+        return _EVENT_LABELS[self.kind](self.args)
 
 
 @dataclass(frozen=True)
@@ -370,6 +376,20 @@ def _sensor_noise(ck: _Checker, body, w: str) -> dict | None:
 # each event kind's arguments: (checker, YAML node, where) -> args, or None after reporting
 _EVENT_ARGS = {"lock_joint": _lock_joint, "unlock_joint": _unlock_joint,
                "target_region": _target_region, "sensor_noise": _sensor_noise}
+
+
+def _number(v: float) -> str:
+    return f"{float(v):g}"
+
+
+# each event kind's short label, from its arguments
+_EVENT_LABELS = {
+    "lock_joint": lambda a: f"lock {a['joint']} at {_number(a['angle_deg'])}°",
+    "unlock_joint": lambda a: f"unlock {a['joint']}",
+    "target_region": lambda a: f"targets within {_number(a['radius_cm'])} cm of "
+                               f"({', '.join(_number(c) for c in a['center_cm'])})",
+    "sensor_noise": lambda a: f"eye noise {_number(a['pixels'])} px",
+}
 
 
 def read_text(path: Path, kind: str, error=None) -> str:

@@ -6,6 +6,8 @@ event are its segment):
 
 | field | what |
 |---|---|
+| ``event`` | the event with every argument, ``lock_joint(joint=r_shoulder_z, angle_deg=0.0)`` |
+| ``label`` | the same, short: ``lock r_shoulder_z at 0°`` |
 | ``before`` | the last probe at or before the event |
 | ``after`` | the first probe after it |
 | ``plateau`` | the mean of the segment's last three probes (success; median error) |
@@ -74,7 +76,8 @@ def probe_adaptation(events: list[tuple[int, str, dict]], probes: list[dict]) ->
         # an unlock recovers when the full body is back at what it did before the lock
         lock = _lock_before(ordered[:i], args["joint"]) if kind == "unlock_joint" else None
         level = _probe_before(probes, lock) if lock is not None else before
-        entry = {"event": Event(at, kind, args).describe(),
+        event = Event(at, kind, args)
+        entry = {"event": event.describe(), "label": event.label(),
                  "step": int(at), "before": _point(before),
                  "after": _point(segment[0] if segment else None), "plateau": plateau,
                  "recovery_steps": None if level is None else

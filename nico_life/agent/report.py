@@ -65,8 +65,8 @@ def adaptation(events: list[tuple[int, str, dict]], attempts: list[tuple[int, fl
                 if n and hits / n >= goal:
                     recovery = s
                     break
-        label = Event(at, kind, args).describe()
-        out.append({"event": label, "step": int(at), "before": before, "after": after,
+        event = Event(at, kind, args)
+        out.append({"event": event.describe(), "label": event.label(), "step": int(at), "before": before, "after": after,
                     "plateau": plateau, "recovery_steps": recovery, "window_steps": w})
     return out
 

@@ -90,11 +90,11 @@ def _read(conn, path: Path, window: int, windows: int) -> Glance:
                                   "ON n.map = m.name GROUP BY m.name ORDER BY m.name"))
     g.links = dict(conn.execute("SELECT a.name, COUNT(l.s) FROM associations a LEFT JOIN links l "
                                 "ON l.association = a.name GROUP BY a.name ORDER BY a.name"))
-    g.events = [(s, Event(s, k, json.loads(a)).describe()) for s, k, a in
+    g.events = [(s, Event(s, k, json.loads(a)).label()) for s, k, a in
                 conn.execute("SELECT step, kind, args FROM events ORDER BY rowid")]
     if sc is not None:
         due = [e for e in sc.events if step is None or e.at >= step]
-        g.next_event = (due[0].at, due[0].describe()) if due else None
+        g.next_event = (due[0].at, due[0].label()) if due else None
     return g
 
 

@@ -20,7 +20,7 @@ from nico_life.body.arena import BALL_RADIUS_M, SCENE_CAMERA, SCENE_MAX_SIZE, Ar
 from nico_life.body.entity import ALL_JOINTS, EYE_HEIGHT, EYE_WIDTH, OUT_OF_SIGHT_GROUP
 from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM
 
-__all__ = ["EYES", "NicoBody", "NotSettledWarning"]
+__all__ = ["EYES", "NicoBody", "NotSettledWarning", "RenderingUnavailable", "gl_backend"]
 
 PREFIX = "nico/"
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -38,6 +38,30 @@ EYE_SLICES, EYE_STACKS = 16, 8  # facets of the round shapes an eye sees (MuJoCo
 
 class NotSettledWarning(RuntimeWarning):
     """A move ended at the step limit before the joints came to rest."""
+
+
+class RenderingUnavailable(RuntimeError):
+    """No OpenGL context for NICO's eyes; the message is one line that says what to do."""
+
+
+def gl_backend() -> str:
+    """The OpenGL backend mujoco rendering uses (``egl``, ``osmesa``, ``glfw``), which it chose
+    from ``MUJOCO_GL`` when it was first imported."""
+    from mujoco.rendering.classic import gl_context
+
+    return getattr(gl_context, "GLContext").__module__.rsplit(".", 1)[-1]
+
+
+def _rendering_unavailable(exc: Exception) -> RenderingUnavailable:
+    backend = gl_backend()
+    if backend == "glfw":  # a window system's backend: mujoco was imported before nico_life
+        fix = ("mujoco was imported before nico_life without MUJOCO_GL, so it renders through "
+               "GLFW (a window system); set MUJOCO_GL=egl before importing mujoco, or import "
+               "nico_life first")
+    else:
+        fix = (f"the {backend} backend (MUJOCO_GL) failed; check the GPU driver or Mesa's "
+               "libEGL, or try MUJOCO_GL=osmesa; `nico-life doctor` checks rendering")
+    return RenderingUnavailable(f"cannot render NICO's eyes ({exc}): {fix}")
 
 
 def _finite_position(position_cm, what: str) -> np.ndarray:
@@ -315,6 +339,8 @@ class NicoBody:
             vis.quality.numslices, vis.quality.numstacks = EYE_SLICES, EYE_STACKS
         try:
             return mujoco.Renderer(self.model, height, width)
+        except mujoco.FatalError as exc:
+            raise _rendering_unavailable(exc) from None
         finally:
             (vis.global_.offwidth, vis.global_.offheight, vis.quality.numslices,
              vis.quality.numstacks) = saved

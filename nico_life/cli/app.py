@@ -31,6 +31,7 @@ def _root(
     """A simulated NICO humanoid that keeps learning to reach, with a persistent memory."""
 
 
+from nico_life.cli.doctor_cmd import doctor_command  # noqa: E402
 from nico_life.cli.eval_cmd import eval_command  # noqa: E402
 from nico_life.cli.run_cmd import (report_command, resume_command, run_command,  # noqa: E402
                                    scenario_app)
@@ -46,6 +47,7 @@ app.command("eval")(eval_command)
 app.command("sweep")(sweep_command)
 app.command("video")(video_command)
 app.command("watch")(watch_command)
+app.command("doctor")(doctor_command)
 app.add_typer(scenario_app, name="scenario")
 
 
@@ -56,5 +58,27 @@ def _ray_without_address(argv: list[str]) -> list[str]:
             else a for i, a in enumerate(argv)]
 
 
+def _check_rendering_backend(argv: list[str]) -> None:
+    """A MUJOCO_GL that mujoco refuses fails every command that renders, when mujoco is first
+    imported, possibly after a memory file was made: check it before any command runs (but
+    ``doctor``, which reports it). The default (egl, set on import) needs no check."""
+    import os
+
+    if os.environ.get("MUJOCO_GL") == "egl" or argv[:1] == ["doctor"]:
+        return
+    try:
+        import mujoco  # noqa: F401  (reads MUJOCO_GL once)
+    except RuntimeError as exc:
+        from nico_life.cli.errors import fail
+
+        try:
+            fail(f"{exc}; set MUJOCO_GL to egl (headless), osmesa (software) or glfw (a desktop), "
+                 "or unset it (nico-life then uses egl); `nico-life doctor` checks rendering")
+        except typer.Exit as done:
+            sys.exit(done.exit_code)
+
+
 def main() -> None:
-    app(args=_ray_without_address(sys.argv[1:]), prog_name="nico-life")
+    argv = _ray_without_address(sys.argv[1:])
+    _check_rendering_backend(argv)
+    app(args=argv, prog_name="nico-life")

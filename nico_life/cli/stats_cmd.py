@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import typer
+from rich import box
 from rich.console import Console
 from rich.table import Table
 
@@ -27,14 +28,15 @@ def stats_command(
     if as_json:
         typer.echo(json.dumps(report, indent=2))
         return
-    console = Console(width=max(Console().width, 120))
+    console = Console(width=min(Console().width, TABLE_COLUMNS) if Console().is_terminal
+                      else TABLE_COLUMNS)
     console.print(f"[bold]{path}[/bold]: step {report['step']}, {report['file_bytes'] / 1e6:.2f} MB, "
                   f"schema {report['schema_version']}, digest {report['digest'][:16]}")
-    maps = Table("map", "neurons", "edges", "connected", title="maps")
+    maps = _table("map", "neurons", "edges", "connected", title="maps")
     for name, m in report["maps"].items():
         maps.add_row(name, str(m["neurons"]), str(m["edges"]), str(m["connected"]))
     console.print(maps)
-    links = Table("association", "links", "experience", "rows", title="links and experience")
+    links = _table("association", "links", "experience", "rows", title="links and experience")
     names = list(report["associations"].items())
     exps = list(report["experience"].items())
     for i in range(max(len(names), len(exps))):
@@ -47,15 +49,28 @@ def stats_command(
     console.print(f"checkpoints: {cp['count']}" + (f", last at step {last['step']}: "
                   f"{last['rows_written']} rows in {1e3 * last['seconds']:.1f} ms" if last else ""))
     if report.get("adaptation"):
-        ad = Table("event", "step", "before", "after", "plateau", "recovery steps",
-                   title="adaptation, per-step reaches (success rate, median error)")
+        ad = _table("event", "step", "before", "after", "plateau", "recovery",
+                    title="adaptation, per-step reaches (success, median error; recovery in steps)")
         fmt = lambda w: "-" if w is None or w["success_rate"] is None else \
-            f"{100 * w['success_rate']:.1f} %, {w['median_cm']:.2f} cm"
+            f"{100 * w['success_rate']:.1f} % {w['median_cm']:.2f} cm"
         for e in report["adaptation"]:
-            ad.add_row(e["event"], str(e["step"]), fmt(e["before"]), fmt(e["after"]),
-                       fmt(e["plateau"]), str(e["recovery_steps"]))
+            ad.add_row(e["label"], str(e["step"]), fmt(e["before"]), fmt(e["after"]),
+                       fmt(e["plateau"]), _value(e["recovery_steps"]))
         console.print(ad)
     _print_probes(console, report)
+
+
+TABLE_COLUMNS = 100  # every table fits a terminal this wide
+
+
+def _table(*columns: str, title: str) -> Table:
+    """A table without side borders (they cost four columns each)."""
+    return Table(*columns, title=title, box=box.SIMPLE_HEAD, pad_edge=False, title_justify="left")
+
+
+def _value(v) -> str:
+    """A value, or a dash where there is none."""
+    return "-" if v is None else str(v)
 
 
 def _pct(v) -> str:
@@ -68,23 +83,27 @@ def _print_probes(console, report: dict, rows: int = 12) -> None:
     if probes:
         shown = probes[:: max(1, -(-len(probes) // rows))]
         shown += [] if shown[-1] is probes[-1] else [probes[-1]]
-        t = Table("step", "success", "median", "estimate", "arm", "ceiling",
-                  title=f"probe: held-out targets, no learning ({len(probes)} probes)")
+        t = _table("step", "success", "median", "estimate", "arm", "ceiling",
+                   title=f"probe: held-out targets, no learning ({len(probes)} probes)")
+        cm = lambda v: "-" if v is None else f"{v:.2f} cm"
         for p in shown:
-            cm = lambda v: "-" if v is None else f"{v:.2f} cm"
             t.add_row(str(p["step"]), _pct(p["success_rate"]), cm(p["median_cm"]),
                       cm(p["estimate_cm"]), cm(p["arm_cm"]), _pct(p["ceiling"]))
         console.print(t)
     events = [e for e in report.get("probe_adaptation") or [] if e["before"] or e["after"]]
-    if events:
-        t = Table("event", "step", "before", "after", "plateau", "recovery steps", "ceiling",
-                  "steps to 90 % of it", "plateau / ceiling", "backward transfer",
-                  title="adaptation on the probe (success)")
-        val = lambda w: "-" if w is None else _pct(w["success_rate"])
-        for e in events:
-            bt = e.get("backward_transfer")
-            t.add_row(e["event"], str(e["step"]), val(e["before"]), val(e["after"]),
-                      val(e["plateau"]), str(e["recovery_steps"]), _pct(e["ceiling"]),
-                      str(e["ceiling_steps"]), _pct(e["plateau_vs_ceiling"]),
-                      "" if bt is None else f"{100 * bt:+.1f} points")
-        console.print(t)
+    if not events:
+        return
+    t = _table("event", "step", "before", "after", "plateau", "recovery",
+               title="adaptation on the probe (success; recovery in steps)")
+    val = lambda w: "-" if w is None else _pct(w["success_rate"])
+    for e in events:
+        t.add_row(e["label"], str(e["step"]), val(e["before"]), val(e["after"]),
+                  val(e["plateau"]), _value(e["recovery_steps"]))
+    console.print(t)
+    t = _table("event", "ceiling", "steps to 90 % of it", "plateau / ceiling", "backward transfer",
+               title="the probe against what the body can reach")
+    for e in events:
+        bt = e.get("backward_transfer")
+        t.add_row(e["label"], _pct(e["ceiling"]), _value(e["ceiling_steps"]),
+                  _pct(e["plateau_vs_ceiling"]), "-" if bt is None else f"{100 * bt:+.1f} points")
+    console.print(t)
