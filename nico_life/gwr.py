@@ -8,7 +8,7 @@ and each neighbour n: w_n += eps_n h_n (x - w_n); habituate h_b += tau_b kappa (
 the neighbours with tau_n; kappa = 1.05); age b's edges by one, drop edges older than max_age and
 the neurons they leave isolated. A new map starts from two random samples with h = 1.
 
-The per-sample step runs compiled (:mod:`nico_life._gwr_kernel`); an exact spatial hash grid
+The per-sample step runs compiled (:mod:`nico_life.kernels.gwr`); an exact spatial hash grid
 keeps the nearest-neighbour search cheap in maps of thousands of neurons. Every change is journaled
 so that a store can write checkpoints whose cost follows the change, not the map.
 """
@@ -21,7 +21,7 @@ from dataclasses import KW_ONLY, dataclass
 
 import numpy as np
 
-from nico_life import _gwr_kernel as K
+from nico_life.kernels import gwr as K
 
 __all__ = ["GWR", "GWRParams", "MapChanges"]
 

@@ -120,14 +120,6 @@ _OUTLINE_TRIM_PX = 0.5  # outline points this far inside the fitted circle are a
 _MIN_OUTLINE_POINTS = 12
 
 
-def _fit_circle(points: np.ndarray) -> tuple[float, float, float]:
-    """Least-squares circle through ``points`` (N, 2): centre x, y and radius (Kasa's fit)."""
-    x, y = points[:, 0], points[:, 1]
-    c = np.linalg.lstsq(np.column_stack([x, y, np.ones_like(x)]), x * x + y * y, rcond=None)[0]
-    cx, cy = c[0] / 2.0, c[1] / 2.0
-    return cx, cy, float(np.sqrt(max(c[2] + cx * cx + cy * cy, 0.0)))
-
-
 def ball_outline_centre(image: np.ndarray, *, iterations: int = 10) -> np.ndarray | None:
     """The centre of the circle that fits the red ball's outline, pixels of the 80 x 60 image.
 
@@ -155,7 +147,7 @@ def ball_outline_centre(image: np.ndarray, *, iterations: int = 10) -> np.ndarra
     if not contours:
         return None
     points = max(contours, key=cv2.contourArea)[:, 0, :].astype(np.float64)
-    from nico_life._circle_kernel import trimmed_circle  # compiled; the CLI's quick paths skip it
+    from nico_life.kernels.circle import trimmed_circle  # compiled; the CLI's quick paths skip it
 
     centre = trimmed_circle(points, trim=_OUTLINE_TRIM_PX * up, min_points=_MIN_OUTLINE_POINTS,
                             iterations=iterations)
@@ -164,22 +156,6 @@ def ball_outline_centre(image: np.ndarray, *, iterations: int = 10) -> np.ndarra
     cx, cy = centre
     # contour points are pixel centres of the upsampled image: back to the 80 x 60 grid
     return np.array([(cx + 0.5) / up - 0.5, (cy + 0.5) / up - 0.5])
-
-
-def trimmed_circle_reference(points: np.ndarray, *, trim: float, min_points: int,
-                             iterations: int) -> tuple[float, float] | None:
-    """:func:`nico_life._circle_kernel.trimmed_circle` in numpy (the tests check one against the
-    other)."""
-    keep = np.ones(len(points), bool)
-    for _ in range(iterations):
-        if keep.sum() < min_points:
-            return None
-        cx, cy, r = _fit_circle(points[keep])
-        inside = r - np.hypot(points[:, 0] - cx, points[:, 1] - cy)
-        kept, keep = keep, inside < trim
-        if np.array_equal(kept, keep):
-            break
-    return cx, cy
 
 
 def pinhole_project(point_cam: np.ndarray, *, width: int, height: int, fovy_deg: float):

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from gwr_reference import ReferenceGWR
+from nico_life.kernels.gwr_reference import ReferenceGWR
 from nico_life.gwr import GWR, GWRParams
 
 
@@ -67,7 +67,7 @@ def test_bmu_is_exact_nearest_neighbour():
 def test_best_and_second_best_are_exact_whatever_the_grid(cells_per_spacing):
     """The grid's search table reaches a few cells: a second-best neuron just beyond it must not
     be missed (a map restored from the store has a grid of its own, so any cell size occurs)."""
-    from nico_life import _gwr_kernel as K
+    from nico_life.kernels import gwr as K
 
     rng = np.random.default_rng(1)
     m = GWR(3, GWRParams(0.5, 0.7, epochs=2), rng=rng).fit(rng.uniform(0, 40, (1500, 3)))

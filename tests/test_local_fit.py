@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from nico_life._local_fit_kernel import (blend, blend_reference, inverse_steps,
+from nico_life.kernels.local_fit import (blend, blend_reference, inverse_steps,
                                          inverse_steps_reference)
 
 
@@ -71,8 +71,8 @@ def _occluded_outline(rng, n_arc: int, n_chord: int) -> np.ndarray:
 
 @pytest.mark.parametrize("seed", range(6))
 def test_trimmed_circle_matches_the_reference(seed):
-    from nico_life._circle_kernel import trimmed_circle
-    from nico_life.vision import trimmed_circle_reference
+    from nico_life.kernels.circle import trimmed_circle
+    from nico_life.kernels.circle import trimmed_circle_reference
 
     rng = np.random.default_rng(seed)
     points = _occluded_outline(rng, 120, 30)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from nico_life._nearest_kernel import k_nearest, k_nearest_reference
+from nico_life.kernels.nearest import k_nearest, k_nearest_reference
 
 
 @pytest.mark.parametrize("dim,k", [(2, 1), (2, 12), (3, 12), (4, 16)])

@@ -150,10 +150,10 @@ def frames(angles_deg: dict[str, np.ndarray | float], *,
             missing joints are 0.
         joints: only these joints' frames (and those above them) are computed (None: all);
             target sampling runs the kinematics of thousands of poses a step (compiled:
-            :mod:`nico_life.body._kinematics_kernel`).
+            :mod:`nico_life.kernels.kinematics`).
     """
     # here, not at the top: scenario validation reads the joint table without the compiler
-    from nico_life.body._kinematics_kernel import chain_frames
+    from nico_life.kernels.kinematics import chain_frames
 
     arrays, n = _as_angle_arrays(angles_deg)
     names = list(JOINTS)

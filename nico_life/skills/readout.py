@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nico_life._local_fit_kernel import blend, inverse_steps
+from nico_life.kernels.local_fit import blend, inverse_steps
 from nico_life.hebbian import Association
 
 __all__ = ["Blend", "LocalInverse"]

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from nico_life._nearest_kernel import _k_nearest
+from nico_life.kernels.nearest import _k_nearest
 
 __all__ = ["blend", "blend_reference", "inverse_steps", "inverse_steps_reference"]
 
@@ -65,7 +65,7 @@ def blend(points: np.ndarray, means: np.ndarray, X: np.ndarray, k: int) -> np.nd
 
 def blend_reference(points: np.ndarray, means: np.ndarray, X: np.ndarray, k: int) -> np.ndarray:
     """:func:`blend` in plain numpy."""
-    from nico_life._nearest_kernel import k_nearest_reference
+    from nico_life.kernels.nearest import k_nearest_reference
 
     X = np.atleast_2d(np.asarray(X, np.float64))
     dim = X.shape[1]
@@ -144,7 +144,7 @@ def inverse_steps(joints: np.ndarray, hands: np.ndarray, target: np.ndarray, sta
 
 def inverse_steps_reference(joints, hands, target, start, free, *, k, iterations, lower, upper):
     """:func:`inverse_steps` in plain numpy."""
-    from nico_life._nearest_kernel import k_nearest_reference
+    from nico_life.kernels.nearest import k_nearest_reference
 
     Q, H, p = (np.asarray(a, np.float64) for a in (joints, hands, target))
     q = np.array(start, np.float64)

@@ -3,7 +3,8 @@
 Target sampling runs the arm's kinematics on thousands of random poses a step, and numpy's
 stacked 3 x 3 products over them cost 3-4 ms a batch of 4096; this loop does the same products
 pose by pose, in the same order (the numpy version in :func:`nico_life.body.kinematics.
-frames_reference` is what the tests check it against).
+frames_reference` is what the tests check it against: the plain kinematics from the joint table, which
+lives with the table).
 """
 
 from __future__ import annotations

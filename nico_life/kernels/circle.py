@@ -3,8 +3,7 @@
 The outline of a ball in the hand is fitted by a circle, the points the fingers cut off are
 dropped and the fit repeated (about three fits an outline, two a binocular look); in numpy each
 fit was an SVD of an N x 3 system and a dozen array operations (0.025 ms), a third of the outline's
-time. :func:`nico_life.vision.trimmed_circle_reference` is the numpy version the tests check this
-against.
+time. :func:`trimmed_circle_reference` (below) is the numpy version the tests check this against.
 """
 
 from __future__ import annotations
@@ -14,7 +13,7 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["trimmed_circle"]
+__all__ = ["trimmed_circle", "trimmed_circle_reference"]
 
 
 @nb.njit(cache=True, nogil=True)
@@ -77,3 +76,28 @@ def trimmed_circle(points: np.ndarray, *, trim: float, min_points: int,
     cx, cy = _trimmed(np.ascontiguousarray(points, np.float64), float(trim), int(min_points),
                       int(iterations))
     return None if math.isnan(cx) else (cx, cy)
+
+
+# ------------------------------------------------------------------ the numpy reference
+def _fit_circle(points: np.ndarray) -> tuple[float, float, float]:
+    """Least-squares circle through ``points`` (N, 2): centre x, y and radius (Kasa's fit)."""
+    x, y = points[:, 0], points[:, 1]
+    c = np.linalg.lstsq(np.column_stack([x, y, np.ones_like(x)]), x * x + y * y, rcond=None)[0]
+    cx, cy = c[0] / 2.0, c[1] / 2.0
+    return cx, cy, float(np.sqrt(max(c[2] + cx * cx + cy * cy, 0.0)))
+
+
+def trimmed_circle_reference(points: np.ndarray, *, trim: float, min_points: int,
+                             iterations: int) -> tuple[float, float] | None:
+    """:func:`trimmed_circle` in numpy (the tests check one against the
+    other)."""
+    keep = np.ones(len(points), bool)
+    for _ in range(iterations):
+        if keep.sum() < min_points:
+            return None
+        cx, cy, r = _fit_circle(points[keep])
+        inside = r - np.hypot(points[:, 0] - cx, points[:, 1] - cy)
+        kept, keep = keep, inside < trim
+        if np.array_equal(kept, keep):
+            break
+    return cx, cy
