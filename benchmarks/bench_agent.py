@@ -35,7 +35,7 @@ from nico_life.body.nico_body import NicoBody
 from nico_life.gwr import GWR
 from nico_life.hebbian import Association
 from nico_life.scenario import parse_scenario
-from nico_life.skills import readout
+from nico_life.skills.tools import local_fits as readout
 from nico_life.store import MemoryStore
 
 SPENT: dict[str, float] = defaultdict(float)

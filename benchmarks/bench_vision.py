@@ -21,7 +21,7 @@ import numpy as np
 from nico_life.body import HEAD, RIGHT_ARM, NicoBody
 from nico_life.body.entity import EYE_FOVY_DEG
 from nico_life.skills.arm import REST_POSE
-from nico_life.skills.workspace import sample_arm_configs
+from nico_life.skills.tools.workspace import sample_arm_configs
 from nico_life.vision import ball_outline_centre, find_ball, pinhole_project
 
 

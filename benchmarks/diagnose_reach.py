@@ -27,8 +27,8 @@ from nico_life.agent.probe import Probe
 from nico_life.agent.replica import replica
 from nico_life.body import HEAD, RIGHT_ARM
 from nico_life.body.kinematics import forward_cm
-from nico_life.skills.perception import CENTRE_PX
-from nico_life.skills.workspace import centring_head_angles, sample_arm_configs
+from nico_life.skills.tools.perception import CENTRE_PX
+from nico_life.skills.tools.workspace import centring_head_angles, sample_arm_configs
 
 
 def estimate_bias(agent, targets: np.ndarray) -> dict:

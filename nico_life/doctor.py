@@ -114,8 +114,8 @@ def _eyes() -> Iterator[Check]:
     import numpy as np
 
     from nico_life.body import HEAD, NicoBody, RenderingUnavailable
-    from nico_life.skills.perception import Eye
-    from nico_life.skills.workspace import centring_head_angles, sample_arm_configs
+    from nico_life.skills.tools.perception import Eye
+    from nico_life.skills.tools.workspace import centring_head_angles, sample_arm_configs
 
     rng = np.random.default_rng(0)
     target = sample_arm_configs(rng, 1, "table")[1]

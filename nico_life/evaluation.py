@@ -14,13 +14,14 @@ import numpy as np
 
 from nico_life.body import HEAD, RIGHT_ARM, NicoBody
 from nico_life.body.entity import EYE_FOVY_DEG
-from nico_life.skills.base import World, check_method
+from nico_life.skills.base import World
+from nico_life.skills.tools.readouts import PaperReadout, readout_named
 from nico_life.skills.curriculum import curriculum
-from nico_life.skills.eye_hand import SUCCESS_CM
 from nico_life.skills.gaze import BALL_DEPTH_CM, MAX_CHANGE_DEG
-from nico_life.skills.perception import CENTRE_PX, Eye
+from nico_life.skills.tools.perception import CENTRE_PX, Eye
 from nico_life.skills.repertoire import Repertoire
-from nico_life.skills.workspace import WORKSPACES, joint_bounds, sample_arm_configs
+from nico_life.skills.tools.trial import reach_trial, success_rate
+from nico_life.skills.tools.workspace import WORKSPACES, joint_bounds, sample_arm_configs
 from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH, pinhole_project
 
 __all__ = ["Protocol", "PAPER_PROTOCOL", "QUICK_PROTOCOL", "STAGES", "PAPER_TABLE", "evaluate",
@@ -110,32 +111,19 @@ def arm_trials(world: World, arm, rng, trials, tick) -> dict:
     return _stats(np.array(errors), "cm")
 
 
-def _depth_error_cm(body: NicoBody, estimate_cm: np.ndarray, ball_cm: np.ndarray) -> float:
-    """How far the estimate lies beyond (+) or short of (-) the ball along the right eye's line
-    of sight to it: the component one eye cannot see."""
-    sight = ball_cm - body.point_cm("right_eye")
-    return float((estimate_cm - ball_cm) @ sight / np.linalg.norm(sight))
-
-
 def reach_trials(world: World, eye_hand, targets, tick) -> dict:
     """Reach for each target; the hand's error, and the estimate's error along the line of sight
     (``depth_*``: the median and 90th percentile of its size, and its median sign: the bias)."""
-    errors, depth = [], []
-    seen = 0
+    trials = []
     for p in targets:
-        world.body.place_ball(p)
-        r = eye_hand.reach(world)
-        errors.append(r.error_cm)
-        seen += r.seen
-        if r.seen:
-            depth.append(_depth_error_cm(world.body, r.estimate_cm, np.asarray(p)))
+        trials.append(reach_trial(world, eye_hand, p))
         tick(1)
-    errors = np.array(errors)
+    errors = np.array([t.error_cm for t in trials])
     out = _stats(errors, "cm")
-    out["success_rate"] = float(np.mean(errors <= SUCCESS_CM))
-    out["seen_rate"] = seen / len(errors)
-    if depth:
-        depth = np.array(depth)
+    out["success_rate"] = success_rate(errors)
+    out["seen_rate"] = sum(t.seen for t in trials) / len(trials)
+    depth = np.array([t.depth_error_cm for t in trials if t.seen])
+    if len(depth):
         out.update(depth_median_cm=float(np.median(np.abs(depth))),
                    depth_p90_cm=float(np.percentile(np.abs(depth), 90)),
                    depth_bias_cm=float(np.median(depth)))
@@ -149,7 +137,7 @@ _TESTED_IN = {"gaze": ("all", "gaze"), "arm": ("all", "arm"), "eye_hand": ("all"
 
 
 def run_repeat(seed: int, protocol: Protocol, *, stage: str = "all", workspace: str = "table",
-               method: str = "paper", progress: Progress = _no_progress) -> dict:
+               method: str = PaperReadout.name, progress: Progress = _no_progress) -> dict:
     """Train from scratch with ``seed`` (the curriculum) and test the stages asked for.
 
     Returns:
@@ -163,7 +151,7 @@ def run_repeat(seed: int, protocol: Protocol, *, stage: str = "all", workspace: 
     sizes = {"gaze": p.gaze_iterations, "arm": p.arm_iterations, "eye_hand": p.eye_hand_iterations}
     with NicoBody(seed=seed, table=workspace == "table") as body:
         world = World(body, Eye(body, rng=rng), rng, workspace)
-        skills = Repertoire(rng=rng, epochs=p.epochs, method=method)
+        skills = Repertoire(rng=rng, epochs=p.epochs, readout=readout_named(method))
         t = time.perf_counter()
         for skill, got in curriculum(
                 skills, world, {k: sizes[k] for k in _STAGE_SKILLS[stage]},
@@ -236,7 +224,7 @@ def _aggregate(values: list) -> dict | float:
     return {"mean": float(arr.mean()), "std": float(arr.std())}
 
 
-def evaluate(*, stage: str = "all", workspace: str = "table", method: str = "paper",
+def evaluate(*, stage: str = "all", workspace: str = "table", method: str = PaperReadout.name,
              protocol: Protocol = PAPER_PROTOCOL, seed: int = 0,
              progress: Progress = _no_progress,
              map_repeats: Callable[[list[tuple]], list[dict]] | None = None) -> dict:
@@ -252,7 +240,7 @@ def evaluate(*, stage: str = "all", workspace: str = "table", method: str = "pap
         raise ValueError(f"unknown stage {stage!r}; choose one of {', '.join(STAGES)}")
     if workspace not in WORKSPACES:
         raise ValueError(f"unknown workspace {workspace!r}; choose one of {', '.join(WORKSPACES)}")
-    check_method(method)
+    readout_named(method)  # a ValueError naming the readouts
     t0 = time.perf_counter()
     repeats = [(seed + r, protocol, stage, workspace, method) for r in range(protocol.repeats)]
     if map_repeats is None:

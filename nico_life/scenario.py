@@ -31,20 +31,21 @@ are reported at once.
 
 from __future__ import annotations
 
-import difflib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from nico_life.body.kinematics import HEAD, JOINTS, RIGHT_ARM
-from nico_life.skills.options import METHODS, WORKSPACES
+from nico_life.events import EVENT_KINDS
+from nico_life.skills.tools.options import METHODS, WORKSPACES
+from nico_life.skills.catalog import SKILLS
+from nico_life.skills.tools.readouts import LocalReadout
+from nico_life.yaml_checks import Checker, describe, foreign_tags, is_null
 
-__all__ = ["Scenario", "Event", "ScenarioError", "load_scenario", "parse_scenario"]
+__all__ = ["Bootstrap", "Event", "FIELDS", "Field", "GRID_FIELDS", "ProbeSchedule", "Scenario",
+           "ScenarioError", "Schedule", "field_rows", "load_scenario", "parse_scenario"]
 
-EVENT_KINDS = ("lock_joint", "unlock_joint", "target_region", "sensor_noise")
-MOVABLE_JOINTS = HEAD + RIGHT_ARM
 
 
 class ScenarioError(Exception):
@@ -69,185 +70,188 @@ class Event:
 
     def label(self) -> str:
         """``lock r_shoulder_z at 0°``: a short label for tables and plots."""
-        return _EVENT_LABELS[self.kind](self.args)
+        return EVENT_KINDS[self.kind].label(self.args)
+
+
+REQUIRED = object()  # a field without a default
+
+
+@dataclass(frozen=True)
+class Field:
+    """One field of a scenario file.
+
+    Attributes:
+        path: where it is in the file, dotted (``schedule.babble.arm``).
+        kind: ``text``, ``integer`` or ``choice``.
+        default: its value when the file leaves it out (:data:`REQUIRED`: it may not).
+        minimum: an integer's smallest value.
+        choices: a choice's values.
+        nullable: null is a value (``steps: null`` runs until stopped).
+        doc: what it sets, for the docs and ``nico-life scenario fields``.
+        grid: whether a sweep's grid may vary it.
+    """
+
+    path: str
+    kind: str
+    default: Any = REQUIRED
+    minimum: int | None = None
+    choices: tuple[str, ...] = ()
+    nullable: bool = False
+    doc: str = ""
+    grid: bool = True
+
+    def read(self, ck: Checker, node):
+        """The value in ``node``, or None after reporting a problem."""
+        if self.kind == "text":
+            return ck.text(node, self.path)
+        if self.kind == "choice":
+            return ck.choice(node, self.path, self.choices)
+        return ck.integer(node, self.path, minimum=self.minimum, allow_null=self.nullable)
+
+
+# every field of a scenario file but its events: the parser, the sweep's grid and the docs read it
+FIELDS: tuple[Field, ...] = (
+    Field("name", "text", doc="the run's name", grid=False),
+    Field("seed", "integer", minimum=0, doc="seeds every random choice of the run", grid=False),
+    Field("steps", "integer", minimum=1, nullable=True,
+          doc="agent steps (null: until stopped)"),
+    Field("checkpoint_every", "integer", 25, minimum=1, doc="steps between checkpoints"),
+    Field("workspace", "choice", "table", choices=WORKSPACES, doc="where reach targets lie"),
+    Field("method", "choice", LocalReadout.name, choices=METHODS,
+          doc="the readout every skill is given"),
+    *(Field(f"bootstrap.{s.name}_iterations", "integer", s.bootstrap, minimum=1,
+            doc=f"babbling iterations of the curriculum's {s.name} stage") for s in SKILLS),
+    Field("bootstrap.epochs", "integer", 40, minimum=1,
+          doc="GWR epochs per learning call of the curriculum"),
+    *(Field(f"schedule.babble.{s.name}", "integer", s.babble, minimum=0,
+            doc=f"{s.name} practice iterations per step (0 skips it)") for s in SKILLS),
+    Field("schedule.replay_epochs", "integer", 1, minimum=0,
+          doc="passes over replayed experience per step (0: none)"),
+    Field("schedule.reach_attempts", "integer", 5, minimum=1, doc="reach attempts per step"),
+    Field("experience_capacity", "integer", 20000, minimum=1,
+          doc="samples each skill remembers (reservoir sampling)"),
+    Field("probe.every", "integer", 100, minimum=0,
+          doc="steps between probes of held-out targets (0: none)"),
+    Field("probe.targets", "integer", 100, minimum=1, doc="the probe's held-out targets"),
+)
+FIELD = {f.path: f for f in FIELDS}
+GRID_FIELDS = tuple(f.path for f in FIELDS if f.grid)  # what a sweep's grid may vary
+
+
+@dataclass(frozen=True)
+class Bootstrap:
+    """The curriculum a run starts with: babbling iterations by skill name, GWR epochs."""
+
+    iterations: dict[str, int]
+    epochs: int
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """One lifelong step: practice iterations by skill name, replay, reach attempts."""
+
+    babble: dict[str, int]
+    replay_epochs: int
+    reach_attempts: int
+
+
+@dataclass(frozen=True)
+class ProbeSchedule:
+    """How often the probe runs (0: never) and over how many held-out targets."""
+
+    every: int
+    targets: int
 
 
 @dataclass(frozen=True)
 class Scenario:
+    """A parsed scenario file (its fields in :data:`FIELDS`)."""
+
     name: str
     seed: int
     steps: int | None
-    checkpoint_every: int = 25
-    workspace: str = "table"
-    method: str = "local"
-    gaze_iterations: int = 1000
-    arm_iterations: int = 1000
-    eye_hand_iterations: int = 1000
-    epochs: int = 40
-    babble_gaze: int = 2
-    babble_arm: int = 5
-    babble_eye_hand: int = 2
-    replay_epochs: int = 1
-    reach_attempts: int = 5
-    experience_capacity: int = 20000
-    probe_every: int = 100
-    probe_targets: int = 100
-    events: tuple[Event, ...] = field(default_factory=tuple)
+    checkpoint_every: int
+    workspace: str
+    method: str
+    bootstrap: Bootstrap
+    schedule: Schedule
+    experience_capacity: int
+    probe: ProbeSchedule
+    events: tuple[Event, ...] = ()
     text: str = ""
     source: str = "<scenario>"
 
     def events_at(self, step: int) -> list[Event]:
         return [e for e in self.events if e.at == step]
 
-    @property
-    def bootstrap_iterations(self) -> dict[str, int]:
-        """Babbling iterations of the bootstrap curriculum, by skill name."""
-        return {"gaze": self.gaze_iterations, "arm": self.arm_iterations,
-                "eye_hand": self.eye_hand_iterations}
 
-    @property
-    def babble(self) -> dict[str, int]:
-        """Babbling iterations per agent step, by skill name."""
-        return {"gaze": self.babble_gaze, "arm": self.babble_arm, "eye_hand": self.babble_eye_hand}
-
-
-# ------------------------------------------------------------------------------ the validator
-class _Checker:
-    def __init__(self, source: str):
-        self.source = source
-        self.problems: list[str] = []
-
-    def error(self, node, where: str, message: str) -> None:
-        line = node.start_mark.line + 1 if node is not None else 1
-        self.problems.append(f"{self.source}:{line}: {where}: {message}")
-
-    def mapping(self, node, where: str, allowed: tuple[str, ...]) -> dict[str, tuple[Any, Any]]:
-        """{key: (key node, value node)} of a YAML mapping, reporting unknown keys."""
-        if not isinstance(node, yaml.MappingNode):
-            self.error(node, where, f"expected a mapping, got {_kind(node)}")
-            return {}
-        out = {}
-        for k, v in node.value:
-            key = k.value if isinstance(k, yaml.ScalarNode) else None
-            name = f"{where}.{key}" if where else str(key)
-            if key not in allowed:
-                hint = difflib.get_close_matches(str(key), allowed, n=1)
-                self.error(k, name, "unknown key" + (f"; did you mean {hint[0]!r}?" if hint else
-                                                      f"; known keys: {', '.join(allowed)}"))
-            elif key in out:
-                self.error(k, name, "given twice")
-            else:
-                out[key] = (k, v)
-        return out
-
-    def integer(self, node, where: str, *, minimum: int, allow_null: bool = False):
-        if allow_null and _is_null(node):
-            return None
-        value = _scalar(node)
-        if isinstance(value, bool) or not isinstance(value, int):
-            self.error(node, where, f"expected an integer{' or null' if allow_null else ''}, got "
-                       f"{_describe(node)}")
-            return None
-        if value < minimum:
-            self.error(node, where, f"must be {'positive' if minimum == 1 else f'>= {minimum}'}, "
-                       f"got {value}")
-            return None
-        return value
-
-    def number(self, node, where: str, *, minimum: float | None = None, positive: bool = False):
-        value = _scalar(node)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value \
-                or value in (float("inf"), float("-inf")):
-            self.error(node, where, f"expected a finite number, got {_describe(node)}")
-            return None
-        if positive and value <= 0:
-            self.error(node, where, f"must be positive, got {value}")
-            return None
-        if minimum is not None and value < minimum:
-            self.error(node, where, f"must be >= {minimum}, got {value}")
-            return None
-        return float(value)
-
-    def choice(self, node, where: str, choices: tuple[str, ...]):
-        value = _scalar(node)
-        if not isinstance(value, str) or value not in choices:
-            hint = difflib.get_close_matches(str(value), choices, n=1)
-            self.error(node, where, f"{_describe(node)} is not one of {', '.join(choices)}"
-                       + (f"; did you mean {hint[0]!r}?" if hint else ""))
-            return None
-        return value
-
-    def text(self, node, where: str):
-        value = _scalar(node)
-        if not isinstance(value, str) or not value.strip():
-            self.error(node, where, f"expected a non-empty string, got {_describe(node)}")
-            return None
-        return value
+def _assemble(values: dict[str, Any], **rest) -> Scenario:
+    """A :class:`Scenario` from {field path: value} (every field of :data:`FIELDS`)."""
+    v = values
+    return Scenario(
+        **{f.path: v[f.path] for f in FIELDS if "." not in f.path},
+        bootstrap=Bootstrap({s.name: v[f"bootstrap.{s.name}_iterations"] for s in SKILLS},
+                            v["bootstrap.epochs"]),
+        schedule=Schedule({s.name: v[f"schedule.babble.{s.name}"] for s in SKILLS},
+                          v["schedule.replay_epochs"], v["schedule.reach_attempts"]),
+        probe=ProbeSchedule(v["probe.every"], v["probe.targets"]), **rest)
 
 
-_PLAIN_TAGS = {f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "map", "seq")}
+def _tree(paths) -> dict:
+    """The nesting of dotted paths: {"schedule": {"babble": {"arm": "schedule.babble.arm"}}}."""
+    tree: dict = {}
+    for path in paths:
+        *parents, leaf = path.split(".")
+        node = tree
+        for p in parents:
+            node = node.setdefault(p, {})
+        node[leaf] = path
+    return tree
 
 
-def _foreign_tags(node):
-    if node.tag not in _PLAIN_TAGS:
-        yield node
-    children = node.value if isinstance(node, (yaml.SequenceNode, yaml.MappingNode)) else []
-    for child in children:
-        for sub in (child if isinstance(child, tuple) else (child,)):
-            yield from _foreign_tags(sub)
-
-
-def _scalar(node):
-    if not isinstance(node, yaml.ScalarNode):
-        return node  # a mapping or sequence: the type checks report it
-    return yaml.SafeLoader(" ").construct_object(node) if node is not None else None
-
-
-def _is_null(node) -> bool:
-    return isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:null"
-
-
-def _kind(node) -> str:
-    return {yaml.MappingNode: "a mapping", yaml.SequenceNode: "a list"}.get(type(node), "a value")
-
-
-def _describe(node) -> str:
-    if isinstance(node, yaml.ScalarNode):
-        return repr(_scalar(node)) if not _is_null(node) else "null"
-    return _kind(node)
-
-
-TOP = ("name", "seed", "steps", "checkpoint_every", "workspace", "method", "bootstrap", "schedule",
-       "experience_capacity", "probe", "events")
-BOOTSTRAP = ("gaze_iterations", "arm_iterations", "eye_hand_iterations", "epochs")
-SCHEDULE = ("babble", "replay_epochs", "reach_attempts")
-BABBLE = ("gaze", "arm", "eye_hand")
-PROBE = ("every", "targets")
+_TREE = _tree(f.path for f in FIELDS)
 
 
 def parse_scenario(text: str, *, source: str = "<scenario>") -> Scenario:
     """Validate scenario text; raise :class:`ScenarioError` listing every problem."""
-    ck = _Checker(source)
+    ck = Checker(source)
     root = _compose(text, source)
-    top = ck.mapping(root, "", TOP)
-    for key in ("name", "seed", "steps"):
-        if key not in top and isinstance(root, yaml.MappingNode):
-            ck.error(root, key, "required" + (" (null runs until stopped)" if key == "steps" else ""))
-    values = _top_values(ck, top)
-    if "bootstrap" in top:
-        for key, (_, v) in ck.mapping(top["bootstrap"][1], "bootstrap", BOOTSTRAP).items():
-            values[key] = ck.integer(v, f"bootstrap.{key}", minimum=1)
-    if "schedule" in top:
-        values.update(_schedule_values(ck, top["schedule"][1]))
-    if "probe" in top:
-        for key, (_, v) in ck.mapping(top["probe"][1], "probe", PROBE).items():
-            values[f"probe_{key}"] = ck.integer(v, f"probe.{key}", minimum=0 if key == "every" else 1)
-    events = _events(ck, top["events"][1], values.get("steps")) if "events" in top else []
+    found: dict[str, Any] = {}  # field path -> its value; a path whose value is wrong is absent
+    given: set[str] = set()  # the paths the file gives, right or wrong
+    top = _read(ck, root, {**_TREE, "events": None}, "", found, given)
+    for f in FIELDS:
+        if f.default is REQUIRED and f.path not in given and isinstance(root, yaml.MappingNode):
+            ck.error(root, f.path, "required" + (" (null runs until stopped)" if f.nullable else ""))
+    events = _events(ck, top["events"][1], found.get("steps")) if "events" in top else []
     if ck.problems:
         raise ScenarioError(ck.problems)
-    values = {k: v for k, v in values.items() if v is not None or k == "steps"}
-    return Scenario(**values, events=tuple(sorted(events, key=lambda e: e.at)), text=text,
-                    source=source)
+    values = {f.path: found.get(f.path, f.default) for f in FIELDS}
+    return _assemble(values, events=tuple(sorted(events, key=lambda e: e.at)), text=text,
+                     source=source)
+
+
+def _read(ck: Checker, node, tree: dict, where: str, found: dict, given: set) -> dict:
+    """Check the mapping ``node`` against ``tree`` (a level of :data:`_TREE`), putting each
+    field's value in ``found`` and its path in ``given``; returns the level's {key: (key node,
+    value node)}."""
+    level = ck.mapping(node, where, tuple(tree))
+    for key, (_, value) in level.items():
+        sub = tree[key]
+        if isinstance(sub, dict):
+            _read(ck, value, sub, f"{where}.{key}" if where else key, found, given)
+        elif sub is not None:
+            given.add(sub)
+            got = FIELD[sub].read(ck, value)
+            if got is not None or (FIELD[sub].nullable and is_null(value)):
+                found[sub] = got
+    return level
+
+
+def field_rows() -> list[tuple[str, str, str]]:
+    """(path, default, what it sets) for each field: the table of the docs."""
+    def shown(f: Field) -> str:
+        return "required" if f.default is REQUIRED else str(f.default)
+    return [(f.path, shown(f), f.doc) for f in FIELDS]
 
 
 def _compose(text: str, source: str):
@@ -260,53 +264,25 @@ def _compose(text: str, source: str):
         raise ScenarioError([f"{source}:{line}: (yaml): {getattr(exc, 'problem', None) or exc}"]) from None
     if root is None:
         raise ScenarioError([f"{source}:1: (file): empty scenario; it needs name, seed and steps"])
-    tags = list(_foreign_tags(root))
+    tags = list(foreign_tags(root))
     if tags:  # e.g. !!python/object: safe loading would refuse it; say so plainly
         raise ScenarioError([f"{source}:{n.start_mark.line + 1}: (yaml): tag {n.tag!r} is not "
                              "allowed; scenario files are plain YAML" for n in tags])
     return root
 
 
-def _top_values(ck: _Checker, top: dict) -> dict[str, Any]:
-    checks = {
-        "name": lambda n: ck.text(n, "name"),
-        "seed": lambda n: ck.integer(n, "seed", minimum=0),
-        "steps": lambda n: ck.integer(n, "steps", minimum=1, allow_null=True),
-        "checkpoint_every": lambda n: ck.integer(n, "checkpoint_every", minimum=1),
-        "experience_capacity": lambda n: ck.integer(n, "experience_capacity", minimum=1),
-        "workspace": lambda n: ck.choice(n, "workspace", WORKSPACES),
-        "method": lambda n: ck.choice(n, "method", METHODS),
-    }
-    return {key: check(top[key][1]) for key, check in checks.items() if key in top}
-
-
-def _schedule_values(ck: _Checker, node) -> dict[str, Any]:
-    sched = ck.mapping(node, "schedule", SCHEDULE)
-    values: dict[str, Any] = {}
-    if "babble" in sched:
-        for key, (_, v) in ck.mapping(sched["babble"][1], "schedule.babble", BABBLE).items():
-            values[f"babble_{key}"] = ck.integer(v, f"schedule.babble.{key}", minimum=0)
-    if "replay_epochs" in sched:
-        values["replay_epochs"] = ck.integer(sched["replay_epochs"][1], "schedule.replay_epochs",
-                                             minimum=0)
-    if "reach_attempts" in sched:
-        values["reach_attempts"] = ck.integer(sched["reach_attempts"][1],
-                                              "schedule.reach_attempts", minimum=1)
-    return values
-
-
-def _events(ck: _Checker, node, steps: int | None) -> list[Event]:
-    if _is_null(node):
+def _events(ck: Checker, node, steps: int | None) -> list[Event]:
+    if is_null(node):
         return []
     if not isinstance(node, yaml.SequenceNode):
-        ck.error(node, "events", f"expected a list of events, got {_describe(node)}")
+        ck.error(node, "events", f"expected a list of events, got {describe(node)}")
         return []
     events = [_event(ck, item, f"events[{i}]", steps) for i, item in enumerate(node.value)]
     return [e for e in events if e is not None]
 
 
-def _event(ck: _Checker, node, where: str, steps: int | None) -> Event | None:
-    fields = ck.mapping(node, where, ("at",) + EVENT_KINDS)
+def _event(ck: Checker, node, where: str, steps: int | None) -> Event | None:
+    fields = ck.mapping(node, where, ("at", *EVENT_KINDS))
     if not fields:
         return None
     kinds = [k for k in fields if k != "at"]
@@ -321,75 +297,8 @@ def _event(ck: _Checker, node, where: str, steps: int | None) -> Event | None:
         ck.error(fields["at"][1], f"{where}.at", f"step {at} is after the last step ({steps - 1})")
         at = None
     kind = kinds[0]
-    args = _EVENT_ARGS[kind](ck, fields[kind][1], f"{where}.{kind}")
+    args = EVENT_KINDS[kind].parse(ck, fields[kind][1], f"{where}.{kind}")
     return None if at is None or args is None else Event(at, kind, args)
-
-
-def _fields(ck: _Checker, body, where: str, keys: tuple[str, ...]) -> dict[str, Any]:
-    """{key: value node} of an event's mapping, each missing key reported as required."""
-    found = ck.mapping(body, where, keys)
-    for key in keys:
-        if key not in found and isinstance(body, yaml.MappingNode):
-            ck.error(body, f"{where}.{key}", "required")
-    return {k: v for k, (_, v) in found.items()}
-
-
-def _lock_joint(ck: _Checker, body, w: str) -> dict | None:
-    f = _fields(ck, body, w, ("joint", "angle_deg"))
-    joint = ck.choice(f["joint"], f"{w}.joint", MOVABLE_JOINTS) if "joint" in f else None
-    angle = ck.number(f["angle_deg"], f"{w}.angle_deg") if "angle_deg" in f else None
-    if joint and angle is not None:
-        spec = JOINTS[joint]
-        if not spec.lower_deg <= angle <= spec.upper_deg:
-            ck.error(f["angle_deg"], f"{w}.angle_deg", f"{angle} degrees is outside "
-                     f"{joint}'s range [{spec.lower_deg}, {spec.upper_deg}]")
-            return None
-    return None if joint is None or angle is None else {"joint": joint, "angle_deg": angle}
-
-
-def _unlock_joint(ck: _Checker, body, w: str) -> dict | None:
-    f = _fields(ck, body, w, ("joint",))
-    joint = ck.choice(f["joint"], f"{w}.joint", MOVABLE_JOINTS) if "joint" in f else None
-    return None if joint is None else {"joint": joint}
-
-
-def _target_region(ck: _Checker, body, w: str) -> dict | None:
-    f = _fields(ck, body, w, ("center_cm", "radius_cm"))
-    center = None
-    if "center_cm" in f:
-        c = f["center_cm"]
-        if not isinstance(c, yaml.SequenceNode) or len(c.value) != 3:
-            ck.error(c, f"{w}.center_cm", f"expected [x, y, z] in cm, got {_describe(c)}")
-        else:
-            center = [ck.number(v, f"{w}.center_cm[{i}]") for i, v in enumerate(c.value)]
-            center = None if None in center else center
-    radius = ck.number(f["radius_cm"], f"{w}.radius_cm", positive=True) if "radius_cm" in f else None
-    return None if center is None or radius is None else {"center_cm": center, "radius_cm": radius}
-
-
-def _sensor_noise(ck: _Checker, body, w: str) -> dict | None:
-    f = _fields(ck, body, w, ("pixels",))
-    px = ck.number(f["pixels"], f"{w}.pixels", minimum=0.0) if "pixels" in f else None
-    return None if px is None else {"pixels": px}
-
-
-# each event kind's arguments: (checker, YAML node, where) -> args, or None after reporting
-_EVENT_ARGS = {"lock_joint": _lock_joint, "unlock_joint": _unlock_joint,
-               "target_region": _target_region, "sensor_noise": _sensor_noise}
-
-
-def _number(v: float) -> str:
-    return f"{float(v):g}"
-
-
-# each event kind's short label, from its arguments
-_EVENT_LABELS = {
-    "lock_joint": lambda a: f"lock {a['joint']} at {_number(a['angle_deg'])}°",
-    "unlock_joint": lambda a: f"unlock {a['joint']}",
-    "target_region": lambda a: f"targets within {_number(a['radius_cm'])} cm of "
-                               f"({', '.join(_number(c) for c in a['center_cm'])})",
-    "sensor_noise": lambda a: f"eye noise {_number(a['pixels'])} px",
-}
 
 
 def read_text(path: Path, kind: str, error=None) -> str:

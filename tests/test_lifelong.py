@@ -8,8 +8,8 @@ from scipy.spatial import cKDTree
 from conftest import cli, stats_json
 from nico_life.agent.probe_report import probe_adaptation, probe_curve
 from nico_life.body.kinematics import RIGHT_ARM, forward_cm
-from nico_life.skills.reachability import ceiling, nearest_reach_cm
-from nico_life.skills.workspace import joint_bounds, sample_arm_configs
+from nico_life.skills.tools.reachability import ceiling, nearest_reach_cm
+from nico_life.skills.tools.workspace import joint_bounds, sample_arm_configs
 
 # a small bootstrap, then practice: the eye-hand skill puts the ball down on the table and looks
 LEARNS = """\

@@ -46,9 +46,9 @@ def test_parsed_values_and_defaults():
     assert (sc.steps, sc.checkpoint_every, sc.workspace, sc.method) == (100, 25, "table", "local")
     assert sc.events[0].args == {"joint": "r_shoulder_z", "angle_deg": 0.0}
     assert parse_scenario("name: forever\nseed: 0\nsteps: null\n").steps is None
-    assert (sc.probe_every, sc.probe_targets) == (100, 100), "the probe is on by default"
+    assert (sc.probe.every, sc.probe.targets) == (100, 100), "the probe is on by default"
     off = parse_scenario("name: a\nseed: 0\nsteps: 5\nprobe: {every: 0}\n")
-    assert off.probe_every == 0
+    assert off.probe.every == 0
 
 
 BAD = [
@@ -148,3 +148,17 @@ def test_validate_imports_no_simulator_and_no_compiler(tmp_path):
              "print('heavy:', heavy, 'code:', code)")
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120)
     assert "heavy: [] code: 0" in out.stdout, (out.stdout, out.stderr)
+
+
+def test_the_readme_lists_every_field_as_the_table_says():
+    from conftest import ROOT
+
+    from nico_life.scenario import field_rows
+
+    readme = (ROOT / "README.md").read_text()
+    rows = [f"| `{path}` | {default} | {doc} |" for path, default, doc in field_rows()]
+    table = "\n".join(["| field | default | what it sets |", "|---|---|---|", *rows])
+    assert table in readme, "README's scenario table: paste `nico-life scenario fields --markdown`"
+    from nico_life.events import EVENT_KINDS
+
+    assert all(f"`{kind}`" in readme for kind in EVENT_KINDS)

@@ -13,8 +13,9 @@ from nico_life.skills.arm import ArmSkill
 from nico_life.skills.base import World
 from nico_life.skills.eye_hand import EyeHandSkill
 from nico_life.skills.gaze import GazeSkill
-from nico_life.skills.perception import Eye
-from nico_life.skills.workspace import TABLE_BALL_Z_CM, centring_head_angles, sample_arm_configs
+from nico_life.skills.tools.perception import Eye
+from nico_life.skills.tools.readouts import readout_named
+from nico_life.skills.tools.workspace import TABLE_BALL_Z_CM, centring_head_angles, sample_arm_configs
 
 ITER = QUICK_PROTOCOL.gaze_iterations
 EPOCHS = QUICK_PROTOCOL.epochs
@@ -63,9 +64,9 @@ def test_arm_learns(trained):
 @pytest.mark.parametrize("method", ["paper", "local"])
 def test_eye_hand_learns(trained, method):
     world, gaze, _, arm, _ = trained
-    gaze.method = arm.method = method
+    gaze.readout = arm.readout = readout_named(method)
     try:
-        skill = EyeHandSkill(arm, gaze, rng=world.rng, epochs=EPOCHS, method=method)
+        skill = EyeHandSkill(arm, gaze, rng=world.rng, epochs=EPOCHS, readout=readout_named(method))
         got = skill.collect(world, ITER)
         f = skill.fields(got.rows)
         assert len(got.rows) + got.cancelled == ITER and len(got.rows) > 0.7 * ITER
@@ -74,7 +75,7 @@ def test_eye_hand_learns(trained, method):
         ang, ok = centring_head_angles(f["hand_cm"][:20])
         assert ok.all() and np.abs(ang - f["head_deg"][:20]).max() < 3.0
         skill.learn(got.rows)
-        raw = EyeHandSkill(arm, gaze, rng=world.rng, epochs=1, method=method)
+        raw = EyeHandSkill(arm, gaze, rng=world.rng, epochs=1, readout=readout_named(method))
         raw.head.fit(f["head_deg"][:2])
         raw.assoc.learn(f["head_deg"][:2], f["hand_cm"][:2])
         _, targets, _ = sample_arm_configs(np.random.default_rng(3), TRIALS, "table")
@@ -84,14 +85,14 @@ def test_eye_hand_learns(trained, method):
         assert after["success_rate"] > before["success_rate"] + 0.2
         assert after["seen_rate"] >= 0.95  # the quickly trained gaze may lose a ball now and then
     finally:
-        gaze.method = arm.method = "paper"
+        gaze.readout = arm.readout = readout_named("paper")
 
 
 def test_practice_looks_at_the_whole_ball_where_the_hand_put_it(trained):
     world, gaze, _, arm, _ = trained
-    gaze.method = arm.method = "local"
+    gaze.readout = arm.readout = readout_named("local")
     try:
-        skill = EyeHandSkill(arm, gaze, rng=world.rng, epochs=EPOCHS, method="local")
+        skill = EyeHandSkill(arm, gaze, rng=world.rng, epochs=EPOCHS, readout=readout_named("local"))
         off = {}
         for how in ("collect", "practise"):  # the ball held in the hand, then put down
             rows = getattr(skill, how)(world, 25).rows
@@ -120,7 +121,7 @@ def test_practice_looks_at_the_whole_ball_where_the_hand_put_it(trained):
         # a few dozen is one the gaze accepted at 3 x its tolerance after six saccades (0.8)
         assert np.median(off) < 0.15 and np.sort(off)[-2] < 0.5, off
     finally:
-        gaze.method = arm.method = "paper"
+        gaze.readout = arm.readout = readout_named("paper")
 
 
 def test_targets_are_reachable_and_centrable():
@@ -147,7 +148,7 @@ def test_runs_are_reproducible_for_a_seed():
 @pytest.mark.parametrize("workspace", ["table", "free"])
 def test_a_pose_pool_hands_out_usable_poses_and_resumes_where_it_was(workspace):
     from nico_life.body.kinematics import RIGHT_ARM, forward_cm
-    from nico_life.skills.workspace import PosePool, _in_workspace
+    from nico_life.skills.tools.workspace import PosePool, _in_workspace
 
     pool = PosePool(np.random.default_rng(3), workspace)
     q, hand, head = pool.draw(150)  # more than a table batch holds: two batches

@@ -13,8 +13,8 @@ from nico_life.body.entity import EYE_FOVY_DEG
 from nico_life.body.kinematics import EYE_BASELINE_M
 from nico_life.evaluation import QUICK_PROTOCOL, evaluate
 from nico_life.skills.arm import REST_POSE
-from nico_life.skills.perception import Eye, disparity_px
-from nico_life.skills.workspace import sample_arm_configs
+from nico_life.skills.tools.perception import Eye, disparity_px
+from nico_life.skills.tools.workspace import sample_arm_configs
 from nico_life.vision import ball_outline_centre, find_ball, pinhole_project
 
 # f = 30 px / tan(23.5 deg) at 80 x 60

@@ -17,8 +17,8 @@ import cv2
 import numpy as np
 
 from nico_life.agent.replica import replica
-from nico_life.skills.eye_hand import SUCCESS_CM
-from nico_life.skills.workspace import sample_arm_configs
+from nico_life.skills.tools.trial import reach_trial, succeeded
+from nico_life.skills.tools.workspace import sample_arm_configs
 from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH, find_ball
 
 __all__ = ["FilmResult", "VIDEO_SUFFIXES", "film", "scene_still"]
@@ -157,7 +157,7 @@ def film(memory, out, *, reaches: int = 5, workspace: str | None = None, seed: i
         finally:
             writer.close()
     return FilmResult(writer.frames, time.perf_counter() - t0, out.stat().st_size,
-                      sum(e <= SUCCESS_CM for e in errors), tuple(errors))
+                      int(np.sum(succeeded(errors))), tuple(errors))
 
 
 def _reach_clip(agent, cam: _Camera, target, label: str, frames: int, fps: float):
@@ -175,8 +175,8 @@ def _reach_clip(agent, cam: _Camera, target, label: str, frames: int, fps: float
 
     cam.caption = f"{label}: look, then reach"
     with body.observed(capture):
-        r = agent.skills.eye_hand.reach(agent.world)
-    hit = r.error_cm <= SUCCESS_CM
+        trial = reach_trial(agent.world, agent.skills.eye_hand, target)
+    r, hit = trial.reach, trial.success
     cam.caption = (f"{label}: {'hit' if hit else 'miss'}, the hand {r.error_cm:.1f} cm from the "
                    "ball" + ("" if r.seen else " (ball not seen)"))
     cam.colour = HIT if hit else MISS

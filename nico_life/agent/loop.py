@@ -30,13 +30,15 @@ import numpy as np
 
 from nico_life.agent.probe import Probe, ProbeResult
 from nico_life.body import NicoBody
+from nico_life.events import event_kind
 from nico_life.scenario import Event, Scenario
 from nico_life.skills.base import Skill, World
 from nico_life.skills.curriculum import curriculum
-from nico_life.skills.eye_hand import SUCCESS_CM
-from nico_life.skills.perception import Eye
+from nico_life.skills.tools.perception import Eye
+from nico_life.skills.tools.readouts import readout_named
 from nico_life.skills.repertoire import Repertoire
-from nico_life.skills.workspace import PosePool
+from nico_life.skills.tools.trial import reach_trial, success_rate
+from nico_life.skills.tools.workspace import PosePool
 from nico_life.store import CheckpointError, CheckpointInfo, MemoryStore, digest_of
 
 __all__ = ["Agent", "MemoryUnwritable", "StepSummary", "MAX_FAILED_CHECKPOINTS"]
@@ -78,10 +80,10 @@ class Agent:
         self.world = World(self.body, self.eye, self.rng, sc.workspace)
         # reach targets: anywhere the whole arm reaches (a locked joint does not move them)
         self.target_poses = PosePool(self.rng, sc.workspace)
-        self.skills = Repertoire(rng=self.rng, epochs=sc.epochs, method=sc.method,
+        self.skills = Repertoire(rng=self.rng, epochs=sc.bootstrap.epochs, readout=readout_named(sc.method),
                                  experience_capacity=sc.experience_capacity)
-        self.probe = Probe(seed=sc.seed, workspace=sc.workspace, targets=sc.probe_targets) \
-            if sc.probe_every else None
+        self.probe = Probe(seed=sc.seed, workspace=sc.workspace, targets=sc.probe.targets) \
+            if sc.probe.every else None
         self.target_region: dict | None = None
         self.step = 0  # the next step to run
         self.bootstrapped = False
@@ -183,7 +185,7 @@ class Agent:
         label = None if progress is None else \
             (lambda name, n: progress(f"bootstrap: {name.replace('_', '-')} babbling", n))
         cancelled = sum(got.cancelled for _, got in curriculum(
-            self.skills, self.world, self.scenario.bootstrap_iterations, progress=label))
+            self.skills, self.world, self.scenario.bootstrap.iterations, progress=label))
         self.bootstrapped = True
         log.info("bootstrap done in %.1f s (%d eye-hand iterations cancelled); maps: %s",
                  time.perf_counter() - t, cancelled, self.skills.describe())
@@ -192,16 +194,8 @@ class Agent:
 
     # --------------------------------------------------------------------------------- a step
     def apply_event(self, event: Event) -> None:
-        a = event.args
-        if event.kind == "lock_joint":
-            self.body.lock_joint(a["joint"], a["angle_deg"])
-        elif event.kind == "unlock_joint":
-            self.body.unlock_joint(a["joint"])
-        elif event.kind == "target_region":
-            self.target_region = {"center_cm": list(a["center_cm"]), "radius_cm": a["radius_cm"]}
-        elif event.kind == "sensor_noise":
-            self.eye.noise_px = a["pixels"]
-        self.store.record_event(self.step, event.kind, a)
+        event_kind(event.kind).apply(event.args, self)
+        self.store.record_event(self.step, event.kind, event.args)
         log.info("step %d: %s", self.step, event.describe())
 
     def _targets(self, n: int) -> np.ndarray:
@@ -223,9 +217,8 @@ class Agent:
         """Reach for fresh targets; return the errors (cm) and the new rows by skill name."""
         arm, eye_hand = self.skills.arm, self.skills.eye_hand
         errors, rows = [], {"arm": [], "eye_hand": []}
-        for target in self._targets(self.scenario.reach_attempts):
-            self.body.place_ball(target)
-            r = eye_hand.reach(self.world)
+        for target in self._targets(self.scenario.schedule.reach_attempts):
+            r = reach_trial(self.world, eye_hand, target).reach
             errors.append(r.error_cm)
             self.store.record_metric(self.step, "reach_error_cm", r.error_cm)
             if not r.seen:
@@ -240,7 +233,7 @@ class Agent:
         """Online update on the new rows (remembered), then replay from the skill's memory."""
         if len(new):
             skill.learn(new, epochs=1)
-        epochs = self.scenario.replay_epochs
+        epochs = self.scenario.schedule.replay_epochs
         if epochs and len(skill.memory):
             k = min(len(skill.memory), REPLAY_FACTOR * max(len(new), 16))
             skill.replay(skill.memory.sample(k), epochs=epochs)
@@ -254,14 +247,14 @@ class Agent:
         events = tuple(sc.events_at(self.step))
         for event in events:
             self.apply_event(event)
-        babbled = {s.name: s.practise(self.world, sc.babble[s.name]).rows for s in self.skills}
+        babbled = {s.name: s.practise(self.world, sc.schedule.babble[s.name]).rows for s in self.skills}
         errors, reached = self._reach_attempts()
         for skill in self.skills:
             self._learn(skill, np.vstack([babbled[skill.name], *reached.get(skill.name, [])]))
         step = self.step
         self.step += 1
         self.run_probe()
-        summary = StepSummary(step, float(np.mean(errors <= SUCCESS_CM)), float(np.median(errors)),
+        summary = StepSummary(step, success_rate(errors), float(np.median(errors)),
                               events, time.perf_counter() - t0)
         if self.step % sc.checkpoint_every == 0:
             self.checkpoint()
@@ -269,7 +262,7 @@ class Agent:
 
     def run_probe(self) -> ProbeResult | None:
         """The probe, when one is due after :attr:`step` steps: its figures become metrics."""
-        every = self.scenario.probe_every
+        every = self.scenario.probe.every
         if self.probe is None or self.step % every:
             return None
         result = self.probe.run(self.skills, self.body, step=self.step, noise_px=self.eye.noise_px)

@@ -11,7 +11,7 @@ what a run without them learns.
 Each probe also splits the error: ``estimate_cm`` (how far the eye-hand estimate is from the
 ball) and ``arm_cm`` (how far the hand ends from where it was sent), and the ``ceiling``: the
 share of the targets the current body could reach within 3 cm at all
-(:func:`~nico_life.skills.reachability.ceiling`).
+(:func:`~nico_life.skills.tools.reachability.ceiling`).
 """
 
 from __future__ import annotations
@@ -21,10 +21,10 @@ from dataclasses import asdict, dataclass, fields
 import numpy as np
 
 from nico_life.skills.base import World
-from nico_life.skills.eye_hand import SUCCESS_CM
-from nico_life.skills.perception import Eye
-from nico_life.skills.reachability import ceiling
-from nico_life.skills.workspace import sample_arm_configs
+from nico_life.skills.tools.perception import Eye
+from nico_life.skills.tools.reachability import ceiling
+from nico_life.skills.tools.trial import SUCCESS_CM, reach_trial, success_rate
+from nico_life.skills.tools.workspace import sample_arm_configs
 
 __all__ = ["PROBE_FIELDS", "Probe", "ProbeResult"]
 
@@ -103,12 +103,8 @@ class Probe:
         out = np.full((len(self.targets_cm), 3), np.nan)
         try:
             for i, target in enumerate(self.targets_cm):
-                body.place_ball(target)
-                r = skills.eye_hand.reach(world)
-                out[i, 0] = r.error_cm
-                if r.seen:
-                    out[i, 1] = np.linalg.norm(r.estimate_cm - target)
-                    out[i, 2] = np.linalg.norm(r.hand_cm - r.estimate_cm)
+                t = reach_trial(world, skills.eye_hand, target)
+                out[i] = t.error_cm, t.estimate_error_cm, t.arm_error_cm
         finally:
             body.set_state(state)
         return dict(zip(("error_cm", "estimate_cm", "arm_cm"), out.T))
@@ -124,5 +120,5 @@ class Probe:
         err, est, arm = reaches["error_cm"], reaches["estimate_cm"], reaches["arm_cm"]
         seen = ~np.isnan(est)
         med = lambda v: float(np.median(v)) if len(v) else float("nan")
-        return ProbeResult(int(step), float(np.mean(err <= SUCCESS_CM)), med(err), med(est[seen]),
+        return ProbeResult(int(step), success_rate(err), med(err), med(est[seen]),
                            med(arm[seen]), float(seen.mean()), self.ceiling(locked))

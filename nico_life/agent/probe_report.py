@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from nico_life.agent.probe import PROBE_FIELDS
+from nico_life.events import event_kind
 from nico_life.scenario import Event
 
 __all__ = ["CEILING_SHARE", "PLATEAU_PROBES", "probe_adaptation", "probe_curve"]
@@ -74,8 +75,8 @@ def probe_adaptation(events: list[tuple[int, str, dict]], probes: list[dict]) ->
         plateau = _plateau(segment)
         ceiling = segment[-1].get("ceiling") if segment else None
         # an unlock recovers when the full body is back at what it did before the lock
-        lock = _lock_before(ordered[:i], args["joint"]) if kind == "unlock_joint" else None
-        level = _probe_before(probes, lock) if lock is not None else before
+        undone = _undone_before(ordered[:i], kind, args)
+        level = _probe_before(probes, undone) if undone is not None else before
         event = Event(at, kind, args)
         entry = {"event": event.describe(), "label": event.label(),
                  "step": int(at), "before": _point(before),
@@ -87,9 +88,9 @@ def probe_adaptation(events: list[tuple[int, str, dict]], probes: list[dict]) ->
                  _first_step(segment, at, CEILING_SHARE * ceiling),
                  "plateau_vs_ceiling": None if plateau is None or not ceiling else
                  plateau["success_rate"] / ceiling}
-        if kind == "unlock_joint":
-            entry["backward_transfer"] = None if level is None or plateau is None or lock is None \
-                else plateau["success_rate"] - level["success_rate"]
+        if event_kind(kind).undoes:
+            entry["backward_transfer"] = None if level is None or plateau is None or \
+                undone is None else plateau["success_rate"] - level["success_rate"]
         out.append(entry)
     return out
 
@@ -99,7 +100,11 @@ def _probe_before(probes: list[dict], step: int) -> dict | None:
     return next((p for p in reversed(probes) if p["step"] <= step), None)
 
 
-def _lock_before(earlier, joint: str) -> int | None:
-    """The step of the last lock of ``joint`` among earlier events."""
-    return next((at for at, kind, a in reversed(earlier)
-                 if kind == "lock_joint" and a["joint"] == joint), None)
+def _undone_before(earlier, kind: str, args: dict) -> int | None:
+    """The step of the last earlier event that this one undoes (an unlock: the lock of its
+    joint), or None."""
+    spec = event_kind(kind)
+    if spec.undoes is None:
+        return None
+    return next((at for at, k, a in reversed(earlier)
+                 if k == spec.undoes and event_kind(k).about(a) == spec.about(args)), None)

@@ -8,7 +8,7 @@ import numpy as np
 
 from nico_life.agent.probe_report import probe_adaptation, probe_curve
 from nico_life.scenario import Event
-from nico_life.skills.eye_hand import SUCCESS_CM
+from nico_life.skills.tools.trial import succeeded, success_rate
 from nico_life.store import MemoryStore, stats
 
 __all__ = ["adaptation", "memory_report", "rolling", "success_percent", "write_plots", "write_report"]
@@ -21,7 +21,7 @@ def _window_stats(steps: np.ndarray, errors: np.ndarray, lo: int, hi: int) -> di
     if not sel.any():
         return {"success_rate": None, "median_cm": None, "attempts": 0, "steps": [int(lo), int(hi)]}
     e = errors[sel]
-    return {"success_rate": float(np.mean(e <= SUCCESS_CM)), "median_cm": float(np.median(e)),
+    return {"success_rate": success_rate(e), "median_cm": float(np.median(e)),
             "attempts": int(sel.sum()), "steps": [int(lo), int(hi)]}
 
 
@@ -45,7 +45,7 @@ def adaptation(events: list[tuple[int, str, dict]], attempts: list[tuple[int, fl
     per_step_success = {}
     for s, e in zip(steps.tolist(), errors.tolist()):
         ok, n = per_step_success.get(s, (0, 0))
-        per_step_success[s] = (ok + (e <= SUCCESS_CM), n + 1)
+        per_step_success[s] = (ok + bool(succeeded(e)), n + 1)
     out = []
     ordered = sorted(events, key=lambda e: e[0])
     for i, (at, kind, args) in enumerate(ordered):
@@ -89,8 +89,8 @@ def memory_report(path) -> dict:
 
 
 def success_percent(errors_cm: np.ndarray) -> float:
-    """The share of reaches within :data:`SUCCESS_CM`, in percent."""
-    return 100 * float(np.mean(errors_cm <= SUCCESS_CM))
+    """The share of successful reaches (:func:`~nico_life.skills.tools.trial.succeeded`), in percent."""
+    return 100 * success_rate(errors_cm)
 
 
 def rolling(steps: np.ndarray, values: np.ndarray, fn, w: int):

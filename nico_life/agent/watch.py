@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from nico_life.scenario import Event, ScenarioError, parse_scenario
-from nico_life.skills.eye_hand import SUCCESS_CM
+from nico_life.skills.tools.trial import success_rate
 from nico_life.store import StoreError
 from nico_life.store.history import History
 from nico_life.store.connection import check_file, connect_reader, writer_pid
@@ -115,7 +115,7 @@ def _windows(conn, step: int, window: int, count: int) -> list[tuple[int, float,
     for lo in range(first, step, window):
         e = rows[(rows[:, 0] >= lo) & (rows[:, 0] < lo + window), 1]
         if len(e):
-            out.append((lo, float(np.mean(e <= SUCCESS_CM)), float(np.median(e))))
+            out.append((lo, success_rate(e), float(np.median(e))))
     return out
 
 

@@ -25,7 +25,7 @@ FLOOR_Z = SEAT_TOP_Z - SEAT_HEIGHT
 # The table of the table workspace. Its height maximises the area where the right hand can put
 # the ball and the eye can still centre it (head_y looks down 25 degrees at most): with the
 # ball's centre 0.80 m above the torso origin that area is about 2300 cm^2 (measured with
-# nico_life.skills.workspace over 200,000 random arm poses; 460 cm^2 at 0.68 m, 2200 at 0.89 m).
+# nico_life.skills.tools.workspace over 200,000 random arm poses; 460 cm^2 at 0.68 m, 2200 at 0.89 m).
 TABLE_TOP_Z = 0.80 - BALL_RADIUS_M
 TABLE_CENTER = (0.34, -0.125)
 TABLE_HALF = (0.18, 0.38, 0.01)

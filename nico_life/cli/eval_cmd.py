@@ -13,6 +13,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from nico_life.cli.errors import fail
 from nico_life.cli.sweep_cmd import RAY_OPTION, open_pool_or_fail
+from nico_life.skills.tools.readouts import PaperReadout
 
 err = Console(stderr=True)
 
@@ -63,8 +64,8 @@ def _evaluate_on_pool(jobs: int, ray: str | None, quiet: bool, **kw) -> dict:
 def eval_command(
     stage: str = typer.Option("all", help="all | gaze | arm | eye-hand | env-change"),
     workspace: str = typer.Option("table", help="Where targets lie: table | free."),
-    method: str = typer.Option("paper", help="Readout: paper (the reference) | local | stereo "
-                               "(local, and depth from two eyes)."),
+    method: str = typer.Option(PaperReadout.name, help="Readout: paper (the reference) | local | "
+                               "stereo (local, and depth from two eyes)."),
     trials: Optional[int] = typer.Option(None, min=1, help="Test trials per stage (paper: 1000; "
                                          "env-change gets half)."),
     repeats: Optional[int] = typer.Option(None, min=1, help="Repeats, each from scratch (paper: 5)."),
@@ -82,7 +83,7 @@ def eval_command(
 
     from nico_life.evaluation import (PAPER_PROTOCOL, QUICK_PROTOCOL, STAGES, evaluate,
                                       format_table)
-    from nico_life.skills.options import METHODS, WORKSPACES
+    from nico_life.skills.tools.options import METHODS, WORKSPACES
 
     for name, value, allowed in (("--stage", stage, STAGES), ("--workspace", workspace, WORKSPACES),
                                  ("--method", method, METHODS)):

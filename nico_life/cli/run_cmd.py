@@ -169,6 +169,28 @@ def validate_command(file: Path = typer.Argument(..., help="The scenario file (Y
                f"{'unbounded' if sc.steps is None else sc.steps} steps, {len(sc.events)} event(s)")
 
 
+@scenario_app.command("fields")
+def fields_command(
+    as_markdown: bool = typer.Option(False, "--markdown", help="A Markdown table."),
+) -> None:
+    """Every field of a scenario file: its path, default and what it sets (events: see the
+    README)."""
+    from nico_life.events import EVENT_KINDS
+    from nico_life.scenario import field_rows
+
+    rows = field_rows()
+    if as_markdown:
+        typer.echo("| field | default | what it sets |\n|---|---|---|")
+        for path, default, doc in rows:
+            typer.echo(f"| `{path}` | {default} | {doc} |")
+    else:
+        width = max(len(r[0]) for r in rows)
+        for path, default, doc in rows:
+            typer.echo(f"{path:<{width}}  {default:<8}  {doc}")
+    typer.echo(f"\nevents: a list of {{at: STEP, KIND: {{...}}}}, KIND one of "
+               f"{', '.join(EVENT_KINDS)}")
+
+
 def report_command(
     path: Path = typer.Argument(..., help="The memory file of a run, or a sweep's folder."),
     out: Path = typer.Option(..., "--out", help="Folder for the PNG plots."),

@@ -48,7 +48,7 @@ def video_command(
 ) -> None:
     """Film the memory's NICO reaching for balls: a third-person view, the eye's view inset."""
     from nico_life.agent.film import VIDEO_SUFFIXES, film
-    from nico_life.skills.options import WORKSPACES
+    from nico_life.skills.tools.options import WORKSPACES
     from nico_life.store import StoreError
 
     if out.suffix.lower() not in VIDEO_SUFFIXES:

@@ -1,4 +1,4 @@
-"""Compiled local fits (numba) for the interpolating readouts of :mod:`nico_life.skills.readout`.
+"""Compiled local fits (numba) for the interpolating readouts of :mod:`nico_life.skills.tools.local_fits`.
 
 A readout answers one query at a time from a dozen neighbours: a weighted linear fit (the gaze
 and eye-hand blend) or a few Gauss-Newton steps on a local forward model (the arm's inverse). In

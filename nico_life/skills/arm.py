@@ -3,7 +3,7 @@
 Babbling (paper IV-C2): random joint values within the practical limits; each motion from one pose
 to the next passes through intermediate poses, each settled and recorded as (hand position, joint
 angles), which is how 1000 motions give about 14,910 samples. Every move is also proprioceptive
-evidence of which joints obey (:class:`~nico_life.skills.health.JointHealth`).
+evidence of which joints obey (:class:`~nico_life.skills.tools.health.JointHealth`).
 
 Experience rows (:data:`ArmSkill.layout`):
 
@@ -23,11 +23,11 @@ import numpy as np
 from nico_life.body import RIGHT_ARM
 from nico_life.gwr import GWRParams
 from nico_life.skills.base import Collected, MapPairSkill, Tick, World
+from nico_life.skills.catalog import ARM
 from nico_life.skills.gaze import spread
-from nico_life.skills.health import JointHealth
-from nico_life.skills.options import interpolates
-from nico_life.skills.readout import LocalInverse
-from nico_life.skills.workspace import joint_bounds
+from nico_life.skills.tools.health import JointHealth
+from nico_life.skills.tools.readouts import Readout
+from nico_life.skills.tools.workspace import joint_bounds
 from nico_life.store.experience import ExperienceLayout
 
 __all__ = ["ArmSkill", "SENSORY_PARAMS", "MOTOR_PARAMS", "ARM_SAMPLES", "REST_POSE", "arm_angles"]
@@ -47,18 +47,20 @@ class ArmSkill(MapPairSkill):
     proprioceptive record of which joints obey; arguments as
     :class:`~nico_life.skills.base.MapPairSkill`'s."""
 
-    name = "arm"
+    name = ARM.name
     layout = ExperienceLayout(hand_cm=3, arm_deg=4)
     sensory_field, motor_field = "hand_cm", "arm_deg"
     sensory_params, motor_params = SENSORY_PARAMS, MOTOR_PARAMS
 
     def __init__(self, **kwargs):
-        super().__init__(**kwargs)
         self.health = JointHealth(RIGHT_ARM)
-        # the local readout corrects from the remembered samples nearest the plan
-        self._inverse = LocalInverse(self.assoc, *joint_bounds(RIGHT_ARM), neighbours=12,
-                                     iterations=5,
-                                     samples=lambda: self.remembered("hand_cm", "arm_deg"))
+        super().__init__(**kwargs)
+
+    def _bind(self, readout: Readout) -> None:
+        # a local readout corrects from the remembered samples nearest the plan
+        self._inverse = readout.inverse(self.assoc, *joint_bounds(RIGHT_ARM), neighbours=12,
+                                        iterations=5,
+                                        samples=lambda: self.remembered("hand_cm", "arm_deg"))
 
     def get_state(self) -> dict:
         return {"health": self.health.get_state()}
@@ -97,9 +99,7 @@ class ArmSkill(MapPairSkill):
     def command(self, target_cm: np.ndarray) -> np.ndarray:
         """Joint angles (degrees) that put the hand at ``target_cm``."""
         target = np.asarray(target_cm, np.float64)[None]
-        if interpolates(self.method):
-            return self._inverse(target, fixed=self.health.stuck())[0]
-        return self.assoc.predict(target)[0]
+        return self._inverse(target, fixed=self.health.stuck())[0]
 
     def reach(self, body, target_cm: np.ndarray) -> float:
         """Move the hand to the target; return the remaining distance, cm."""

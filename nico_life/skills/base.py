@@ -20,22 +20,13 @@ import numpy as np
 
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
-from nico_life.skills.options import METHODS
+from nico_life.skills.tools.readouts import PaperReadout, Readout
 from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
-
-
-
-def check_method(method: str) -> str:
-    """``method`` if it names a readout; a ValueError that lists them otherwise."""
-    if method not in METHODS:
-        raise ValueError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
-    return method
-
 
 if TYPE_CHECKING:  # the simulator is imported by whoever builds a world, not by this module
     from nico_life.body.nico_body import NicoBody
-    from nico_life.skills.perception import Eye
-    from nico_life.skills.workspace import PosePool
+    from nico_life.skills.tools.perception import Eye
+    from nico_life.skills.tools.workspace import PosePool
 
 __all__ = ["Collected", "Link", "MapPairSkill", "Skill", "Tick", "World"]
 
@@ -63,7 +54,7 @@ class World:
 
     def __post_init__(self):
         if self.poses is None:
-            from nico_life.skills.workspace import PosePool
+            from nico_life.skills.tools.workspace import PosePool
 
             object.__setattr__(self, "poses", PosePool(self.rng, self.workspace))
 
@@ -139,6 +130,19 @@ class Skill(ABC):
         f = self.fields(self.memory.rows)
         return tuple(f[n] for n in names)
 
+    @property
+    def readout(self) -> Readout:
+        """How the skill reads its maps and links out; setting one rebuilds the answers."""
+        return self._readout
+
+    @readout.setter
+    def readout(self, readout: Readout) -> None:
+        self._readout = readout
+        self._bind(readout)
+
+    def _bind(self, readout: Readout) -> None:
+        """Build the skill's answers (its mappings) with ``readout``."""
+
 
 class MapPairSkill(Skill):
     """A skill of one sensory map, one motor map and the link between them (the paper's gaze and
@@ -150,7 +154,7 @@ class MapPairSkill(Skill):
     Args:
         rng: the generator every map and the memory draw from.
         epochs: GWR epochs per :meth:`learn`.
-        method: readout, ``paper`` or ``local`` (see :mod:`nico_life.skills.readout`).
+        readout: how the links are read out (see :mod:`nico_life.skills.tools.readouts`).
         experience_capacity: samples remembered (reservoir sampling).
     """
 
@@ -159,15 +163,15 @@ class MapPairSkill(Skill):
     sensory_params: ClassVar[GWRParams]
     motor_params: ClassVar[GWRParams]
 
-    def __init__(self, *, rng: np.random.Generator, epochs: int = 40, method: str = "paper",
-                 experience_capacity: int | None = 50_000):
+    def __init__(self, *, rng: np.random.Generator, epochs: int = 40,
+                 readout: Readout = PaperReadout(), experience_capacity: int | None = 50_000):
         width = dict(self.layout.fields)
         self.sensory = GWR(width[self.sensory_field], replace(self.sensory_params, epochs=epochs),
                            rng=rng)
         self.motor = GWR(width[self.motor_field], replace(self.motor_params, epochs=epochs), rng=rng)
         self.assoc = Association(self.sensory, self.motor)
         self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity, rng=rng)
-        self.method = check_method(method)
+        self.readout = readout
 
     def maps(self) -> dict[str, GWR]:
         return {f"{self.name}_sensory": self.sensory, f"{self.name}_motor": self.motor}

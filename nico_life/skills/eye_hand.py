@@ -43,18 +43,18 @@ from nico_life.body import HEAD, RIGHT_ARM
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
 from nico_life.skills.arm import REST_POSE, ArmSkill, arm_angles
-from nico_life.skills.base import Collected, Link, Skill, Tick, World, check_method
+from nico_life.skills.base import Collected, Link, Skill, Tick, World
+from nico_life.skills.catalog import EYE_HAND
 from nico_life.skills.gaze import GazeSkill
-from nico_life.skills.options import interpolates
-from nico_life.skills.perception import CENTRE_PX
-from nico_life.skills.readout import Blend
-from nico_life.skills.workspace import TABLE_BALL_Z_CM
+from nico_life.skills.tools.perception import CENTRE_PX
+from nico_life.skills.tools.readouts import PaperReadout, Readout
+from nico_life.skills.tools.trial import succeeded
+from nico_life.skills.tools.workspace import TABLE_BALL_Z_CM
 from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
 
-__all__ = ["EyeHandSkill", "HEAD_PARAMS", "Reach", "SUCCESS_CM", "TOUCH_CM", "head_angles"]
+__all__ = ["EyeHandSkill", "HEAD_PARAMS", "Reach", "TOUCH_CM", "head_angles"]
 
 HEAD_PARAMS = GWRParams(0.5, 0.9)
-SUCCESS_CM = 3.0  # graspable: the hand within 3 cm of the ball
 TOUCH_CM = 1.0  # a reach this close counts as the hand being where the eye looked
 SUPERSEDE_DEG = 0.5  # a newer look within this much head angle replaces an older one
 
@@ -76,7 +76,7 @@ class Reach:
 
     @property
     def success(self) -> bool:
-        return self.error_cm <= SUCCESS_CM
+        return bool(succeeded(self.error_cm))
 
 
 def head_angles(body) -> np.ndarray:
@@ -91,26 +91,30 @@ class EyeHandSkill(Skill):
         gaze: the gaze skill that centres the hand and the ball.
         rng: the generator the head map draws from.
         epochs: GWR epochs per :meth:`learn`.
-        method: readout, ``paper``, ``local`` or ``stereo`` (with ``stereo`` this monocular skill
-            reads out as ``local``; :class:`~nico_life.skills.stereo.StereoEyeHandSkill` adds the
-            second eye).
+        readout: how the links are read out (a two-eyed one reads this monocular skill as
+            ``local`` does; :class:`~nico_life.skills.stereo.StereoEyeHandSkill` adds the second
+            eye).
         experience_capacity: samples remembered for the local readout and replay.
     """
 
-    name = "eye_hand"
+    name = EYE_HAND.name
     layout = ExperienceLayout(hand_cm=3, arm_deg=4, head_deg=2)
     supersede = ("head_deg", SUPERSEDE_DEG)  # on a table a line of sight is a place
 
     def __init__(self, arm: ArmSkill, gaze: GazeSkill, *, rng: np.random.Generator,
-                 epochs: int = 40, method: str = "paper", experience_capacity: int = 50_000):
+                 epochs: int = 40, readout: Readout = PaperReadout(),
+                 experience_capacity: int = 50_000):
         self.arm, self.gaze = arm, gaze
         self.head = GWR(2, replace(HEAD_PARAMS, epochs=epochs), rng=rng)
         self.assoc = Association(self.head, arm.sensory)
-        self.method = check_method(method)
-        # the local readout regresses on these samples
         self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity, rng=rng,
                                        supersede=self.supersede)
-        self._blend = Blend(self.assoc, k=12, samples=lambda: self.remembered("head_deg", "hand_cm"))
+        self.readout = readout
+
+    def _bind(self, readout: Readout) -> None:
+        # a local readout regresses on the remembered samples
+        self._estimate = readout.mapping(self.assoc, k=12,
+                                         samples=lambda: self.remembered("head_deg", "hand_cm"))
 
     def maps(self) -> dict[str, GWR]:
         return {"eye_hand_head": self.head}
@@ -221,7 +225,7 @@ class EyeHandSkill(Skill):
         the present angles plus the gaze skill's change for what is left of the offset (the gaze
         accepts up to 0.75 px, about a centimetre on the table); the paper's: the angles."""
         head = head_angles(world.body)
-        if not interpolates(self.method):
+        if not self.readout.refines_look:
             return head
         return head + self.gaze.command(np.asarray(s, np.float64))
 
@@ -247,10 +251,7 @@ class EyeHandSkill(Skill):
 
     def estimate(self, head_deg: np.ndarray) -> np.ndarray:
         """Where the hand should go (cm) for a ball centred at these head angles."""
-        head = np.asarray(head_deg, np.float64)[None]
-        if interpolates(self.method):
-            return self._blend(head)[0]
-        return self.assoc.predict(head)[0]
+        return self._estimate(np.asarray(head_deg, np.float64)[None])[0]
 
     def reach(self, world: World) -> Reach:
         """Look for the ball, centre it, reach for it (the arm starts from its rest pose)."""

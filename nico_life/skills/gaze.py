@@ -20,17 +20,15 @@ h_T 0.3), linked by the association ``gaze``.
 
 from __future__ import annotations
 
-from functools import cached_property
-
 import numpy as np
 
 from nico_life.body import HEAD
 from nico_life.gwr import GWRParams
 from nico_life.skills.base import Collected, MapPairSkill, Tick, World
-from nico_life.skills.options import interpolates
-from nico_life.skills.perception import CENTRE_PX
-from nico_life.skills.readout import Blend
-from nico_life.skills.workspace import joint_bounds
+from nico_life.skills.catalog import GAZE
+from nico_life.skills.tools.perception import CENTRE_PX
+from nico_life.skills.tools.readouts import Readout
+from nico_life.skills.tools.workspace import joint_bounds
 from nico_life.store.experience import ExperienceLayout
 
 __all__ = ["GazeSkill", "SENSORY_PARAMS", "MOTOR_PARAMS", "GAZE_SAMPLES", "SEARCH_POSES", "spread"]
@@ -56,14 +54,13 @@ class GazeSkill(MapPairSkill):
     """Two GWR maps (ball centroid in pixels; head change in degrees) and their Hebbian links;
     arguments as :class:`~nico_life.skills.base.MapPairSkill`'s."""
 
-    name = "gaze"
+    name = GAZE.name
     layout = ExperienceLayout(ball_px=2, head_change_deg=2)
     sensory_field, motor_field = "ball_px", "head_change_deg"
     sensory_params, motor_params = SENSORY_PARAMS, MOTOR_PARAMS
 
-    @cached_property
-    def _blend(self) -> Blend:
-        return Blend(self.assoc)
+    def _bind(self, readout: Readout) -> None:
+        self._command = readout.mapping(self.assoc)
 
     # ------------------------------------------------------------------------------- babbling
     def collect(self, world: World, iterations: int, *, samples: int | None = None,
@@ -99,9 +96,7 @@ class GazeSkill(MapPairSkill):
     # -------------------------------------------------------------------------------- control
     def command(self, s: np.ndarray) -> np.ndarray:
         """The head change (degrees, head_z and head_y) that centres a ball seen at ``s``."""
-        if interpolates(self.method):
-            return self._blend(s)[0]
-        return self.assoc.predict(np.asarray(s, np.float64)[None])[0]
+        return self._command(np.asarray(s, np.float64)[None])[0]
 
     def centre(self, world: World, *, max_saccades: int = 6, tol_px: float = 0.75,
                search: bool = True) -> np.ndarray | None:

@@ -12,6 +12,7 @@ from nico_life.skills.arm import ArmSkill
 from nico_life.skills.base import Link, Skill
 from nico_life.skills.eye_hand import EyeHandSkill
 from nico_life.skills.gaze import GazeSkill
+from nico_life.skills.tools.readouts import PaperReadout, Readout
 from nico_life.skills.stereo import StereoEyeHandSkill
 
 __all__ = ["Repertoire"]
@@ -23,17 +24,17 @@ class Repertoire:
     Args:
         rng: the generator every map and memory draws from.
         epochs: GWR epochs per learning call of the curriculum.
-        method: readout of every skill, ``paper``, ``local`` or ``stereo`` (the eye-hand skill
-            with two eyes: :class:`~nico_life.skills.stereo.StereoEyeHandSkill`).
+        readout: how every skill reads its links out (with two eyes, the eye-hand skill is
+            :class:`~nico_life.skills.stereo.StereoEyeHandSkill`).
         experience_capacity: samples each skill remembers.
     """
 
-    def __init__(self, *, rng: np.random.Generator, epochs: int = 40, method: str = "paper",
-                 experience_capacity: int = 50_000):
-        kw = dict(rng=rng, epochs=epochs, method=method, experience_capacity=experience_capacity)
+    def __init__(self, *, rng: np.random.Generator, epochs: int = 40,
+                 readout: Readout = PaperReadout(), experience_capacity: int = 50_000):
+        kw = dict(rng=rng, epochs=epochs, readout=readout, experience_capacity=experience_capacity)
         self.gaze = GazeSkill(**kw)
         self.arm = ArmSkill(**kw)
-        eye_hand = StereoEyeHandSkill if method == "stereo" else EyeHandSkill
+        eye_hand = StereoEyeHandSkill if readout.eyes == 2 else EyeHandSkill
         self.eye_hand = eye_hand(self.arm, self.gaze, **kw)
         self._skills: tuple[Skill, ...] = (self.gaze, self.arm, self.eye_hand)
 

@@ -34,8 +34,8 @@ from nico_life.gwr import GWR
 from nico_life.hebbian import Association
 from nico_life.skills.base import Link, World
 from nico_life.skills.eye_hand import EyeHandSkill
-from nico_life.skills import perception
-from nico_life.skills.readout import Blend
+from nico_life.skills.tools import perception
+from nico_life.skills.tools.readouts import Readout, StereoReadout
 from nico_life.store.experience import ExperienceLayout
 
 __all__ = ["DISPARITY_WEIGHT_DEG", "StereoEyeHandSkill"]
@@ -49,20 +49,26 @@ SUPERSEDE_CM = 0.5  # a newer look at a grasp point within this distance replace
 
 
 class StereoEyeHandSkill(EyeHandSkill):
-    """The eye-hand skill with two eyes; arguments as :class:`EyeHandSkill`'s (``method``
-    ``stereo``)."""
+    """The eye-hand skill with two eyes; arguments as :class:`EyeHandSkill`'s (its readout a
+    two-eyed one)."""
 
     layout = ExperienceLayout(hand_cm=3, arm_deg=4, head_deg=2, disparity_px=1)
     # in free space one line of sight holds many places: a look supersedes one at the same place
     supersede = ("hand_cm", SUPERSEDE_CM)
 
     def __init__(self, arm, gaze, *, rng: np.random.Generator, epochs: int = 40,
-                 method: str = "stereo", experience_capacity: int = 50_000):
-        super().__init__(arm, gaze, rng=rng, epochs=epochs, method=method,
+                 readout: Readout = StereoReadout(), experience_capacity: int = 50_000):
+        super().__init__(arm, gaze, rng=rng, epochs=epochs, readout=readout,
                          experience_capacity=experience_capacity)
         self.stereo = GWR(3, self.head.params, rng=rng)
         self.stereo_assoc = Association(self.stereo, arm.sensory)
-        self._stereo_blend = Blend(self.stereo_assoc, k=12, samples=self._stereo_samples)
+        self._bind(readout)
+
+    def _bind(self, readout: Readout) -> None:
+        super()._bind(readout)
+        if "stereo_assoc" in vars(self):  # the monocular skill binds before the stereo map exists
+            self._stereo_estimate = readout.mapping(self.stereo_assoc, k=12,
+                                                    samples=self._stereo_samples)
 
     def maps(self) -> dict[str, GWR]:
         return {**super().maps(), "eye_hand_stereo": self.stereo}
@@ -102,7 +108,7 @@ class StereoEyeHandSkill(EyeHandSkill):
         this disparity; without a disparity, the monocular estimate."""
         if disparity_px is None:
             return super().estimate(head_deg)
-        return self._stereo_blend(self.stereo_input(head_deg, disparity_px))[0]
+        return self._stereo_estimate(self.stereo_input(head_deg, disparity_px))[0]
 
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
         """As the monocular skill's, and the stereo map and its links on the same rows."""

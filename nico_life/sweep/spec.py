@@ -24,17 +24,13 @@ from pathlib import Path
 
 import yaml
 
-from nico_life.scenario import (BABBLE, BOOTSTRAP, SCHEDULE, ScenarioError, _Checker, _compose,
-                                load_scenario, parse_scenario, read_text)
+from nico_life.scenario import (GRID_FIELDS, ScenarioError, _compose, load_scenario,
+                                parse_scenario, read_text)
+from nico_life.yaml_checks import Checker
 
 __all__ = ["GRID_FIELDS", "RunSpec", "Sweep", "SweepError", "load_sweep", "parse_sweep"]
 
-# the scenario fields a grid may vary (dotted paths into the scenario file)
-GRID_FIELDS = ("steps", "checkpoint_every", "workspace", "method", "experience_capacity",
-               *(f"bootstrap.{k}" for k in BOOTSTRAP), "schedule.replay_epochs",
-               "schedule.reach_attempts", *(f"schedule.babble.{k}" for k in BABBLE))
 _TOP = ("name", "scenario", "seeds", "grid")
-assert set(SCHEDULE) == {"babble", "replay_epochs", "reach_attempts"}  # GRID_FIELDS names them
 
 
 class SweepError(ScenarioError):
@@ -92,7 +88,7 @@ def _with(base: dict, point, seed: int, run_id: str) -> str:
 
 def parse_sweep(text: str, *, source: str = "<sweep>", base_dir: Path = Path(".")) -> Sweep:
     """Validate a sweep file's text; raise :class:`SweepError` listing every problem."""
-    ck = _Checker(source)
+    ck = Checker(source)
     try:
         root = _compose(text, source)
     except ScenarioError as exc:
@@ -118,7 +114,7 @@ def parse_sweep(text: str, *, source: str = "<sweep>", base_dir: Path = Path("."
     return Sweep(name, source, grid, tuple(seeds), tuple(runs))
 
 
-def _base(ck: _Checker, top: dict, base_dir: Path) -> str | None:
+def _base(ck: Checker, top: dict, base_dir: Path) -> str | None:
     node = top["scenario"][1]
     rel = ck.text(node, "scenario")
     if rel is None:
@@ -135,7 +131,7 @@ def _base(ck: _Checker, top: dict, base_dir: Path) -> str | None:
     return None
 
 
-def _seeds(ck: _Checker, node) -> tuple[int, ...]:
+def _seeds(ck: Checker, node) -> tuple[int, ...]:
     if isinstance(node, yaml.SequenceNode):
         seeds = [ck.integer(v, f"seeds[{i}]", minimum=0) for i, v in enumerate(node.value)]
         if not seeds:
@@ -153,7 +149,7 @@ def _seeds(ck: _Checker, node) -> tuple[int, ...]:
     return tuple(range(first, first + count)) if first is not None and count is not None else ()
 
 
-def _grid(ck: _Checker, node, base_text: str | None) -> dict[str, list]:
+def _grid(ck: Checker, node, base_text: str | None) -> dict[str, list]:
     if not isinstance(node, yaml.MappingNode):
         ck.error(node, "grid", "expected a mapping of scenario fields to lists of values")
         return {}
@@ -177,7 +173,7 @@ def _grid(ck: _Checker, node, base_text: str | None) -> dict[str, list]:
     return grid
 
 
-def _check_value(ck: _Checker, node, where: str, base: dict, key: str, value) -> None:
+def _check_value(ck: Checker, node, where: str, base: dict, key: str, value) -> None:
     """Report, at the value's line, what the scenario says of it."""
     try:
         parse_scenario(_with(base, ((key, value),), int(base.get("seed", 0) or 0), "check"))

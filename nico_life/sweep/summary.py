@@ -10,7 +10,7 @@ import numpy as np
 
 from nico_life.agent.probe_report import probe_adaptation, probe_curve
 from nico_life.agent.report import adaptation
-from nico_life.skills.eye_hand import SUCCESS_CM
+from nico_life.skills.tools.trial import success_rate
 from nico_life.store import MemoryStore
 from nico_life.sweep.spec import Sweep, point_label
 from nico_life.sweep.stats import mean_ci
@@ -30,7 +30,7 @@ def run_figures(path: Path) -> dict:
     window = min(100, max(5, step // 10))
     errors = np.array([v for s, v in attempts if s >= step - window])
     return {"step": step, "final_window": [step - window, step],
-            "final_success_rate": float(np.mean(errors <= SUCCESS_CM)) if errors.size else None,
+            "final_success_rate": success_rate(errors) if errors.size else None,
             "final_median_cm": float(np.median(errors)) if errors.size else None,
             "final_probe": probes[-1] if probes else None,
             "adaptation": adaptation(events, attempts, max(step - 1, 0)),

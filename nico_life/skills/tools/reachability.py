@@ -4,7 +4,7 @@ From forward kinematics alone (no simulator, no learning): for each target, the 
 between it and a hand position the right arm can take with its locked joints where they are
 locked. A coarse grid over the free joints gives starting poses; damped least squares on the
 kinematics, within the joint limits, refines the best few. The share of targets within
-:data:`~nico_life.skills.eye_hand.SUCCESS_CM` of the reachable set is the success a perfect
+:data:`~nico_life.skills.tools.trial.SUCCESS_CM` of the reachable set is the success a perfect
 learner could reach: the ceiling a lifelong learner's probe is measured against.
 """
 
@@ -15,7 +15,7 @@ from functools import lru_cache
 import numpy as np
 
 from nico_life.body.kinematics import RIGHT_ARM, forward_cm
-from nico_life.skills.workspace import joint_bounds
+from nico_life.skills.tools.workspace import joint_bounds
 
 __all__ = ["GRID_STEP_DEG", "ceiling", "nearest_reach_cm"]
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from nico_life.body.arena import BALL_RADIUS_M, TABLE_CENTER, TABLE_HALF, TABLE_TOP_Z
 from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM, forward_cm, frames
-from nico_life.skills.options import WORKSPACES
+from nico_life.skills.tools.options import WORKSPACES
 
 __all__ = ["WORKSPACES", "PosePool", "centring_head_angles", "sample_arm_configs", "joint_bounds",
            "TABLE_BALL_Z_CM"]

@@ -1,9 +1,7 @@
-"""How a trained association turns a sensory vector into a motor vector.
+"""The local fits behind the interpolating readouts (:mod:`nico_life.skills.tools.readouts`).
 
-- ``paper``: the paper's readout: the sensory BMU, then the motor neuron it is most strongly linked
-  to; that neuron's weights are the answer.
-- ``local``: the answer is interpolated between neighbouring neurons instead of snapped to one.
-  For a one-to-one mapping (gaze: pixels -> head change; eye-hand: head angles -> hand position) it
+Instead of the paper's answer (the motor neuron most strongly linked to the sensory BMU), the
+answer is interpolated between neighbouring neurons or samples. For a one-to-one mapping (gaze: pixels -> head change; eye-hand: head angles -> hand position) it
   blends the link-weighted motor means of the few nearest linked sensory neurons. For the redundant
   arm (3-D hand position -> 4 joints) blending joint vectors could mix different arm postures, so
   it starts from the paper's answer and corrects it with a local linear forward model fitted, as

@@ -1,0 +1,115 @@
+"""Readouts: how a skill turns what it senses into what it does, from its maps and links.
+
+A readout is an object a skill is given, chosen once from the scenario's ``method`` by
+:func:`readout_named`; no skill tests a readout's name. Each readout builds the two kinds of
+answer the skills need:
+
+- :meth:`Readout.mapping`, a one-to-one mapping (gaze: ball pixels -> head change; eye-hand:
+  head angles -> hand position): ``f(X (N, d)) -> (N, m)``;
+- :meth:`Readout.inverse`, the redundant arm (hand position -> 4 joints):
+  ``f(targets (N, 3), *, fixed={joint index: angle}) -> (N, 4)``.
+
+| readout | answer | eyes |
+|---|---|---|
+| ``paper`` | the paper's: the sensory BMU's most strongly linked motor neuron | one |
+| ``local`` | interpolated: a blend of the nearest samples; the arm's, a local forward model around the paper's answer (:mod:`~nico_life.skills.tools.local_fits`) | one |
+| ``stereo`` | ``local``, and the eye-hand skill adds the disparity between the two eyes (:mod:`~nico_life.skills.stereo`) | two |
+
+Adding a readout is one class here and one line in :data:`READOUTS`. This module is cheap to
+import (no compiler): the fits are imported when a skill first asks for one.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, ClassVar
+
+import numpy as np
+
+__all__ = ["LocalReadout", "PaperReadout", "READOUTS", "Readout", "StereoReadout", "readout_named"]
+
+Mapping = Callable[[np.ndarray], np.ndarray]
+Samples = Callable[[], tuple[np.ndarray, np.ndarray]] | None
+
+
+class Readout:
+    """The paper's readout; subclasses override what they answer differently.
+
+    Attributes:
+        name: what a scenario's ``method`` calls it.
+        refines_look: the eye-hand skill corrects the head angles of a look by the gaze's change
+            for what is left of the ball's offset from the image centre (an interpolating gaze
+            can say it; the paper's snaps to a neuron).
+        eyes: how many eyes the eye-hand skill looks with.
+    """
+
+    name: ClassVar[str] = "paper"
+    refines_look: ClassVar[bool] = False
+    eyes: ClassVar[int] = 1
+
+    def mapping(self, assoc, *, samples: Samples = None, k: int | None = None) -> Mapping:
+        """A one-to-one mapping read from ``assoc`` (sensory -> motor).
+
+        Args:
+            assoc: the association (its sensory map takes the input).
+            samples: the remembered (input, output) rows an interpolating readout may fit.
+            k: how many neighbours an interpolating readout blends.
+        """
+        return lambda X: assoc.predict(np.atleast_2d(np.asarray(X, np.float64)))
+
+    def inverse(self, assoc, lower, upper, *, samples: Samples = None, neighbours: int = 16,
+                iterations: int = 3) -> Callable[..., np.ndarray]:
+        """The arm's inverse read from ``assoc`` (hand -> joints).
+
+        Args:
+            lower, upper: joint limits, degrees.
+            samples: remembered (hand, joints) rows a local fit may use.
+            neighbours, iterations: the local fit's size and Gauss-Newton steps.
+        """
+        return lambda targets, *, fixed=None: assoc.predict(np.atleast_2d(targets))
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}()"
+
+
+PaperReadout = Readout
+
+
+class LocalReadout(Readout):
+    """Interpolating readouts (see :mod:`nico_life.skills.tools.local_fits`)."""
+
+    name = "local"
+    refines_look = True
+
+    def mapping(self, assoc, *, samples: Samples = None, k: int | None = None) -> Mapping:
+        from nico_life.skills.tools.local_fits import Blend
+
+        return Blend(assoc, k=k, samples=samples)
+
+    def inverse(self, assoc, lower, upper, *, samples: Samples = None, neighbours: int = 16,
+                iterations: int = 3) -> Callable[..., np.ndarray]:
+        from nico_life.skills.tools.local_fits import LocalInverse
+
+        return LocalInverse(assoc, lower, upper, neighbours=neighbours, iterations=iterations,
+                            samples=samples)
+
+
+class StereoReadout(LocalReadout):
+    """``local``, with two eyes."""
+
+    name = "stereo"
+    eyes = 2
+
+
+READOUTS: dict[str, type[Readout]] = {r.name: r for r in (PaperReadout, LocalReadout, StereoReadout)}
+
+
+def readout_named(name: str) -> Readout:
+    """The readout a scenario's ``method`` names.
+
+    Raises:
+        ValueError: no such readout (the message lists them).
+    """
+    try:
+        return READOUTS[name]()
+    except KeyError:
+        raise ValueError(f"unknown method {name!r}; choose one of {', '.join(READOUTS)}") from None

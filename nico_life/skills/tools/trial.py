@@ -1,0 +1,92 @@
+"""One reach trial: place the ball, look, reach, score. The lifelong loop, the probe, the
+evaluation and the film each run this one, and success is decided here alone.
+
+A trial's record (:class:`Trial`):
+
+| field | unit | what |
+|---|---|---|
+| ``target_cm`` | cm, torso frame | where the ball was put |
+| ``reach`` | | the eye-hand skill's :class:`~nico_life.skills.eye_hand.Reach` |
+| ``error_cm`` | cm | the hand's distance from the ball after the reach |
+| ``success`` | | the hand within :data:`SUCCESS_CM` of the ball |
+| ``estimate_error_cm`` | cm | the eye-hand estimate's distance from the ball (NaN: not seen) |
+| ``arm_error_cm`` | cm | the hand's distance from the estimate (NaN: not seen) |
+| ``depth_error_cm`` | cm | the estimate beyond (+) or short of (-) the ball along the right eye's line of sight (NaN: not seen) |
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from nico_life.skills.base import World
+    from nico_life.skills.eye_hand import EyeHandSkill, Reach
+
+__all__ = ["SUCCESS_CM", "Trial", "reach_trial", "succeeded", "success_rate"]
+
+SUCCESS_CM = 3.0  # graspable: the hand within 3 cm of the ball (the paper's criterion)
+
+
+def succeeded(error_cm):
+    """Whether a reach that ended ``error_cm`` from the ball succeeded (a bool, or an array of
+    them for an array of errors)."""
+    return np.asarray(error_cm) <= SUCCESS_CM
+
+
+def success_rate(errors_cm) -> float:
+    """The share of successful reaches among ``errors_cm`` (NaN for none)."""
+    errors = np.asarray(errors_cm, np.float64)
+    return float(np.mean(succeeded(errors))) if errors.size else float("nan")
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One reach trial's record (fields in the module's table)."""
+
+    target_cm: np.ndarray
+    reach: "Reach"
+    depth_error_cm: float
+
+    @property
+    def error_cm(self) -> float:
+        return self.reach.error_cm
+
+    @property
+    def seen(self) -> bool:
+        return self.reach.seen
+
+    @property
+    def success(self) -> bool:
+        return bool(succeeded(self.reach.error_cm))
+
+    @property
+    def estimate_error_cm(self) -> float:
+        r = self.reach
+        return float(np.linalg.norm(r.estimate_cm - self.target_cm)) if r.seen else float("nan")
+
+    @property
+    def arm_error_cm(self) -> float:
+        r = self.reach
+        return float(np.linalg.norm(r.hand_cm - r.estimate_cm)) if r.seen else float("nan")
+
+
+def reach_trial(world: "World", eye_hand: "EyeHandSkill", target_cm) -> Trial:
+    """Put the ball at ``target_cm``, let ``eye_hand`` look and reach, and score it.
+
+    Args:
+        world: the body and eye the skill acts in.
+        eye_hand: the eye-hand skill (the reach controller).
+        target_cm: the ball's centre, torso frame.
+    """
+    body = world.body
+    target = np.asarray(target_cm, np.float64)
+    body.place_ball(target)
+    r = eye_hand.reach(world)
+    depth = float("nan")
+    if r.seen:
+        sight = target - body.point_cm("right_eye")
+        depth = float((r.estimate_cm - target) @ sight / np.linalg.norm(sight))
+    return Trial(target, r, depth)
