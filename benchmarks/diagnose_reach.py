@@ -33,17 +33,17 @@ from nico_life.skills.tools.workspace import centring_head_angles, sample_arm_co
 
 def estimate_bias(agent, targets: np.ndarray) -> dict:
     """Median error of the eye-hand estimate along and across the line of sight."""
-    eh, body, world = agent.skills.eye_hand, agent.body, agent.world
+    reacher, body, world = agent.skills.reacher, agent.body, agent.world
     state = body.get_state()
     along, across, total = [], [], []
     for t in targets:
         body.place_ball(t)
-        r = eh.reach(world)  # the agent's own reach: its estimate as the agent makes it
-        if not r.seen:
+        r = reacher.reach(world)  # the agent's own reach: its estimate as the agent makes it
+        if r.look is None:
             continue
         eye = body.camera_pose()[0]  # the head stays where it centred the ball
         sight = (t - eye) / np.linalg.norm(t - eye)
-        e = r.estimate_cm - t
+        e = r.look.estimate_cm - t
         along.append(e @ sight)
         across.append(np.linalg.norm(e - (e @ sight) * sight))
         total.append(np.linalg.norm(e))

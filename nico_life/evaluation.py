@@ -19,7 +19,9 @@ from nico_life.skills.tools.readouts import PaperReadout, readout_named
 from nico_life.skills.curriculum import curriculum
 from nico_life.skills.gaze import BALL_DEPTH_CM, MAX_CHANGE_DEG
 from nico_life.skills.tools.perception import CENTRE_PX, Eye
+from nico_life.skills.nico import build_nico
 from nico_life.skills.repertoire import Repertoire
+from nico_life.streams import Streams
 from nico_life.skills.tools.trial import reach_trial, success_rate
 from nico_life.skills.tools.workspace import WORKSPACES, joint_bounds, sample_arm_configs
 from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH, pinhole_project
@@ -111,12 +113,12 @@ def arm_trials(world: World, arm, rng, trials, tick) -> dict:
     return _stats(np.array(errors), "cm")
 
 
-def reach_trials(world: World, eye_hand, targets, tick) -> dict:
+def reach_trials(world: World, reacher, targets, tick) -> dict:
     """Reach for each target; the hand's error, and the estimate's error along the line of sight
     (``depth_*``: the median and 90th percentile of its size, and its median sign: the bias)."""
     trials = []
     for p in targets:
-        trials.append(reach_trial(world, eye_hand, p))
+        trials.append(reach_trial(world, reacher, p))
         tick(1)
     errors = np.array([t.error_cm for t in trials])
     out = _stats(errors, "cm")
@@ -144,14 +146,13 @@ def run_repeat(seed: int, protocol: Protocol, *, stage: str = "all", workspace: 
         {"gaze": ..., "arm": ..., "eye_hand": ..., "env_change": ..., "maps": ..., "seconds": ...}
         with the keys of the stages that were tested.
     """
-    rng = np.random.default_rng(seed)
     test_rng = np.random.default_rng([seed, 1])  # test targets: a stream of their own
     p = protocol
     out: dict = {"seed": seed, "seconds": {}}
     sizes = {"gaze": p.gaze_iterations, "arm": p.arm_iterations, "eye_hand": p.eye_hand_iterations}
-    with NicoBody(seed=seed, table=workspace == "table") as body:
-        world = World(body, Eye(body, rng=rng), rng, workspace)
-        skills = Repertoire(rng=rng, epochs=p.epochs, readout=readout_named(method))
+    with build_nico(seed=seed, workspace=workspace, method=method, epochs=p.epochs,
+                    streams=Streams(seed)) as nico:
+        world, skills = nico.world, nico.skills
         t = time.perf_counter()
         for skill, got in curriculum(
                 skills, world, {k: sizes[k] for k in _STAGE_SKILLS[stage]},
@@ -186,7 +187,7 @@ def _test_stage(world, skills, name, p: Protocol, workspace, test_rng, progress)
     if name == "arm":
         return arm_trials(world, skills.arm, test_rng, p.trials, tick)
     _, targets, _ = sample_arm_configs(test_rng, p.trials, workspace)
-    return reach_trials(world, skills.eye_hand, targets, tick)
+    return reach_trials(world, skills.reacher, targets, tick)
 
 
 def _env_change(world, skills, p: Protocol, workspace, test_rng, progress) -> dict:
@@ -194,12 +195,12 @@ def _env_change(world, skills, p: Protocol, workspace, test_rng, progress) -> di
     # the same targets as before the damage: some are now out of reach (as in the paper)
     _, targets, _ = sample_arm_configs(test_rng, p.env_change_trials, workspace)
     world.body.lock_joint(LOCKED_JOINT, LOCK_DEG)
-    original = reach_trials(world, skills.eye_hand, targets,
+    original = reach_trials(world, skills.reacher, targets,
                             progress("locked shoulder: original model", len(targets)))
     got = skills.eye_hand.collect(world, p.env_change_iterations,
                                   tick=progress("locked shoulder: babbling", p.env_change_iterations))
     skills.eye_hand.learn(got.rows)
-    adapted = reach_trials(world, skills.eye_hand, targets,
+    adapted = reach_trials(world, skills.reacher, targets,
                            progress("locked shoulder: adapted model", len(targets)))
     return {"original": original, "adapted": adapted, "cancelled": got.cancelled}
 

@@ -154,27 +154,10 @@ class GWR:
         self.params = params
         self._rng = rng
         cap = min(16, params.max_neurons)
-        self._W = np.zeros((cap, self.dim))
-        self._H = np.zeros(cap)
-        self._ids = np.zeros(cap, np.int64)
-        self._nbr = np.full((cap, 8), -1, np.int32)
-        self._age = np.zeros((cap, 8), np.int32)
-        self._deg = np.zeros(cap, np.int32)
-        self._dirty = np.zeros(cap, np.uint8)
-        self._edirty = np.zeros(cap, np.uint8)
-        self._gnext = np.full(cap, -1, np.int32)
-        self._gprev = np.full(cap, -1, np.int32)
-        self._gcell = np.zeros((cap, self.dim), np.int64)
-        self._gh = np.full(64, -1, np.int32)
-        self._id_slot = np.full(64, -1, np.int32)
-        self._dlog = np.zeros(256, np.int64)
-        self._rlog = np.zeros(256, np.int64)
-        self._elog = np.zeros((256, 2), np.int64)
-        self._ctr = np.zeros(7, np.int64)
-        self._offs, self._offs_lb = K.search_offsets(self.dim)
         p = params
-        self._par = np.array([p.activity_threshold, p.habituation_threshold, p.eps_b, p.eps_n,
-                              p.tau_b, p.tau_n, p.kappa, p.max_age, p.max_neurons, 1.0])
+        par = np.array([p.activity_threshold, p.habituation_threshold, p.eps_b, p.eps_n,
+                        p.tau_b, p.tau_n, p.kappa, p.max_age, p.max_neurons, 1.0])
+        self._a = K.GWRArrays.empty(self.dim, cap, par)  # every array, passed whole to the kernels
         self._drained_next_id = 0
         self._removed_total = 0
         self.version = 0  # bumped by every change, so that derived tables know when to rebuild
@@ -220,26 +203,22 @@ class GWR:
         self.version += 1
         start = 0
         while True:
-            start, status = K.train(X, order, start, self._W, self._H, self._ids, self._nbr,
-                                    self._age, self._deg, self._id_slot, self._dirty,
-                                    self._edirty, self._dlog, self._rlog, self._elog, self._ctr,
-                                    self._par, self._gh, self._gnext,
-                                    self._gprev, self._gcell, self._offs, self._offs_lb)
+            start, status = K.train_map(X, order, start, self._a)
             if status == K.OK:
                 return
             self._grow(status)
 
     def _grow(self, status: int) -> None:
         if status == K.NEED_NEURONS:
-            self._resize(min(2 * self._W.shape[0], self.params.max_neurons))
+            self._resize(min(2 * self._a.W.shape[0], self.params.max_neurons))
         elif status == K.NEED_DEGREE:
-            self._widen(2 * self._nbr.shape[1])
+            self._widen(2 * self._a.nbr.shape[1])
         elif status == K.NEED_IDS:
-            self._grow_ids(2 * self._id_slot.shape[0])
+            self._grow_ids(2 * self._a.id_slot.shape[0])
         elif status == K.NEED_LOG:
-            self._dlog = np.concatenate([self._dlog, np.zeros_like(self._dlog)])
-            self._rlog = np.concatenate([self._rlog, np.zeros_like(self._rlog)])
-            self._elog = np.concatenate([self._elog, np.zeros_like(self._elog)])
+            a = self._a
+            self._a = a._replace(**{k: np.concatenate([getattr(a, k), np.zeros_like(getattr(a, k))])
+                                    for k in ("dlog", "rlog", "elog")})
         elif status == K.NEED_REGRID:
             self._regrid()
         else:  # pragma: no cover - the kernel returns only the codes above
@@ -247,55 +226,44 @@ class GWR:
 
     # ------------------------------------------------------------------------------ array growth
     def _resize(self, cap: int) -> None:
-        n = self.n_neurons
-
-        def grow(a, fill):
-            b = np.full((cap,) + a.shape[1:], fill, a.dtype)
-            b[:n] = a[:n]
-            return b
-
-        self._W, self._H, self._ids = grow(self._W, 0), grow(self._H, 0), grow(self._ids, 0)
-        self._nbr, self._age, self._deg = grow(self._nbr, -1), grow(self._age, 0), grow(self._deg, 0)
-        self._dirty, self._gcell = grow(self._dirty, 0), grow(self._gcell, 0)
-        self._edirty = grow(self._edirty, 0)
-        self._gnext, self._gprev = np.full(cap, -1, np.int32), np.full(cap, -1, np.int32)
+        self._a = self._a.resized(cap, self.n_neurons)
         self._regrid()
 
     def _widen(self, width: int) -> None:
-        nbr = np.full((self._nbr.shape[0], width), -1, np.int32)
-        age = np.zeros((self._nbr.shape[0], width), np.int32)
-        nbr[:, : self._nbr.shape[1]] = self._nbr
-        age[:, : self._nbr.shape[1]] = self._age
-        self._nbr, self._age = nbr, age
+        nbr = np.full((self._a.nbr.shape[0], width), -1, np.int32)
+        age = np.zeros((self._a.nbr.shape[0], width), np.int32)
+        nbr[:, : self._a.nbr.shape[1]] = self._a.nbr
+        age[:, : self._a.nbr.shape[1]] = self._a.age
+        self._a = self._a._replace(nbr=nbr, age=age)
 
     def _grow_ids(self, size: int) -> None:
         table = np.full(size, -1, np.int32)
-        table[: self._id_slot.shape[0]] = self._id_slot
-        self._id_slot = table
+        table[: self._a.id_slot.shape[0]] = self._a.id_slot
+        self._a = self._a._replace(id_slot=table)
 
     def _ensure(self, *, neurons: int = 0, ids_below: int = 0, log: int = 0, degree: int = 0):
-        cap = self._W.shape[0]
+        cap = self._a.W.shape[0]
         if neurons > cap:
             self._resize(max(neurons, min(2 * cap, self.params.max_neurons)))
-        while ids_below > self._id_slot.shape[0]:
-            self._grow_ids(2 * self._id_slot.shape[0])
-        while self._ctr[K.C_DCOUNT] + log > self._dlog.shape[0] or \
-                self._ctr[K.C_RCOUNT] + log > self._rlog.shape[0] or \
-                self._ctr[K.C_ECOUNT] + log > self._elog.shape[0]:
+        while ids_below > self._a.id_slot.shape[0]:
+            self._grow_ids(2 * self._a.id_slot.shape[0])
+        while self._a.ctr[K.C_DCOUNT] + log > self._a.dlog.shape[0] or \
+                self._a.ctr[K.C_RCOUNT] + log > self._a.rlog.shape[0] or \
+                self._a.ctr[K.C_ECOUNT] + log > self._a.elog.shape[0]:
             self._grow(K.NEED_LOG)
-        width = self._nbr.shape[1]
+        width = self._a.nbr.shape[1]
         while degree + 2 > width:
             width *= 2
-        if width != self._nbr.shape[1]:
+        if width != self._a.nbr.shape[1]:
             self._widen(width)
 
     def _regrid(self) -> None:
         """Rebuild the search grid with a cell size matched to the current neuron spacing."""
         n = self.n_neurons
         if n < K.GRID_MIN_NEURONS:
-            self._ctr[K.C_USE_GRID] = 0
+            self._a.ctr[K.C_USE_GRID] = 0
             return
-        W = self._W[:n]
+        W = self._a.W[:n]
         probe = W[np.linspace(0, n - 1, min(n, 256)).astype(np.int64)]
         d2 = ((probe[:, None, :] - W[None, :, :]) ** 2).sum(-1)
         d2[d2 == 0] = np.inf  # a neuron is not its own neighbour
@@ -306,15 +274,14 @@ class GWR:
             extent = float(np.max(W.max(0) - W.min(0)))
             cell = extent / n ** (1 / self.dim) if extent > 0 else 1.0
         size = 64
-        while size < 2 * self._W.shape[0]:
+        while size < 2 * self._a.W.shape[0]:
             size *= 2
-        if self._gh.shape[0] != size:
-            self._gh = np.full(size, -1, np.int32)
-        self._par[K.P_HINV] = 1.0 / (K.CELL_PER_SPACING * cell)
-        self._ctr[K.C_GRID_N] = n
-        self._ctr[K.C_USE_GRID] = 1
-        K.grid_rebuild(n, self._W, self._gh, self._gnext, self._gprev, self._gcell,
-                       self._par[K.P_HINV])
+        if self._a.gh.shape[0] != size:
+            self._a = self._a._replace(gh=np.full(size, -1, np.int32))
+        self._a.par[K.P_HINV] = 1.0 / (K.CELL_PER_SPACING * cell)
+        self._a.ctr[K.C_GRID_N] = n
+        self._a.ctr[K.C_USE_GRID] = 1
+        K.grid_rebuild_map(n, self._a)
 
     def _add_neuron(self, w: np.ndarray) -> None:
         self._apply(np.zeros(0, np.int64), np.array([self.next_id]), w[None, :], np.ones(1),
@@ -332,61 +299,60 @@ class GWR:
             raise ValueError("GWR.bmu: the map is empty; train it first (fit or partial_fit)")
         slots = np.empty(len(X), np.int64)
         d2 = np.empty(len(X))
-        search = K.bmu_batch if len(X) >= _PARALLEL_ROWS else K.bmu_rows
-        search(X, self._W, self._ctr, self._par, self._gh, self._gnext, self._gcell, self._offs,
-               self._offs_lb, slots, d2)
-        return self._ids[slots], np.sqrt(d2)
+        search = K.bmu_batch_map if len(X) >= _PARALLEL_ROWS else K.bmu_rows_map
+        search(X, self._a, slots, d2)
+        return self._a.ids[slots], np.sqrt(d2)
 
     def weights_of(self, ids) -> np.ndarray:
         """Weight rows of the given live neuron ids."""
-        return self._W[self._slots_of(ids)]
+        return self._a.W[self._slots_of(ids)]
 
     def contains(self, ids) -> np.ndarray:
         """Boolean mask: which of ``ids`` name live neurons."""
         ids = np.asarray(ids, np.int64)
-        ok = (ids >= 0) & (ids < self._id_slot.shape[0])
-        ok[ok] = self._id_slot[ids[ok]] >= 0
+        ok = (ids >= 0) & (ids < self._a.id_slot.shape[0])
+        ok[ok] = self._a.id_slot[ids[ok]] >= 0
         return ok
 
     def _slots_of(self, ids) -> np.ndarray:
         ids = np.asarray(ids, np.int64)
         if not np.all(self.contains(ids)):
             raise KeyError(f"GWR: ids {ids[~self.contains(ids)][:5].tolist()} are not in the map")
-        return self._id_slot[ids].astype(np.int64)
+        return self._a.id_slot[ids].astype(np.int64)
 
     @property
     def n_neurons(self) -> int:
-        return int(self._ctr[K.C_N])
+        return int(self._a.ctr[K.C_N])
 
     @property
     def next_id(self) -> int:
-        return int(self._ctr[K.C_NEXT_ID])
+        return int(self._a.ctr[K.C_NEXT_ID])
 
     @property
     def removed_total(self) -> int:
         """How many neurons this map object has removed (lets associations notice removals)."""
-        return self._removed_total + int(self._ctr[K.C_RCOUNT])
+        return self._removed_total + int(self._a.ctr[K.C_RCOUNT])
 
     @property
     def ids(self) -> np.ndarray:
-        return self._ids[: self.n_neurons].copy()
+        return self._a.ids[: self.n_neurons].copy()
 
     @property
     def weights(self) -> np.ndarray:
-        return self._W[: self.n_neurons].copy()
+        return self._a.W[: self.n_neurons].copy()
 
     @property
     def habituation(self) -> np.ndarray:
-        return self._H[: self.n_neurons].copy()
+        return self._a.H[: self.n_neurons].copy()
 
     def _edge_table(self) -> tuple[np.ndarray, np.ndarray]:
         n = self.n_neurons
-        deg, nbr = self._deg[:n], self._nbr[:n]
+        deg, nbr = self._a.deg[:n], self._a.nbr[:n]
         live = np.arange(nbr.shape[1])[None, :] < deg[:, None]
         src = np.repeat(np.arange(n), deg)
         dst = nbr[live].astype(np.int64)
-        ages = self._age[:n][live]
-        a, b = self._ids[src], self._ids[dst]
+        ages = self._a.age[:n][live]
+        a, b = self._a.ids[src], self._a.ids[dst]
         keep = a < b
         edges = np.stack([a[keep], b[keep]], axis=1)
         order = np.lexsort((edges[:, 1], edges[:, 0]))
@@ -404,34 +370,30 @@ class GWR:
 
     def nbytes(self) -> int:
         """Bytes held by the map's arrays (weights, edges, journal, search grid)."""
-        arrays = (self._W, self._H, self._ids, self._nbr, self._age, self._deg, self._dirty,
-                  self._edirty, self._gnext, self._gprev, self._gcell, self._gh, self._id_slot,
-                  self._dlog, self._rlog, self._elog, self._ctr, self._par)
-        return sum(a.nbytes for a in arrays)
+        return self._a.nbytes
 
     # ---------------------------------------------------------------------------------- journal
     def drain_changes(self) -> MapChanges:
         """Return what changed since the last call and clear the journal (cost ~ the change)."""
-        dcount = int(self._ctr[K.C_DCOUNT])
-        slots, edges, ages = K.drain(self._dlog, dcount, self._ids, self._nbr, self._age,
-                                     self._deg, self._id_slot, self._dirty, self._edirty)
-        ids = self._ids[slots]
-        removed = self._rlog[: self._ctr[K.C_RCOUNT]].copy()
-        gone = np.unique(self._elog[: self._ctr[K.C_ECOUNT]], axis=0).reshape(-1, 2)
+        dcount = int(self._a.ctr[K.C_DCOUNT])
+        slots, edges, ages = K.drain_map(dcount, self._a)
+        ids = self._a.ids[slots]
+        removed = self._a.rlog[: self._a.ctr[K.C_RCOUNT]].copy()
+        gone = np.unique(self._a.elog[: self._a.ctr[K.C_ECOUNT]], axis=0).reshape(-1, 2)
         changes = MapChanges(
-            added_ids=ids[ids >= self._drained_next_id], ids=ids, weights=self._W[slots].copy(),
-            habituation=self._H[slots].copy(), removed_ids=removed, edges=edges, edge_ages=ages,
+            added_ids=ids[ids >= self._drained_next_id], ids=ids, weights=self._a.W[slots].copy(),
+            habituation=self._a.H[slots].copy(), removed_ids=removed, edges=edges, edge_ages=ages,
             next_id=self.next_id, removed_edges=gone)
         self._removed_total += len(removed)
-        self._ctr[K.C_DCOUNT] = 0
-        self._ctr[K.C_RCOUNT] = 0
-        self._ctr[K.C_ECOUNT] = 0
+        self._a.ctr[K.C_DCOUNT] = 0
+        self._a.ctr[K.C_RCOUNT] = 0
+        self._a.ctr[K.C_ECOUNT] = 0
         self._drained_next_id = self.next_id
         # a long stretch without a drain grew the journal: give that memory back
         keep = max(256, 2 * self.n_neurons)
-        if len(self._dlog) > 4 * keep:
-            self._dlog, self._rlog = np.zeros(keep, np.int64), np.zeros(keep, np.int64)
-            self._elog = np.zeros((keep, 2), np.int64)
+        if len(self._a.dlog) > 4 * keep:
+            self._a = self._a._replace(dlog=np.zeros(keep, np.int64), rlog=np.zeros(keep, np.int64),
+                                       elog=np.zeros((keep, 2), np.int64))
         return changes
 
     def snapshot(self) -> MapChanges:
@@ -464,7 +426,7 @@ class GWR:
                 raise ValueError("MapChanges: an edge names a neuron that is not in the map, "
                                  "or joins a neuron to itself")
         self._apply(removed, ids, W, H, edges, ages, rm_edges)
-        self._ctr[K.C_NEXT_ID] = max(self.next_id, int(changes.next_id))
+        self._a.ctr[K.C_NEXT_ID] = max(self.next_id, int(changes.next_id))
         self._ensure(ids_below=self.next_id + 1)
         self._regrid()
 
@@ -474,14 +436,11 @@ class GWR:
         new = int((~self.contains(ids)).sum())
         incident = np.bincount(edges.ravel(), minlength=top) if edges.size else np.zeros(1, int)
         self._ensure(neurons=self.n_neurons + new, ids_below=top + 1,
-                     log=self.n_neurons + new + len(removed) + 2 * int(self._deg.sum())
+                     log=self.n_neurons + new + len(removed) + 2 * int(self._a.deg.sum())
                      + len(rm_edges) + 2,
-                     degree=int(self._deg.max(initial=0)) + int(incident.max()))
-        self._ctr[K.C_NEXT_ID] = max(self.next_id, top)
+                     degree=int(self._a.deg.max(initial=0)) + int(incident.max()))
+        self._a.ctr[K.C_NEXT_ID] = max(self.next_id, top)
         self.version += 1
-        K.apply(removed, ids, W, H, rm_edges, edges, ages, self._W, self._H, self._ids, self._nbr,
-                self._age, self._deg, self._id_slot, self._dirty, self._edirty, self._dlog,
-                self._rlog, self._elog, self._ctr,
-                self._gh, self._gnext, self._gprev, self._gcell, self._par[K.P_HINV])
-        if self._ctr[K.C_USE_GRID] == 0 and self.n_neurons >= K.GRID_MIN_NEURONS:
+        K.apply_map(removed, ids, W, H, rm_edges, edges, ages, self._a)
+        if self._a.ctr[K.C_USE_GRID] == 0 and self.n_neurons >= K.GRID_MIN_NEURONS:
             self._regrid()

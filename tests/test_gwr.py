@@ -72,14 +72,14 @@ def test_best_and_second_best_are_exact_whatever_the_grid(cells_per_spacing):
     rng = np.random.default_rng(1)
     m = GWR(3, GWRParams(0.5, 0.7, epochs=2), rng=rng).fit(rng.uniform(0, 40, (1500, 3)))
     m._regrid()
-    m._par[K.P_HINV] *= 3.0 / cells_per_spacing  # cells of another size than the default
+    m._a.par[K.P_HINV] *= 3.0 / cells_per_spacing  # cells of another size than the default
     n = m.n_neurons
-    K.grid_rebuild(n, m._W, m._gh, m._gnext, m._gprev, m._gcell, m._par[K.P_HINV])
+    K.grid_rebuild_map(n, m._a)
     qc, cell, frac = np.zeros(3, np.int64), np.zeros(3, np.int64), np.zeros(3)
-    W = m._W[:n]
+    W = m._a.W[:n]
     for x in np.concatenate([rng.uniform(-10, 50, (1500, 3)), rng.uniform(-80, 120, (200, 3))]):
-        i1, b1, i2, b2 = K._top2(x, m._W, m._ctr, m._par, m._gh, m._gnext, m._gcell, m._offs,
-                                 m._offs_lb, qc, cell, frac)
+        i1, b1, i2, b2 = K._top2(x, m._a.W, m._a.ctr, m._a.par, m._a.gh, m._a.gnext, m._a.gcell, m._a.offs,
+                                 m._a.offs_lb, qc, cell, frac)
         d2 = ((W - x) ** 2).sum(1)
         o = np.argsort(d2, kind="stable")
         assert (b1, b2) == (d2[o[0]], d2[o[1]]), (x, i1, i2, o[:2])
@@ -104,9 +104,9 @@ def check_invariants(m: GWR, params: GWRParams):
     # the internal adjacency is symmetric: every edge is known at both ends
     n = m.n_neurons
     for j in range(n):
-        for q in range(m._deg[j]):
-            other = m._nbr[j, q]
-            assert j in m._nbr[other, : m._deg[other]]
+        for q in range(m._a.deg[j]):
+            other = m._a.nbr[j, q]
+            assert j in m._a.nbr[other, : m._a.deg[other]]
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])

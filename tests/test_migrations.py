@@ -117,3 +117,28 @@ def test_a_newer_schema_is_refused_in_one_line(old):
         assert out.returncode == 2
         assert "newer nico-life" in one_error_line(out.stderr)
     assert old.read_bytes() == before
+
+
+SCHEMA_2 = TESTS / "data" / "schema2.db"
+# tests/data/schema2.db: written at adc74f9 (schema 2: one generator for every random choice),
+# the scenario of tests/data/schema2.yaml, 4 steps; what that code and this one both make of it
+# in 3 more steps (an old memory keeps drawing from its one generator: it resumes as it ran)
+SCHEMA_2_RESUMED_DIGEST = "96e43e9af038e18dac9a531e75ec90bfe8f94ffcaf7b897a47a336ea897cbe41"
+
+
+@pytest.mark.slow
+def test_a_schema_2_memory_upgrades_to_the_typed_state_and_resumes_as_it_ran(tmp_path):
+    from nico_life.agent.state import AgentState
+
+    db = tmp_path / "two.db"
+    shutil.copy(SCHEMA_2, db)
+    with MemoryStore.open(db) as st:
+        assert st.upgraded_from == 2
+        state = AgentState.from_rows(st.state())
+    assert state.single_stream and state.next_step == 4 and state.locks == {"r_shoulder_z": 0.0}
+    assert state.poses is not None and set(state.skills) == {"gaze", "arm", "eye_hand"}
+    out = cli("resume", db, "--steps", 3, "--quiet")
+    assert out.returncode == 0, out.stderr
+    resumed = stats_json(db)
+    assert resumed["step"] == 7 and resumed["schema_version"] == SCHEMA_VERSION
+    assert resumed["digest"] == SCHEMA_2_RESUMED_DIGEST

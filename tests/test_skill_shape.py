@@ -6,6 +6,7 @@ import pytest
 
 from conftest import TINY, restored_agents
 from nico_life.skills.base import Skill
+from nico_life.skills.eye_hand import View
 from nico_life.skills.repertoire import Repertoire
 from nico_life.store import ExperienceBuffer, ExperienceLayout
 
@@ -63,10 +64,11 @@ def test_a_restored_agent_is_whole_and_continues_exactly(tmp_path):
         # readouts answer from the restored maps and memories, not from stale ones
         head = first.skills.eye_hand.fields(first.skills.eye_hand.memory.rows)["head_deg"][:5]
         for h in head:
-            np.testing.assert_array_equal(first.skills.eye_hand.estimate(h),
-                                          again.skills.eye_hand.estimate(h))
-            np.testing.assert_array_equal(first.skills.arm.command(first.skills.eye_hand.estimate(h)),
-                                          again.skills.arm.command(again.skills.eye_hand.estimate(h)))
+            v = View(h)
+            np.testing.assert_array_equal(first.skills.eye_hand.estimate(v),
+                                          again.skills.eye_hand.estimate(v))
+            np.testing.assert_array_equal(first.skills.arm.command(first.skills.eye_hand.estimate(v)),
+                                          again.skills.arm.command(again.skills.eye_hand.estimate(v)))
         first.run_step()
         again.run_step()
         assert again.digest() == first.digest()

@@ -13,6 +13,8 @@ from nico_life.skills.arm import ArmSkill
 from nico_life.skills.base import World
 from nico_life.skills.eye_hand import EyeHandSkill
 from nico_life.skills.gaze import GazeSkill
+from nico_life.skills.practice import TablePractice
+from nico_life.skills.reaching import ReachController
 from nico_life.skills.tools.perception import Eye
 from nico_life.skills.tools.readouts import readout_named
 from nico_life.skills.tools.workspace import TABLE_BALL_Z_CM, centring_head_angles, sample_arm_configs
@@ -79,8 +81,8 @@ def test_eye_hand_learns(trained, method):
         raw.head.fit(f["head_deg"][:2])
         raw.assoc.learn(f["head_deg"][:2], f["hand_cm"][:2])
         _, targets, _ = sample_arm_configs(np.random.default_rng(3), TRIALS, "table")
-        after = reach_trials(world, skill, targets, lambda n: None)
-        before = reach_trials(world, raw, targets, lambda n: None)
+        after = reach_trials(world, ReachController(skill), targets, lambda n: None)
+        before = reach_trials(world, ReachController(raw), targets, lambda n: None)
         assert after["median_cm"] < 0.5 * before["median_cm"], (after, before)
         assert after["success_rate"] > before["success_rate"] + 0.2
         assert after["seen_rate"] >= 0.95  # the quickly trained gaze may lose a ball now and then
@@ -95,7 +97,7 @@ def test_practice_looks_at_the_whole_ball_where_the_hand_put_it(trained):
         skill = EyeHandSkill(arm, gaze, rng=world.rng, epochs=EPOCHS, readout=readout_named("local"))
         off = {}
         for how in ("collect", "practise"):  # the ball held in the hand, then put down
-            rows = getattr(skill, how)(world, 25).rows
+            rows = (skill.collect if how == "collect" else TablePractice(skill).practise)(world, 25).rows
             f = skill.fields(rows)
             ideal, ok = centring_head_angles(f["hand_cm"])
             assert ok.all() and len(rows) >= 20
@@ -107,8 +109,8 @@ def test_practice_looks_at_the_whole_ball_where_the_hand_put_it(trained):
         got = []
         for target in targets:
             world.body.place_ball(target)
-            reach = skill.reach(world)
-            row = skill.after_reach(world, reach)
+            reach = ReachController(skill).reach(world)
+            row = TablePractice(skill).after_reach(world, reach)
             assert len(row) == (1 if reach.success else 0)
             got += [row] if len(row) else []
         f = skill.fields(np.vstack(got))

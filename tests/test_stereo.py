@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import TINY, cli, restored_agents, stats_json
+from nico_life.skills.eye_hand import View
 from nico_life.body import HEAD, RIGHT_ARM, NicoBody
 from nico_life.body.entity import EYE_FOVY_DEG
 from nico_life.body.kinematics import EYE_BASELINE_M
@@ -114,8 +115,8 @@ def test_a_stereo_memory_keeps_its_map_and_links_and_continues_exactly(tmp_path)
         assert again.digest() == first.digest()
         f = skill.fields(skill.memory.rows[:5])
         for h, d in zip(f["head_deg"], f["disparity_px"]):
-            np.testing.assert_array_equal(skill.estimate(h, disparity_px=d),
-                                          again.skills.eye_hand.estimate(h, disparity_px=d))
+            np.testing.assert_array_equal(skill.estimate(View(h, d)),
+                                          again.skills.eye_hand.estimate(View(h, d)))
         first.run_step()
         again.run_step()
         assert again.digest() == first.digest()

@@ -8,7 +8,7 @@ One step, in the order the code runs it:
    (babbling; on a table the eye-hand skill puts the ball down and looks at it);
 3. reach attempts at fresh targets: gaze at the ball, then reach; the errors are metrics, every
    seen reach is an arm sample, and what the eye-hand skill makes of it
-   (:meth:`~nico_life.skills.eye_hand.EyeHandSkill.after_reach`) an eye-hand sample;
+   (:meth:`~nico_life.skills.practice.TablePractice.after_reach`) an eye-hand sample;
 4. learning, skill by skill: one online GWR pass and Hebbian update over the new rows (which
    the skill then remembers), then replay of remembered rows (4 per new row, at least 64);
 5. the probe when one is due (held-out targets, reached without learning: the clean curve);
@@ -29,17 +29,15 @@ from typing import Callable
 import numpy as np
 
 from nico_life.agent.probe import Probe, ProbeResult
-from nico_life.body import NicoBody
+from nico_life.agent.state import AgentState
 from nico_life.events import event_kind
 from nico_life.scenario import Event, Scenario
-from nico_life.skills.base import Skill, World
+from nico_life.skills.base import Skill
 from nico_life.skills.curriculum import curriculum
-from nico_life.skills.tools.perception import Eye
-from nico_life.skills.tools.readouts import readout_named
-from nico_life.skills.repertoire import Repertoire
+from nico_life.skills.nico import build_nico
 from nico_life.skills.tools.trial import reach_trial, success_rate
-from nico_life.skills.tools.workspace import PosePool
 from nico_life.store import CheckpointError, CheckpointInfo, MemoryStore, digest_of
+from nico_life.streams import SingleStream, Streams
 
 __all__ = ["Agent", "MemoryUnwritable", "StepSummary", "MAX_FAILED_CHECKPOINTS"]
 
@@ -69,27 +67,32 @@ class Agent:
     Args:
         scenario: what to run.
         store: an open, writable memory; if it holds a checkpoint the agent continues from it.
+
+    Every random choice draws from the run's streams (:mod:`nico_life.streams`), one per
+    component; a memory from before the streams goes on drawing from its one generator.
     """
 
     def __init__(self, scenario: Scenario, store: MemoryStore):
         self.scenario = sc = scenario
         self.store = store
-        self.rng = np.random.default_rng(sc.seed)
-        self.body = NicoBody(seed=sc.seed, table=sc.workspace == "table")
-        self.eye = Eye(self.body, rng=self.rng)
-        self.world = World(self.body, self.eye, self.rng, sc.workspace)
+        state = AgentState.from_rows(store.state()) if store.last_step() is not None else None
+        streams = SingleStream(np.random.default_rng(sc.seed)) \
+            if state is not None and state.single_stream else Streams(sc.seed)
+        self.nico = nico = build_nico(seed=sc.seed, workspace=sc.workspace, method=sc.method,
+                                      epochs=sc.bootstrap.epochs,
+                                      experience_capacity=sc.experience_capacity, streams=streams)
+        self.streams, self.body, self.eye, self.world = nico.streams, nico.body, nico.eye, nico.world
+        self.skills = nico.skills
         # reach targets: anywhere the whole arm reaches (a locked joint does not move them)
-        self.target_poses = PosePool(self.rng, sc.workspace)
-        self.skills = Repertoire(rng=self.rng, epochs=sc.bootstrap.epochs, readout=readout_named(sc.method),
-                                 experience_capacity=sc.experience_capacity)
+        self.target_poses = nico.target_poses
         self.probe = Probe(seed=sc.seed, workspace=sc.workspace, targets=sc.probe.targets) \
             if sc.probe.every else None
         self.target_region: dict | None = None
         self.step = 0  # the next step to run
         self.bootstrapped = False
         self.failed_checkpoints = 0  # in a row
-        if store.last_step() is not None:
-            self._restore()
+        if state is not None:
+            self._restore(state)
         else:
             self._track()
 
@@ -110,35 +113,34 @@ class Agent:
         for skill in self.skills:
             self.store.track_experience(skill.name, skill.memory)
 
-    def _restore(self) -> None:
+    def _restore(self, state: AgentState) -> None:
         st = self.store
-        state = st.state()
-        self.rng.bit_generator.state = state["rng"]
+        self.streams.set_state(state.streams)
         for name, gwr in self.skills.maps().items():
             st.load_map(name, into=gwr)
         for link in self.skills.links():
             st.load_association(link.name, into=link.assoc)
         for skill in self.skills:
             st.load_experience(skill.name, into=skill.memory)
-            skill.set_state(state.get("skills", {}).get(skill.name, {}))
-        self.body.set_state({"physics": state["body"], **state["body_meta"]})
-        self.eye.noise_px = state["noise_px"]
-        self.target_region = state["target_region"]
-        if "poses" in state:  # memories from before the pools drew per call
-            self.world.poses.set_state(state["poses"]["babble"])
-            self.target_poses.set_state(state["poses"]["targets"])
-        self.step = int(state["next_step"])
+            skill.set_state(state.skills.get(skill.name, {}))
+        self.body.set_state({"physics": state.physics, "locks": state.locks,
+                             "ball_in_hand": state.ball_in_hand})
+        self.eye.noise_px = state.noise_px
+        self.target_region = state.target_region
+        if state.poses is not None:  # None: the pools as the seed makes them
+            self.world.poses.set_state(state.poses["babble"])
+            self.target_poses.set_state(state.poses["targets"])
+        self.step = int(state.next_step)
         self.bootstrapped = True
 
-    def _state(self) -> dict:
+    def _state(self) -> AgentState:
         body = self.body.get_state()
-        return {"rng": self.rng.bit_generator.state, "body": body["physics"],
-                "body_meta": {"locks": body["locks"], "ball_in_hand": body["ball_in_hand"]},
-                "noise_px": self.eye.noise_px, "target_region": self.target_region,
-                "poses": {"babble": self.world.poses.get_state(),
-                          "targets": self.target_poses.get_state()},
-                "skills": {s.name: s.get_state() for s in self.skills},
-                "next_step": self.step, "frames": self.eye.frames}
+        return AgentState(
+            next_step=self.step, streams=self.streams.get_state(), physics=body["physics"],
+            locks=body["locks"], ball_in_hand=body["ball_in_hand"], noise_px=self.eye.noise_px,
+            target_region=self.target_region,
+            poses={"babble": self.world.poses.get_state(), "targets": self.target_poses.get_state()},
+            skills={s.name: s.get_state() for s in self.skills})
 
     def checkpoint(self, *, final: bool = False) -> CheckpointInfo | None:
         """Write what changed since the last good checkpoint.
@@ -155,7 +157,7 @@ class Agent:
         for name, gwr in self.skills.maps().items():
             self.store.record_metric(self.step, f"neurons:{name}", gwr.n_neurons)
         try:
-            info = self.store.checkpoint(self.step, state=self._state())
+            info = self.store.checkpoint(self.step, state=self._state().to_rows())
         except CheckpointError as exc:
             self.failed_checkpoints += 1
             if final or self.failed_checkpoints >= MAX_FAILED_CHECKPOINTS:
@@ -215,18 +217,20 @@ class Agent:
 
     def _reach_attempts(self) -> tuple[np.ndarray, dict[str, list]]:
         """Reach for fresh targets; return the errors (cm) and the new rows by skill name."""
-        arm, eye_hand = self.skills.arm, self.skills.eye_hand
-        errors, rows = [], {"arm": [], "eye_hand": []}
+        skills = self.skills
+        arm, eye_hand = skills.arm, skills.eye_hand
+        errors, rows = [], {arm.name: [], eye_hand.name: []}
         for target in self._targets(self.scenario.schedule.reach_attempts):
-            r = reach_trial(self.world, eye_hand, target).reach
+            r = reach_trial(self.world, skills.reacher, target).reach
             errors.append(r.error_cm)
             self.store.record_metric(self.step, "reach_error_cm", r.error_cm)
-            if not r.seen:
+            if r.look is None:
                 continue
+            look = r.look
             self.store.record_metric(self.step, "gaze_error_px", r.gaze_error_px)
-            arm.health.observe(r.before, r.command, r.reached)
-            rows["arm"].append(arm.layout.join(hand_cm=r.hand_cm, arm_deg=r.reached))
-            rows["eye_hand"].append(eye_hand.after_reach(self.world, r))
+            arm.health.observe(look.before_deg, look.command_deg, look.reached_deg)
+            rows[arm.name].append(arm.layout.join(hand_cm=look.hand_cm, arm_deg=look.reached_deg))
+            rows[eye_hand.name].append(skills.practice.after_reach(self.world, r))
         return np.array(errors), rows
 
     def _learn(self, skill: Skill, new: np.ndarray) -> None:
@@ -247,7 +251,8 @@ class Agent:
         events = tuple(sc.events_at(self.step))
         for event in events:
             self.apply_event(event)
-        babbled = {s.name: s.practise(self.world, sc.schedule.babble[s.name]).rows for s in self.skills}
+        babbled = {s.name: self.skills.practise(s, self.world, sc.schedule.babble[s.name]).rows
+                   for s in self.skills}
         errors, reached = self._reach_attempts()
         for skill in self.skills:
             self._learn(skill, np.vstack([babbled[skill.name], *reached.get(skill.name, [])]))
@@ -293,4 +298,4 @@ class Agent:
             self.checkpoint(final=True)
 
     def close(self) -> None:
-        self.body.close()
+        self.nico.close()

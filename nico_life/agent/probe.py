@@ -20,11 +20,12 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
-from nico_life.skills.base import World
+from nico_life.skills.nico import make_world
 from nico_life.skills.tools.perception import Eye
 from nico_life.skills.tools.reachability import ceiling
 from nico_life.skills.tools.trial import SUCCESS_CM, reach_trial, success_rate
 from nico_life.skills.tools.workspace import sample_arm_configs
+from nico_life.streams import SingleStream
 
 __all__ = ["PROBE_FIELDS", "Probe", "ProbeResult"]
 
@@ -99,11 +100,12 @@ class Probe:
         """
         state = body.get_state()
         rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(_PROBE_KEY, step)))
-        world = World(body, Eye(body, rng=rng, noise_px=noise_px), rng, self.workspace)
+        world = make_world(body, Eye(body, rng=rng, noise_px=noise_px), SingleStream(rng),
+                           self.workspace)
         out = np.full((len(self.targets_cm), 3), np.nan)
         try:
             for i, target in enumerate(self.targets_cm):
-                t = reach_trial(world, skills.eye_hand, target)
+                t = reach_trial(world, skills.reacher, target)
                 out[i] = t.error_cm, t.estimate_error_cm, t.arm_error_cm
         finally:
             body.set_state(state)

@@ -21,6 +21,7 @@ NEED_* code before touching anything, so the Python side grows the arrays and re
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
@@ -541,6 +542,117 @@ def apply(removed, up_ids, up_W, up_H, rm_edges, edges, edge_ages, W, H, ids, nb
         _mark(v, ids, dirty, dlog, ctr)
         edirty[u] = 1
         edirty[v] = 1
+
+
+# ------------------------------------------------------------------ the map's arrays, as one record
+class GWRArrays(NamedTuple):
+    """Every array of one map (the layout in the module's docstring), passed whole to the
+    kernels below. Per-neuron arrays (first axis: the slot) are listed in :data:`PER_NEURON`
+    with the value a fresh slot holds; adding one is one field here and one entry there."""
+
+    W: np.ndarray
+    H: np.ndarray
+    ids: np.ndarray
+    nbr: np.ndarray
+    age: np.ndarray
+    deg: np.ndarray
+    dirty: np.ndarray
+    edirty: np.ndarray
+    gnext: np.ndarray
+    gprev: np.ndarray
+    gcell: np.ndarray
+    gh: np.ndarray
+    id_slot: np.ndarray
+    dlog: np.ndarray
+    rlog: np.ndarray
+    elog: np.ndarray
+    ctr: np.ndarray
+    par: np.ndarray
+    offs: np.ndarray
+    offs_lb: np.ndarray
+
+    @classmethod
+    def empty(cls, dim: int, cap: int, par: np.ndarray) -> "GWRArrays":
+        """A map of ``cap`` free slots for ``dim``-dimensional weights."""
+        offs, offs_lb = search_offsets(dim)
+        per = {name: np.full((cap, *shape(dim)), fill, dtype)
+               for name, (dtype, fill, shape) in PER_NEURON.items()}
+        return cls(**per, gh=np.full(64, -1, np.int32), id_slot=np.full(64, -1, np.int32),
+                   dlog=np.zeros(256, np.int64), rlog=np.zeros(256, np.int64),
+                   elog=np.zeros((256, 2), np.int64), ctr=np.zeros(7, np.int64), par=par,
+                   offs=offs, offs_lb=offs_lb)
+
+    def resized(self, cap: int, n: int) -> "GWRArrays":
+        """The same map with ``cap`` slots (its ``n`` neurons kept; the grid chains reset)."""
+        def grow(name):
+            dtype, fill, _ = PER_NEURON[name]
+            a = getattr(self, name)
+            b = np.full((cap,) + a.shape[1:], fill, dtype)
+            b[:n] = a[:n]
+            return b
+        chains = ("gnext", "gprev")  # rebuilt with the grid
+        return self._replace(**{name: grow(name) for name in PER_NEURON if name not in chains},
+                             **{name: np.full(cap, -1, np.int32) for name in chains})
+
+    @property
+    def nbytes(self) -> int:
+        return sum(a.nbytes for a in self)
+
+
+# per-neuron arrays: name -> (dtype, the value of a free slot, the shape after the slot axis)
+PER_NEURON = {
+    "W": (np.float64, 0.0, lambda dim: (dim,)),
+    "H": (np.float64, 0.0, lambda dim: ()),
+    "ids": (np.int64, 0, lambda dim: ()),
+    "nbr": (np.int32, -1, lambda dim: (8,)),
+    "age": (np.int32, 0, lambda dim: (8,)),
+    "deg": (np.int32, 0, lambda dim: ()),
+    "dirty": (np.uint8, 0, lambda dim: ()),
+    "edirty": (np.uint8, 0, lambda dim: ()),
+    "gnext": (np.int32, -1, lambda dim: ()),
+    "gprev": (np.int32, -1, lambda dim: ()),
+    "gcell": (np.int64, 0, lambda dim: (dim,)),
+}
+
+
+@_jit
+def train_map(X, order, start, a):
+    """:func:`train` on a map's record."""
+    return train(X, order, start, a.W, a.H, a.ids, a.nbr, a.age, a.deg, a.id_slot, a.dirty,
+                 a.edirty, a.dlog, a.rlog, a.elog, a.ctr, a.par, a.gh, a.gnext, a.gprev, a.gcell,
+                 a.offs, a.offs_lb)
+
+
+@_jit
+def bmu_rows_map(X, a, out_slot, out_d2):
+    """:func:`bmu_rows` on a map's record."""
+    bmu_rows(X, a.W, a.ctr, a.par, a.gh, a.gnext, a.gcell, a.offs, a.offs_lb, out_slot, out_d2)
+
+
+@_jit
+def bmu_batch_map(X, a, out_slot, out_d2):
+    """:func:`bmu_batch` on a map's record (rows split across the cores)."""
+    bmu_batch(X, a.W, a.ctr, a.par, a.gh, a.gnext, a.gcell, a.offs, a.offs_lb, out_slot, out_d2)
+
+
+@_jit
+def grid_rebuild_map(n, a):
+    """:func:`grid_rebuild` on a map's record."""
+    grid_rebuild(n, a.W, a.gh, a.gnext, a.gprev, a.gcell, a.par[P_HINV])
+
+
+@_jit
+def drain_map(dcount, a):
+    """:func:`drain` on a map's record."""
+    return drain(a.dlog, dcount, a.ids, a.nbr, a.age, a.deg, a.id_slot, a.dirty, a.edirty)
+
+
+@_jit
+def apply_map(removed, up_ids, up_W, up_H, rm_edges, edges, edge_ages, a):
+    """:func:`apply` on a map's record."""
+    apply(removed, up_ids, up_W, up_H, rm_edges, edges, edge_ages, a.W, a.H, a.ids, a.nbr, a.age,
+          a.deg, a.id_slot, a.dirty, a.edirty, a.dlog, a.rlog, a.elog, a.ctr, a.gh, a.gnext,
+          a.gprev, a.gcell, a.par[P_HINV])
 
 
 def search_offsets(dim: int, max_cells: int = 1000) -> tuple[np.ndarray, np.ndarray]:

@@ -22,6 +22,7 @@ from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
 from nico_life.skills.tools.readouts import PaperReadout, Readout
 from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
+from nico_life.streams import Streams, as_streams
 
 if TYPE_CHECKING:  # the simulator is imported by whoever builds a world, not by this module
     from nico_life.body.nico_body import NicoBody
@@ -152,7 +153,8 @@ class MapPairSkill(Skill):
     and ``sensory_params`` and ``motor_params`` (their GWR parameters).
 
     Args:
-        rng: the generator every map and the memory draw from.
+        rng: the random streams (:class:`~nico_life.streams.Streams`; each map and the memory
+            draw from their own), or one generator they all share.
         epochs: GWR epochs per :meth:`learn`.
         readout: how the links are read out (see :mod:`nico_life.skills.tools.readouts`).
         experience_capacity: samples remembered (reservoir sampling).
@@ -163,14 +165,17 @@ class MapPairSkill(Skill):
     sensory_params: ClassVar[GWRParams]
     motor_params: ClassVar[GWRParams]
 
-    def __init__(self, *, rng: np.random.Generator, epochs: int = 40,
+    def __init__(self, *, rng: "Streams | np.random.Generator", epochs: int = 40,
                  readout: Readout = PaperReadout(), experience_capacity: int | None = 50_000):
+        streams = as_streams(rng)
         width = dict(self.layout.fields)
         self.sensory = GWR(width[self.sensory_field], replace(self.sensory_params, epochs=epochs),
-                           rng=rng)
-        self.motor = GWR(width[self.motor_field], replace(self.motor_params, epochs=epochs), rng=rng)
+                           rng=streams(f"map:{self.name}_sensory"))
+        self.motor = GWR(width[self.motor_field], replace(self.motor_params, epochs=epochs),
+                         rng=streams(f"map:{self.name}_motor"))
         self.assoc = Association(self.sensory, self.motor)
-        self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity, rng=rng)
+        self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity,
+                                       rng=streams(f"experience:{self.name}"))
         self.readout = readout
 
     def maps(self) -> dict[str, GWR]:

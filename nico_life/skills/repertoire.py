@@ -9,27 +9,31 @@ import numpy as np
 from nico_life.gwr import GWR
 from nico_life.hebbian import Association
 from nico_life.skills.arm import ArmSkill
-from nico_life.skills.base import Link, Skill
+from nico_life.skills.base import Collected, Link, Skill
 from nico_life.skills.eye_hand import EyeHandSkill
 from nico_life.skills.gaze import GazeSkill
+from nico_life.skills.practice import TablePractice
+from nico_life.skills.reaching import ReachController
 from nico_life.skills.tools.readouts import PaperReadout, Readout
 from nico_life.skills.stereo import StereoEyeHandSkill
+from nico_life.streams import Streams
 
 __all__ = ["Repertoire"]
 
 
 class Repertoire:
-    """Every skill of one NICO, sharing one generator.
+    """Every skill of one NICO.
 
     Args:
-        rng: the generator every map and memory draws from.
+        rng: the random streams every map and memory draws from (each its own), or one
+            generator they all share.
         epochs: GWR epochs per learning call of the curriculum.
         readout: how every skill reads its links out (with two eyes, the eye-hand skill is
             :class:`~nico_life.skills.stereo.StereoEyeHandSkill`).
         experience_capacity: samples each skill remembers.
     """
 
-    def __init__(self, *, rng: np.random.Generator, epochs: int = 40,
+    def __init__(self, *, rng: "Streams | np.random.Generator", epochs: int = 40,
                  readout: Readout = PaperReadout(), experience_capacity: int = 50_000):
         kw = dict(rng=rng, epochs=epochs, readout=readout, experience_capacity=experience_capacity)
         self.gaze = GazeSkill(**kw)
@@ -37,6 +41,10 @@ class Repertoire:
         eye_hand = StereoEyeHandSkill if readout.eyes == 2 else EyeHandSkill
         self.eye_hand = eye_hand(self.arm, self.gaze, **kw)
         self._skills: tuple[Skill, ...] = (self.gaze, self.arm, self.eye_hand)
+        # what the skills do together: reach, and the eye-hand skill's lifelong practice
+        self.reacher = ReachController(self.eye_hand)
+        self.practice = TablePractice(self.eye_hand)
+        self._practise = {self.eye_hand.name: self.practice.practise}
 
     def __iter__(self) -> Iterator[Skill]:
         return iter(self._skills)
@@ -46,6 +54,11 @@ class Repertoire:
             if skill.name == name:
                 return skill
         raise KeyError(f"no skill named {name!r}; skills: {', '.join(self.names)}")
+
+    def practise(self, skill: Skill, world, iterations: int) -> Collected:
+        """Lifelong practice of ``skill``: its own policy where it has one (the eye-hand
+        skill's :class:`~nico_life.skills.practice.TablePractice`), else its babbling."""
+        return self._practise.get(skill.name, skill.practise)(world, iterations)
 
     @property
     def names(self) -> tuple[str, ...]:

@@ -33,10 +33,11 @@ import numpy as np
 from nico_life.gwr import GWR
 from nico_life.hebbian import Association
 from nico_life.skills.base import Link, World
-from nico_life.skills.eye_hand import EyeHandSkill
+from nico_life.skills.eye_hand import EyeHandSkill, View
 from nico_life.skills.tools import perception
 from nico_life.skills.tools.readouts import Readout, StereoReadout
 from nico_life.store.experience import ExperienceLayout
+from nico_life.streams import Streams, as_streams
 
 __all__ = ["DISPARITY_WEIGHT_DEG", "StereoEyeHandSkill"]
 
@@ -56,11 +57,11 @@ class StereoEyeHandSkill(EyeHandSkill):
     # in free space one line of sight holds many places: a look supersedes one at the same place
     supersede = ("hand_cm", SUPERSEDE_CM)
 
-    def __init__(self, arm, gaze, *, rng: np.random.Generator, epochs: int = 40,
+    def __init__(self, arm, gaze, *, rng: "Streams | np.random.Generator", epochs: int = 40,
                  readout: Readout = StereoReadout(), experience_capacity: int = 50_000):
         super().__init__(arm, gaze, rng=rng, epochs=epochs, readout=readout,
                          experience_capacity=experience_capacity)
-        self.stereo = GWR(3, self.head.params, rng=rng)
+        self.stereo = GWR(3, self.head.params, rng=as_streams(rng)("map:eye_hand_stereo"))
         self.stereo_assoc = Association(self.stereo, arm.sensory)
         self._bind(readout)
 
@@ -88,7 +89,7 @@ class StereoEyeHandSkill(EyeHandSkill):
         head, d, hand = self.remembered("head_deg", "disparity_px", "hand_cm")
         return self.stereo_input(head, d), hand
 
-    def view(self, world: World, s: np.ndarray) -> dict[str, np.ndarray] | None:
+    def view(self, world: World, s: np.ndarray) -> View | None:
         """The right eye's head angles and the disparity: the left eye looks once, with the head
         where the right eye centred the ball, and the disparity is that of the ball's outline in
         the two images (the centroids of a ball half hidden in the hand differ by ~0.5 px more
@@ -99,16 +100,14 @@ class StereoEyeHandSkill(EyeHandSkill):
         right, left = eye.outline(eye="right"), eye.outline(eye="left")
         if right is None or left is None:
             return None
-        return {"head_deg": self.looked_at(world, right),
-                "disparity_px": np.array([perception.disparity_px(right, left)])}
+        return View(self.looked_at(world, right), np.array([perception.disparity_px(right, left)]))
 
-    def estimate(self, head_deg: np.ndarray, *,
-                 disparity_px: np.ndarray | float | None = None) -> np.ndarray:
-        """Where the hand should go (cm) for a ball centred at these head angles and seen with
-        this disparity; without a disparity, the monocular estimate."""
-        if disparity_px is None:
-            return super().estimate(head_deg)
-        return self._stereo_estimate(self.stereo_input(head_deg, disparity_px))[0]
+    def estimate(self, view: View) -> np.ndarray:
+        """Where the hand should go (cm) for a ball seen as ``view``: from its head angles and
+        disparity; without a disparity, the monocular estimate."""
+        if view.disparity_px is None:
+            return super().estimate(view)
+        return self._stereo_estimate(self.stereo_input(view.head_deg, view.disparity_px))[0]
 
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
         """As the monocular skill's, and the stereo map and its links on the same rows."""

@@ -56,6 +56,25 @@ def _name_experience_fields_and_skill_state(conn: sqlite3.Connection) -> None:
                      (encode({"arm": {"health": decode(row[0])}}),))
 
 
+@migration(2)
+def _typed_agent_state(conn: sqlite3.Connection) -> None:
+    """Schema 2's agent state rows as the typed record of schema 3 reads them: the one generator
+    every component drew from is the run's single stream (it resumes as it ran), ``body`` is the
+    physics, ``body_meta`` the locks and the ball, ``frames`` (never read) goes, and a memory from
+    before the pose pools says so with null poses."""
+    rows = {k: decode(v) for k, v in conn.execute("SELECT key, value FROM agent_state")}
+    if not rows:
+        return  # no checkpoint yet
+    meta = rows.pop("body_meta")
+    new = {"streams": {"": rows.pop("rng")}, "physics": rows.pop("body"),
+           "locks": meta["locks"], "ball_in_hand": meta["ball_in_hand"],
+           "poses": rows.pop("poses", None), "skills": rows.pop("skills", {})}
+    rows.pop("frames", None)
+    conn.execute("DELETE FROM agent_state")
+    conn.executemany("INSERT INTO agent_state VALUES (?, ?)",
+                     [(k, encode(v)) for k, v in {**rows, **new}.items()])
+
+
 def upgrade(conn: sqlite3.Connection, path: Path, version: int) -> int:
     """Bring ``conn`` from schema ``version`` to :data:`SCHEMA_VERSION` in one transaction.
 

@@ -16,7 +16,7 @@ from nico_life.store.errors import StoreError
 
 __all__ = ["SCHEMA_VERSION", "DDL", "check_memory"]
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 DDL = """
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);

@@ -6,7 +6,7 @@ A trial's record (:class:`Trial`):
 | field | unit | what |
 |---|---|---|
 | ``target_cm`` | cm, torso frame | where the ball was put |
-| ``reach`` | | the eye-hand skill's :class:`~nico_life.skills.eye_hand.Reach` |
+| ``reach`` | | the :class:`~nico_life.skills.reaching.Reach` |
 | ``error_cm`` | cm | the hand's distance from the ball after the reach |
 | ``success`` | | the hand within :data:`SUCCESS_CM` of the ball |
 | ``estimate_error_cm`` | cm | the eye-hand estimate's distance from the ball (NaN: not seen) |
@@ -23,7 +23,7 @@ import numpy as np
 
 if TYPE_CHECKING:
     from nico_life.skills.base import World
-    from nico_life.skills.eye_hand import EyeHandSkill, Reach
+    from nico_life.skills.reaching import Reach, ReachController
 
 __all__ = ["SUCCESS_CM", "Trial", "reach_trial", "succeeded", "success_rate"]
 
@@ -64,29 +64,31 @@ class Trial:
 
     @property
     def estimate_error_cm(self) -> float:
-        r = self.reach
-        return float(np.linalg.norm(r.estimate_cm - self.target_cm)) if r.seen else float("nan")
+        look = self.reach.look
+        return float("nan") if look is None else float(np.linalg.norm(look.estimate_cm -
+                                                                       self.target_cm))
 
     @property
     def arm_error_cm(self) -> float:
-        r = self.reach
-        return float(np.linalg.norm(r.hand_cm - r.estimate_cm)) if r.seen else float("nan")
+        look = self.reach.look
+        return float("nan") if look is None else float(np.linalg.norm(look.hand_cm -
+                                                                       look.estimate_cm))
 
 
-def reach_trial(world: "World", eye_hand: "EyeHandSkill", target_cm) -> Trial:
-    """Put the ball at ``target_cm``, let ``eye_hand`` look and reach, and score it.
+def reach_trial(world: "World", reacher: "ReachController", target_cm) -> Trial:
+    """Put the ball at ``target_cm``, let ``reacher`` look and reach, and score it.
 
     Args:
-        world: the body and eye the skill acts in.
-        eye_hand: the eye-hand skill (the reach controller).
+        world: the body and eye the skills act in.
+        reacher: the reach controller (a repertoire's ``reacher``).
         target_cm: the ball's centre, torso frame.
     """
     body = world.body
     target = np.asarray(target_cm, np.float64)
     body.place_ball(target)
-    r = eye_hand.reach(world)
+    r = reacher.reach(world)
     depth = float("nan")
-    if r.seen:
+    if r.look is not None:
         sight = target - body.point_cm("right_eye")
-        depth = float((r.estimate_cm - target) @ sight / np.linalg.norm(sight))
+        depth = float((r.look.estimate_cm - target) @ sight / np.linalg.norm(sight))
     return Trial(target, r, depth)

@@ -1,0 +1,60 @@
+"""What a checkpoint keeps of an agent besides its maps, links and experience: a typed record.
+
+One row of the memory's ``agent_state`` table per field (the store writes ``step`` beside them).
+Upgrades of older memories' rows live in :mod:`nico_life.store.migrations`, so this record reads
+every memory the same way.
+
+| field | what |
+|---|---|
+| ``next_step`` | the next step to run |
+| ``streams`` | each random stream's state (:mod:`nico_life.streams`); a single ``""`` entry: the run draws from one generator (memories from before the streams resume as they ran) |
+| ``physics`` | the simulator's integration state |
+| ``locks`` | {joint: angle in degrees} of the locked joints |
+| ``ball_in_hand`` | whether the ball follows the hand |
+| ``noise_px`` | the eye's centroid noise |
+| ``target_region`` | ``{center_cm, radius_cm}`` reach targets are drawn from, or None |
+| ``poses`` | the pose pools' states (``babble``, ``targets``); None: as the seed makes them (memories from before the pools) |
+| ``skills`` | each skill's own state (:meth:`~nico_life.skills.base.Skill.get_state`), by name |
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+import numpy as np
+
+__all__ = ["AgentState"]
+
+
+@dataclass
+class AgentState:
+    """An agent's state at a checkpoint (fields in the module's table)."""
+
+    next_step: int
+    streams: dict[str, dict]
+    physics: np.ndarray
+    locks: dict[str, float]
+    ball_in_hand: bool
+    noise_px: float
+    target_region: dict | None
+    poses: dict[str, dict] | None
+    skills: dict[str, dict]
+
+    def to_rows(self) -> dict[str, Any]:
+        """{row key: value} as the store writes them."""
+        return asdict(self)
+
+    @classmethod
+    def from_rows(cls, rows: dict[str, Any]) -> "AgentState":
+        """The record of a memory's rows (upgraded to this schema).
+
+        Raises:
+            KeyError: a row is missing (the memory was not written by an agent).
+        """
+        return cls(**{f.name: rows[f.name] for f in fields(cls)})
+
+    @property
+    def single_stream(self) -> bool:
+        """Whether the run draws every random choice from one generator."""
+        return set(self.streams) == {""}

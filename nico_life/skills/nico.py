@@ -1,0 +1,84 @@
+"""One NICO, built in one place: the body, its eye, the world its skills act in, the pose pools
+and the skills, from a scenario or from the evaluation's sizes.
+
+The lifelong agent, the evaluation's repeats, the probe (a world of its own around the agent's
+body) and the read-only replica all build theirs here; so will the Gymnasium environment. Each
+component draws from its own random stream (:mod:`nico_life.streams`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from nico_life.body import NicoBody
+from nico_life.skills.base import World
+from nico_life.skills.repertoire import Repertoire
+from nico_life.skills.tools.perception import Eye
+from nico_life.skills.tools.readouts import readout_named
+from nico_life.skills.tools.workspace import PosePool
+from nico_life.streams import Streams
+
+__all__ = ["Nico", "build_nico", "make_world"]
+
+
+@dataclass
+class Nico:
+    """A NICO and its skills.
+
+    Attributes:
+        body: the simulated robot.
+        eye: its eyes as the skills use them (the noise draws from the ``eye`` stream).
+        world: what the skills act in (babbling draws from the ``babbling`` stream).
+        skills: the repertoire (gaze, arm, eye-hand) with the scenario's readout.
+        target_poses: where reach targets come from (the whole arm's reach).
+        streams: every random stream of this NICO.
+    """
+
+    body: NicoBody
+    eye: Eye
+    world: World
+    skills: Repertoire
+    target_poses: PosePool
+    streams: Streams
+
+    def close(self) -> None:
+        self.body.close()
+
+    def __enter__(self) -> "Nico":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def make_world(body: NicoBody, eye: Eye, streams: Streams, workspace: str) -> World:
+    """The world of ``body`` and ``eye``: babbling draws from ``streams``' ``babbling``, its poses
+    from ``poses:babble``."""
+    return World(body, eye, streams("babbling"), workspace,
+                 PosePool(streams("poses:babble"), workspace))
+
+
+def build_nico(*, seed: int, workspace: str, method: str, epochs: int,
+               experience_capacity: int = 50_000, streams: Streams | None = None) -> Nico:
+    """A fresh NICO.
+
+    Args:
+        seed: seeds the streams (unless given) and the body.
+        workspace: ``table`` (the table stands in front of NICO) or ``free``.
+        method: the readout every skill is given (:func:`~nico_life.skills.tools.readouts.
+            readout_named`).
+        epochs: GWR epochs per learning call.
+        experience_capacity: samples each skill remembers.
+        streams: the random streams (default: ``Streams(seed)``).
+
+    Raises:
+        ValueError: ``method`` names no readout.
+    """
+    readout = readout_named(method)
+    streams = Streams(seed) if streams is None else streams
+    body = NicoBody(seed=seed, table=workspace == "table")
+    eye = Eye(body, rng=streams("eye"))
+    skills = Repertoire(rng=streams, epochs=epochs, readout=readout,
+                        experience_capacity=experience_capacity)
+    return Nico(body, eye, make_world(body, eye, streams, workspace), skills,
+                PosePool(streams("poses:targets"), workspace), streams)

@@ -1,0 +1,52 @@
+"""Random streams: one per component, so that one more draw in one leaves every other as it was."""
+
+import numpy as np
+import pytest
+
+from nico_life.skills.nico import build_nico
+from nico_life.streams import SingleStream, Streams, as_streams
+
+
+def test_streams_are_children_of_the_seed_by_name():
+    a, b = Streams(7), Streams(7)
+    assert a("eye") is a("eye")
+    x = a("eye").random(3)
+    b("babbling").random(100)  # another component draws first, and more
+    np.testing.assert_array_equal(b("eye").random(3), x)
+    assert not np.array_equal(Streams(8)("eye").random(3), x), "another seed, other numbers"
+    assert not np.array_equal(Streams(7)("babbling").random(3), x), "another name, other numbers"
+    c = Streams(7)
+    c.set_state(a.get_state())
+    np.testing.assert_array_equal(c("eye").random(5), a("eye").random(5))
+
+
+def test_a_single_stream_is_one_generator():
+    rng = np.random.default_rng(0)
+    s = as_streams(rng)
+    assert isinstance(s, SingleStream) and s("eye") is s("map:arm_motor") is rng
+    assert as_streams(s) is s
+    with pytest.raises(TypeError, match="default_rng"):
+        as_streams(7)
+
+
+def _after_one_more_babbling_move(streams_of):
+    """Two NICOs of one seed; the second babbles one more arm move. Returns the states of the
+    eye's noise, each map's and each buffer's generator, and the target pool's, for both."""
+    states = []
+    for extra in (0, 1):
+        with build_nico(seed=3, workspace="table", method="local", epochs=1,
+                        streams=streams_of()) as nico:
+            nico.skills.arm.collect(nico.world, 2 + extra)
+            gens = {"eye": nico.eye.rng, "targets": nico.target_poses.rng,
+                    **{name: gwr._rng for name, gwr in nico.skills.maps().items()},
+                    **{s.name: s.memory.rng for s in nico.skills}}
+            states.append({k: g.bit_generator.state for k, g in gens.items()})
+    return states
+
+
+def test_one_more_babbling_move_leaves_every_other_stream_as_it_was():
+    plain, more = _after_one_more_babbling_move(lambda: Streams(3))
+    assert plain == more
+    # the old single generator: the extra move shifts the eye's noise, every map and buffer
+    plain, more = _after_one_more_babbling_move(lambda: SingleStream(np.random.default_rng(3)))
+    assert plain["eye"] != more["eye"] and plain["arm_motor"] != more["arm_motor"]
