@@ -7,7 +7,7 @@ Test targets are drawn from their own generator stream, so they never coincide w
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -15,6 +15,7 @@ import numpy as np
 from nico_life.body import HEAD, RIGHT_ARM, NicoBody
 from nico_life.body.entity import EYE_FOVY_DEG
 from nico_life.skills.base import World
+from nico_life.skills.catalog import ARM, EYE_HAND, GAZE, SKILLS
 from nico_life.skills.tools.readouts import PaperReadout, readout_named
 from nico_life.skills.curriculum import curriculum
 from nico_life.skills.gaze import BALL_DEPTH_CM, MAX_CHANGE_DEG
@@ -29,26 +30,30 @@ from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH, pinhole_project
 __all__ = ["Protocol", "PAPER_PROTOCOL", "QUICK_PROTOCOL", "STAGES", "PAPER_TABLE", "evaluate",
            "format_table"]
 
-STAGES = ("all", "gaze", "arm", "eye-hand", "env-change")
+ALL, ENV_CHANGE = "all", "env-change"
+STAGES = (ALL, *(s.stage for s in SKILLS), ENV_CHANGE)
 LOCKED_JOINT, LOCK_DEG = "r_shoulder_z", 0.0
+UNITS = {GAZE.name: "px", ARM.name: "cm", EYE_HAND.name: "cm"}  # of each skill's test error
 
 # Table II of the paper and the text of section V (mean over 5 repeats)
 PAPER_TABLE = {
-    "gaze": {"median_px": 2.2, "min_px": 0.0, "max_px": 51.4},
-    "arm": {"median_cm": 1.10, "min_cm": 0.50, "max_cm": 25.96},
-    "eye_hand": {"median_cm": 2.44, "min_cm": 1.38, "max_cm": 16.63, "success_rate": 0.762},
+    GAZE.name: {"median_px": 2.2, "min_px": 0.0, "max_px": 51.4},
+    ARM.name: {"median_cm": 1.10, "min_cm": 0.50, "max_cm": 25.96},
+    EYE_HAND.name: {"median_cm": 2.44, "min_cm": 1.38, "max_cm": 16.63, "success_rate": 0.762},
     "env_change": {"original": {"median_cm": 6.93, "success_rate": 0.2068},
                    "adapted": {"median_cm": 5.08, "success_rate": 0.2308}},
 }
 
 
+def _iterations(n: int) -> dict[str, int]:
+    return {s.name: n for s in SKILLS}
+
+
 @dataclass(frozen=True)
 class Protocol:
-    """Sizes of one evaluation: babbling iterations, GWR epochs, test trials, repeats."""
+    """Sizes of one evaluation: babbling iterations by skill, GWR epochs, test trials, repeats."""
 
-    gaze_iterations: int = 1000
-    arm_iterations: int = 1000
-    eye_hand_iterations: int = 1000
+    iterations: dict[str, int] = field(default_factory=lambda: _iterations(1000))
     env_change_iterations: int = 500
     epochs: int = 40
     trials: int = 1000
@@ -57,7 +62,8 @@ class Protocol:
 
 
 PAPER_PROTOCOL = Protocol()
-QUICK_PROTOCOL = Protocol(150, 150, 150, 75, 10, 200, 100, 1)
+QUICK_PROTOCOL = Protocol(_iterations(150), env_change_iterations=75, epochs=10, trials=200,
+                          env_change_trials=100, repeats=1)
 
 Progress = Callable[[str, int], Callable[[int], None]]
 
@@ -132,10 +138,18 @@ def reach_trials(world: World, reacher, targets, tick) -> dict:
     return out
 
 
-# the skills each stage trains, and the stages each skill's own test belongs to
-_STAGE_SKILLS = {"all": ("gaze", "arm", "eye_hand"), "gaze": ("gaze",), "arm": ("arm",),
-                 "eye-hand": ("gaze", "arm", "eye_hand"), "env-change": ("gaze", "arm", "eye_hand")}
-_TESTED_IN = {"gaze": ("all", "gaze"), "arm": ("all", "arm"), "eye_hand": ("all", "eye-hand")}
+def _trained_in(stage: str) -> tuple[str, ...]:
+    """The skills a stage trains: every one for the whole protocol and the locked shoulder; a
+    skill's own stage trains it and what it builds on."""
+    if stage in (ALL, ENV_CHANGE):
+        return tuple(s.name for s in SKILLS)
+    entry = next(s for s in SKILLS if s.stage == stage)
+    return (*entry.builds_on, entry.name)
+
+
+def _tested_in(stage: str, skill_name: str) -> bool:
+    """A skill is tested in the whole protocol and in its own stage."""
+    return stage == ALL or stage == skill_name.replace("_", "-")
 
 
 def run_repeat(seed: int, protocol: Protocol, *, stage: str = "all", workspace: str = "table",
@@ -149,22 +163,21 @@ def run_repeat(seed: int, protocol: Protocol, *, stage: str = "all", workspace: 
     test_rng = np.random.default_rng([seed, 1])  # test targets: a stream of their own
     p = protocol
     out: dict = {"seed": seed, "seconds": {}}
-    sizes = {"gaze": p.gaze_iterations, "arm": p.arm_iterations, "eye_hand": p.eye_hand_iterations}
     with build_nico(seed=seed, workspace=workspace, method=method, epochs=p.epochs,
                     streams=Streams(seed)) as nico:
         world, skills = nico.world, nico.skills
         t = time.perf_counter()
         for skill, got in curriculum(
-                skills, world, {k: sizes[k] for k in _STAGE_SKILLS[stage]},
+                skills, world, {k: p.iterations[k] for k in _trained_in(stage)},
                 progress=lambda name, n: progress(f"{_label(name)}: babbling", n)):
-            if skill.name == "eye_hand":
-                out["eye_hand_cancelled"] = got.cancelled
-            if stage in _TESTED_IN[skill.name]:
+            if skill is skills.eye_hand:
+                out[f"{skill.name}_cancelled"] = got.cancelled
+            if _tested_in(stage, skill.name):
                 out[skill.name] = _test_stage(world, skills, skill.name, p, workspace, test_rng,
                                               progress)
             out["seconds"][skill.name] = time.perf_counter() - t
             t = time.perf_counter()
-        if stage in ("all", "env-change"):
+        if stage in (ALL, ENV_CHANGE):
             out["env_change"] = _env_change(world, skills, p, workspace, test_rng, progress)
             out["seconds"]["env_change"] = time.perf_counter() - t
         out["maps"] = _map_info(skills)
@@ -182,12 +195,22 @@ def _label(skill_name: str) -> str:
 
 def _test_stage(world, skills, name, p: Protocol, workspace, test_rng, progress) -> dict:
     tick = progress(f"{_label(name)}: testing", p.trials)
-    if name == "gaze":
-        return gaze_trials(world, skills.gaze, test_rng, p.trials, tick)
-    if name == "arm":
-        return arm_trials(world, skills.arm, test_rng, p.trials, tick)
+    return _TESTS[name](world, skills, p, workspace, test_rng, tick)
+
+
+def _test_reaches(world, skills, p: Protocol, workspace, test_rng, tick) -> dict:
     _, targets, _ = sample_arm_configs(test_rng, p.trials, workspace)
     return reach_trials(world, skills.reacher, targets, tick)
+
+
+# each skill's test (Table II's rows)
+_TESTS = {
+    GAZE.name: lambda world, skills, p, ws, rng, tick: gaze_trials(world, skills.gaze, rng,
+                                                                   p.trials, tick),
+    ARM.name: lambda world, skills, p, ws, rng, tick: arm_trials(world, skills.arm, rng,
+                                                                 p.trials, tick),
+    EYE_HAND.name: _test_reaches,
+}
 
 
 def _env_change(world, skills, p: Protocol, workspace, test_rng, progress) -> dict:
@@ -251,7 +274,7 @@ def evaluate(*, stage: str = "all", workspace: str = "table", method: str = Pape
         runs = map_repeats(repeats)
     result: dict = {"stage": stage, "workspace": workspace, "method": method,
                     "protocol": asdict(protocol), "seeds": [r["seed"] for r in runs]}
-    for key in ("gaze", "arm", "eye_hand"):
+    for key in (s.name for s in SKILLS):
         if key in runs[0]:
             result[key] = _aggregate([r[key] for r in runs])
     if "env_change" in runs[0]:
@@ -282,17 +305,15 @@ def format_table(result: dict) -> str:
                      f"{paper[f'median_{unit}']:.2f}",
                      f"{100 * paper['success_rate']:.1f} %" if "success_rate" in paper else ""))
 
-    if "gaze" in result:
-        add("gaze (px)", result["gaze"], PAPER_TABLE["gaze"], "px")
-    if "arm" in result:
-        add("arm (cm)", result["arm"], PAPER_TABLE["arm"], "cm")
-    if "eye_hand" in result:
-        add("eye-hand (cm)", result["eye_hand"], PAPER_TABLE["eye_hand"], "cm")
+    for s in SKILLS:
+        if s.name in result:
+            unit = UNITS[s.name]
+            add(f"{s.stage} ({unit})", result[s.name], PAPER_TABLE[s.name], unit)
     if "env_change" in result:
         for side in ("original", "adapted"):
             add(f"locked shoulder, {side} (cm)", result["env_change"][side],
                 PAPER_TABLE["env_change"][side], "cm")
-    eye_hand = result.get("eye_hand", {})
+    eye_hand = result.get(EYE_HAND.name, {})
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))

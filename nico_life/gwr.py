@@ -441,6 +441,6 @@ class GWR:
                      degree=int(self._a.deg.max(initial=0)) + int(incident.max()))
         self._a.ctr[K.C_NEXT_ID] = max(self.next_id, top)
         self.version += 1
-        K.apply_map(removed, ids, W, H, rm_edges, edges, ages, self._a)
+        K.apply(removed, ids, W, H, rm_edges, edges, ages, self._a)
         if self._a.ctr[K.C_USE_GRID] == 0 and self.n_neurons >= K.GRID_MIN_NEURONS:
             self._regrid()

@@ -19,7 +19,7 @@ from nico_life.skills.tools.perception import Eye
 from nico_life.skills.tools.readouts import readout_named
 from nico_life.skills.tools.workspace import TABLE_BALL_Z_CM, centring_head_angles, sample_arm_configs
 
-ITER = QUICK_PROTOCOL.gaze_iterations
+ITER = QUICK_PROTOCOL.iterations["gaze"]
 EPOCHS = QUICK_PROTOCOL.epochs
 TRIALS = 60
 
@@ -138,7 +138,7 @@ def test_targets_are_reachable_and_centrable():
 
 
 def test_runs_are_reproducible_for_a_seed():
-    tiny = Protocol(30, 30, 30, 15, 2, 15, 10, 1)
+    tiny = Protocol({"gaze": 30, "arm": 30, "eye_hand": 30}, 15, 2, 15, 10, 1)
     a = run_repeat(7, tiny, stage="all", method="local")
     b = run_repeat(7, tiny, stage="all", method="local")
     a.pop("seconds"), b.pop("seconds")

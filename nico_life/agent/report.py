@@ -8,6 +8,7 @@ import numpy as np
 
 from nico_life.agent.probe_report import probe_adaptation, probe_curve
 from nico_life.scenario import Event
+from nico_life.skills.catalog import ARM
 from nico_life.skills.tools.trial import succeeded, success_rate
 from nico_life.store import MemoryStore, stats
 
@@ -141,9 +142,10 @@ def write_plots(path, out_dir) -> list[Path]:
             neurons.setdefault(name.split(":", 1)[1], []).append((s, v))
         probes = probe_curve(st.metrics(prefix="probe:"))
         rng = np.random.default_rng(0)  # only to construct the maps; nothing is drawn
-        arm_map = st.restore_map("arm_sensory", rng=rng) if "arm_sensory" in st.map_names() else None
-        arm_hands = st.restore_experience("arm", rng=rng).field("hand_cm") if arm_map is not None \
-            else None
+        hand_map = f"{ARM.name}_sensory"  # the paper's Figure 3: the arm's hand positions
+        arm_map = st.restore_map(hand_map, rng=rng) if hand_map in st.map_names() else None
+        arm_hands = st.restore_experience(ARM.name, rng=rng).field("hand_cm") \
+            if arm_map is not None else None
     figures = [("reaching.png", _reaching(plt, attempts, events)),
                ("neurons.png", _neurons(plt, neurons))]
     if probes:
@@ -194,7 +196,7 @@ def _probe(plt, probes: list[dict], events: list):
     nan = lambda v: np.nan if v is None else v
     a2.plot(steps, [nan(p["estimate_cm"]) for p in probes], ".:", color="tab:purple",
             label="eye-hand estimate")
-    a2.plot(steps, [nan(p["arm_cm"]) for p in probes], ".:", color="tab:blue", label="arm")
+    a2.plot(steps, [nan(p["arm_cm"]) for p in probes], ".:", color="tab:blue", label="arm (hand to estimate)")
     _mark_events(a1, a2, events)
     a1.set_title(f"probe: {len(probes)} probes of the same held-out targets, no learning")
     a1.set_ylabel("success within 3 cm (%)")

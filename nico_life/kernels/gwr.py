@@ -135,6 +135,48 @@ def _scan_top2(x, W, n):
 
 
 @_jit
+def _box2(off, frac):
+    """Squared distance, in cells, from the query to the nearest point of the cell at ``off``."""
+    box = 0.0
+    for k in range(off.shape[0]):
+        o = off[k]
+        if o > 0:
+            g = o - frac[k]
+            box += g * g
+        elif o < 0:
+            g = frac[k] - o - 1.0
+            box += g * g
+    return box
+
+
+@_jit
+def _walk_cell(x, W, j, gnext, gcell, cell, i1, b1, i2, b2, visited):
+    """The best two so far, updated with the neurons of ``cell`` (its bucket's chain from slot
+    ``j``; other cells hashed to the same bucket are skipped)."""
+    dim = x.shape[0]
+    while j >= 0:
+        same = True
+        for k in range(dim):
+            if gcell[j, k] != cell[k]:
+                same = False
+                break
+        if same:
+            visited += 1
+            d = _dist2(x, W, j)
+            if d < b2:
+                if d < b1:
+                    b2 = b1
+                    i2 = i1
+                    b1 = d
+                    i1 = j
+                else:
+                    b2 = d
+                    i2 = j
+        j = gnext[j]
+    return i1, b1, i2, b2, visited
+
+
+@_jit
 def _grid_top2(x, W, n, gh, gnext, gcell, hinv, offs, offs_lb, qc, cell, frac):
     """Exact best and second-best neuron.
 
@@ -166,39 +208,12 @@ def _grid_top2(x, W, n, gh, gnext, gcell, hinv, offs, offs_lb, qc, cell, frac):
     for t in range(offs.shape[0]):
         if i2 >= 0 and min(offs_lb[t], outside) * h2 >= b2:
             return i1, b1, i2, b2
-        box = 0.0
-        for k in range(dim):
-            o = offs[t, k]
-            if o > 0:
-                g = o - frac[k]
-                box += g * g
-            elif o < 0:
-                g = frac[k] - o - 1.0
-                box += g * g
-        if i2 >= 0 and box * h2 >= b2:
+        if i2 >= 0 and _box2(offs[t], frac) * h2 >= b2:
             continue
         for k in range(dim):
             cell[k] = qc[k] + offs[t, k]
-        j = gh[_bucket(cell, mask)]
-        while j >= 0:
-            same = True
-            for k in range(dim):
-                if gcell[j, k] != cell[k]:
-                    same = False
-                    break
-            if same:
-                visited += 1
-                d = _dist2(x, W, j)
-                if d < b2:
-                    if d < b1:
-                        b2 = b1
-                        i2 = i1
-                        b1 = d
-                        i1 = j
-                    else:
-                        b2 = d
-                        i2 = j
-            j = gnext[j]
+        i1, b1, i2, b2, visited = _walk_cell(x, W, gh[_bucket(cell, mask)], gnext, gcell, cell,
+                                             i1, b1, i2, b2, visited)
         if visited >= n:
             return i1, b1, i2, b2
     reach = (radius + margin) / hinv
@@ -483,18 +498,32 @@ def _drop_all_edges(j, ids, nbr, age, deg, dirty, dlog, elog, ctr):
 
 
 @_jit
-def apply(removed, up_ids, up_W, up_H, rm_edges, edges, edge_ages, W, H, ids, nbr, age, deg,
-          id_slot, dirty, edirty, dlog, rlog, elog, ctr, gh, gnext, gprev, gcell, hinv):
-    """Replay a change set: remove neurons, upsert rows, delete removed edges, upsert edges."""
-    use_grid = ctr[C_USE_GRID] == 1
+def _remove_neuron_of(a, j):
+    _remove_neuron(j, a.W, a.H, a.ids, a.nbr, a.age, a.deg, a.id_slot, a.dirty, a.edirty, a.rlog,
+                   a.ctr, a.gh, a.gnext, a.gprev, a.gcell, a.par[P_HINV])
+
+
+@_jit
+def apply(removed, up_ids, up_W, up_H, rm_edges, edges, edge_ages, a):
+    """Replay a change set onto the map ``a``: remove neurons, upsert rows, delete removed
+    edges, upsert edges."""
     for t in range(removed.shape[0]):
         rid = removed[t]
-        if rid < 0 or rid >= id_slot.shape[0] or id_slot[rid] < 0:
+        if rid < 0 or rid >= a.id_slot.shape[0] or a.id_slot[rid] < 0:
             continue
-        j = id_slot[rid]
-        _drop_all_edges(j, ids, nbr, age, deg, dirty, dlog, elog, ctr)
-        _remove_neuron(j, W, H, ids, nbr, age, deg, id_slot, dirty, edirty, rlog, ctr,
-                       gh, gnext, gprev, gcell, hinv)
+        j = a.id_slot[rid]
+        _drop_all_edges(j, a.ids, a.nbr, a.age, a.deg, a.dirty, a.dlog, a.elog, a.ctr)
+        _remove_neuron_of(a, j)
+    _upsert_rows(a, up_ids, up_W, up_H)
+    _drop_edges(a, rm_edges)
+    _upsert_edges(a, edges, edge_ages)
+
+
+@_jit
+def _upsert_rows(a, up_ids, up_W, up_H):
+    W, ids, id_slot, ctr = a.W, a.ids, a.id_slot, a.ctr
+    use_grid = ctr[C_USE_GRID] == 1
+    hinv = a.par[P_HINV]
     tmp = np.empty(W.shape[1], np.int64)
     for t in range(up_ids.shape[0]):
         uid = up_ids[t]
@@ -505,30 +534,40 @@ def apply(removed, up_ids, up_W, up_H, rm_edges, edges, edge_ages, W, H, ids, nb
             ctr[C_N] = j + 1
             ids[j] = uid
             id_slot[uid] = j
-            deg[j] = 0
-            dirty[j] = 0
-            edirty[j] = 0
+            a.deg[j] = 0
+            a.dirty[j] = 0
+            a.edirty[j] = 0
         W[j] = up_W[t]
-        H[j] = up_H[t]
+        a.H[j] = up_H[t]
         if use_grid:
             if fresh:
-                _grid_insert(j, W, gh, gnext, gprev, gcell, hinv)
+                _grid_insert(j, W, a.gh, a.gnext, a.gprev, a.gcell, hinv)
             else:
-                _grid_update(j, W, gh, gnext, gprev, gcell, hinv, tmp)
-        _mark(j, ids, dirty, dlog, ctr)
+                _grid_update(j, W, a.gh, a.gnext, a.gprev, a.gcell, hinv, tmp)
+        _mark(j, ids, a.dirty, a.dlog, ctr)
+
+
+@_jit
+def _drop_edges(a, rm_edges):
+    nbr, age, deg, id_slot = a.nbr, a.age, a.deg, a.id_slot
     for t in range(rm_edges.shape[0]):
-        a, b = rm_edges[t, 0], rm_edges[t, 1]
-        if a >= id_slot.shape[0] or b >= id_slot.shape[0]:
+        p, q = rm_edges[t, 0], rm_edges[t, 1]
+        if p >= id_slot.shape[0] or q >= id_slot.shape[0]:
             continue
-        u = id_slot[a]
-        v = id_slot[b]
+        u = id_slot[p]
+        v = id_slot[q]
         if u >= 0 and v >= 0 and _find(nbr, deg, u, v) >= 0:
             _drop_half(u, v, nbr, age, deg)
             _drop_half(v, u, nbr, age, deg)
-            _log_edge(u, v, ids, elog, ctr)
-            _mark(u, ids, dirty, dlog, ctr)
-            _mark(v, ids, dirty, dlog, ctr)
-            edirty[u] = 1
+            _log_edge(u, v, a.ids, a.elog, a.ctr)
+            _mark(u, a.ids, a.dirty, a.dlog, a.ctr)
+            _mark(v, a.ids, a.dirty, a.dlog, a.ctr)
+            a.edirty[u] = 1
+
+
+@_jit
+def _upsert_edges(a, edges, edge_ages):
+    nbr, age, deg, id_slot = a.nbr, a.age, a.deg, a.id_slot
     for t in range(edges.shape[0]):
         u = id_slot[edges[t, 0]]
         v = id_slot[edges[t, 1]]
@@ -538,10 +577,10 @@ def apply(removed, up_ids, up_W, up_H, rm_edges, edges, edge_ages, W, H, ids, nb
             k = deg[u] - 1
         age[u, k] = edge_ages[t]
         age[v, _find(nbr, deg, v, u)] = edge_ages[t]
-        _mark(u, ids, dirty, dlog, ctr)
-        _mark(v, ids, dirty, dlog, ctr)
-        edirty[u] = 1
-        edirty[v] = 1
+        _mark(u, a.ids, a.dirty, a.dlog, a.ctr)
+        _mark(v, a.ids, a.dirty, a.dlog, a.ctr)
+        a.edirty[u] = 1
+        a.edirty[v] = 1
 
 
 # ------------------------------------------------------------------ the map's arrays, as one record
@@ -645,14 +684,6 @@ def grid_rebuild_map(n, a):
 def drain_map(dcount, a):
     """:func:`drain` on a map's record."""
     return drain(a.dlog, dcount, a.ids, a.nbr, a.age, a.deg, a.id_slot, a.dirty, a.edirty)
-
-
-@_jit
-def apply_map(removed, up_ids, up_W, up_H, rm_edges, edges, edge_ages, a):
-    """:func:`apply` on a map's record."""
-    apply(removed, up_ids, up_W, up_H, rm_edges, edges, edge_ages, a.W, a.H, a.ids, a.nbr, a.age,
-          a.deg, a.id_slot, a.dirty, a.edirty, a.dlog, a.rlog, a.elog, a.ctr, a.gh, a.gnext,
-          a.gprev, a.gcell, a.par[P_HINV])
 
 
 def search_offsets(dim: int, max_cells: int = 1000) -> tuple[np.ndarray, np.ndarray]:

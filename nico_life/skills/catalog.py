@@ -21,14 +21,22 @@ class SkillEntry:
         babble: the default babbling iterations per lifelong step (``schedule.babble.<name>``).
         bootstrap: the default babbling iterations of the bootstrap curriculum
             (``bootstrap.<name>_iterations``; the paper's 1000).
+        builds_on: the skills it needs trained first (the evaluation's stage of this skill
+            trains them too).
     """
 
     name: str
     babble: int
     bootstrap: int = 1000
+    builds_on: tuple[str, ...] = ()
+
+    @property
+    def stage(self) -> str:
+        """The evaluation's name for this skill's stage (``eye-hand``)."""
+        return self.name.replace("_", "-")
 
 
 GAZE = SkillEntry("gaze", babble=2)
 ARM = SkillEntry("arm", babble=5)
-EYE_HAND = SkillEntry("eye_hand", babble=2)
+EYE_HAND = SkillEntry("eye_hand", babble=2, builds_on=(GAZE.name, ARM.name))
 SKILLS: tuple[SkillEntry, ...] = (GAZE, ARM, EYE_HAND)
