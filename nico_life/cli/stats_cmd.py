@@ -83,7 +83,7 @@ def _print_probes(console, report: dict, rows: int = 12) -> None:
     if probes:
         shown = probes[:: max(1, -(-len(probes) // rows))]
         shown += [] if shown[-1] is probes[-1] else [probes[-1]]
-        t = _table("step", "success", "median", "estimate", "arm", "ceiling",
+        t = _table("step", "success", "median", "estimate error", "arm error", "ceiling",
                    title=f"probe: held-out targets, no learning ({len(probes)} probes)")
         cm = lambda v: "-" if v is None else f"{v:.2f} cm"
         for p in shown:
