@@ -35,7 +35,10 @@ from nico_life.body.nico_body import NicoBody
 from nico_life.gwr import GWR
 from nico_life.hebbian import Association
 from nico_life.scenario import parse_scenario
-from nico_life.skills.tools import local_fits as readout
+try:
+    from nico_life.skills.tools import local_fits as readout
+except ImportError:  # code from before skills/tools/, timed by --against in the same run
+    from nico_life.skills import readout
 from nico_life.store import MemoryStore
 
 SPENT: dict[str, float] = defaultdict(float)
