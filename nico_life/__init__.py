@@ -22,3 +22,23 @@ def render_threads_per_core() -> None:
 
 
 __version__ = "0.1.0"
+
+# the Python API (nico_life.api), imported when first used: `import nico_life` stays cheap
+_API = ("run", "resume", "open", "open_sweep", "Memory", "Sweep")
+__all__ = [*_API, "ScenarioError", "StoreError", "render_threads_per_core", "__version__"]
+
+
+def __getattr__(name: str):
+    if name in _API:
+        from nico_life import api
+
+        return getattr(api, name)
+    if name == "StoreError":
+        from nico_life.store.errors import StoreError
+
+        return StoreError
+    if name == "ScenarioError":
+        from nico_life.scenario import ScenarioError
+
+        return ScenarioError
+    raise AttributeError(f"module 'nico_life' has no attribute {name!r}")
