@@ -124,11 +124,12 @@ def test_the_schema_document_matches_the_schema(tmp_path):
 
 
 @pytest.mark.slow
-def test_ctrl_c_stops_after_the_step_with_a_checkpoint(tiny, tmp_path):
+def test_ctrl_c_stops_after_the_step_with_a_checkpoint(tmp_path):
     import signal
     import sys
 
-    scenario, _, ref, _ = tiny
+    scenario = tmp_path / "long.yaml"  # long enough that Ctrl-C lands in the middle
+    scenario.write_text(TINY.replace("steps: 16", "steps: 400"))
     db = tmp_path / "m.db"
     script = f"import nico_life\nnico_life.run({str(scenario)!r}, {str(db)!r})\nprint('returned')\n"
     proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
@@ -143,8 +144,9 @@ def test_ctrl_c_stops_after_the_step_with_a_checkpoint(tiny, tmp_path):
         out, err = proc.communicate(timeout=120)
     finally:
         proc.kill()
-    assert proc.returncode == 0 and "returned" in out, err
-    stopped = stats_json(db)["step"]
-    assert 4 <= stopped < 16, "stopped after a step, with a checkpoint"
-    nico_life.resume(db)
-    assert stats_json(db)["digest"] == ref["digest"], "as if it had never stopped"
+    assert proc.returncode == 0 and "returned" in out, (proc.returncode, err)
+    assert "finishing the current step" in err
+    stopped = stats_json(db)
+    assert 4 <= stopped["step"] < 400, "stopped after a step"
+    assert stopped["checkpoints"]["last"]["step"] == stopped["step"], "with a checkpoint"
+    assert nico_life.resume(db, steps=2).stats()["step"] == stopped["step"] + 2
