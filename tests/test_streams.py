@@ -50,3 +50,13 @@ def test_one_more_babbling_move_leaves_every_other_stream_as_it_was():
     # the old single generator: the extra move shifts the eye's noise, every map and buffer
     plain, more = _after_one_more_babbling_move(lambda: SingleStream(np.random.default_rng(3)))
     assert plain["eye"] != more["eye"] and plain["arm_motor"] != more["arm_motor"]
+
+
+# the tiny scenario's memory after 16 steps, with one stream per component (pinned when the
+# streams came: a change that moves it changes what every seeded run learns; re-pin on purpose)
+TINY_DIGEST = "36d8f7802e7e6fdda2880ca8590eaa6b436cfc63a26b43031f067956c4bc2ae3"
+
+
+def test_the_tiny_run_learns_what_it_learnt(tiny):
+    _, _, stats, _ = tiny
+    assert stats["digest"] == TINY_DIGEST
