@@ -149,7 +149,7 @@ def _trained_in(stage: str) -> tuple[str, ...]:
 
 def _tested_in(stage: str, skill_name: str) -> bool:
     """A skill is tested in the whole protocol and in its own stage."""
-    return stage == ALL or stage == skill_name.replace("_", "-")
+    return stage in (ALL, _label(skill_name))
 
 
 def run_repeat(seed: int, protocol: Protocol, *, stage: str = "all", workspace: str = "table",

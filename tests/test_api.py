@@ -150,3 +150,13 @@ def test_ctrl_c_stops_after_the_step_with_a_checkpoint(tmp_path):
     assert 4 <= stopped["step"] < 400, "stopped after a step"
     assert stopped["checkpoints"]["last"]["step"] == stopped["step"], "with a checkpoint"
     assert nico_life.resume(db, steps=2).stats()["step"] == stopped["step"] + 2
+
+
+def test_a_memory_not_written_by_an_agent_is_one_line(tmp_path):
+    from nico_life.store import MemoryStore
+
+    with MemoryStore.create(tmp_path / "m.db", scenario=TINY, seed=5) as st:
+        st.checkpoint(3, state={"something": 1})
+    with pytest.raises(nico_life.StoreError, match="not an agent's memory") as exc:
+        nico_life.resume(tmp_path / "m.db")
+    assert "\n" not in str(exc.value)

@@ -36,7 +36,7 @@ from nico_life.skills.base import Skill
 from nico_life.skills.curriculum import curriculum
 from nico_life.skills.nico import build_nico
 from nico_life.skills.tools.trial import reach_trial, success_rate
-from nico_life.store import CheckpointError, CheckpointInfo, MemoryStore, digest_of
+from nico_life.store import CheckpointError, CheckpointInfo, MemoryStore, StoreError, digest_of
 from nico_life.streams import SingleStream, Streams
 
 __all__ = ["Agent", "MemoryUnwritable", "StepSummary", "MAX_FAILED_CHECKPOINTS"]
@@ -75,7 +75,7 @@ class Agent:
     def __init__(self, scenario: Scenario, store: MemoryStore):
         self.scenario = sc = scenario
         self.store = store
-        state = AgentState.from_rows(store.state()) if store.last_step() is not None else None
+        state = self._saved_state(store)
         streams = SingleStream(np.random.default_rng(sc.seed)) \
             if state is not None and state.single_stream else Streams(sc.seed)
         self.nico = nico = build_nico(seed=sc.seed, workspace=sc.workspace, method=sc.method,
@@ -97,6 +97,17 @@ class Agent:
             self._track()
 
     # ------------------------------------------------------------------------------- memory
+    @staticmethod
+    def _saved_state(store: MemoryStore) -> AgentState | None:
+        """The state of the memory's last checkpoint (None before the first one)."""
+        if store.last_step() is None:
+            return None
+        try:
+            return AgentState.from_rows(store.state())
+        except KeyError as exc:
+            raise StoreError(f"{store.path}: not an agent's memory (its state has no {exc} row); "
+                             "was it written by `nico-life run`?") from None
+
     def maps(self) -> dict:
         return self.skills.maps()
 
