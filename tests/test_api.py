@@ -1,7 +1,6 @@
 """nico-life from Python: the README's notebook lines, the API on a memory a daemon writes, its
 errors, and the schema document against the live schema."""
 
-import os
 import re
 import sqlite3
 import subprocess
