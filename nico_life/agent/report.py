@@ -211,8 +211,8 @@ def _mark_events(a1, a2, events: list) -> None:
     for at, kind, args in events:
         for ax in (a1, a2):
             ax.axvline(at, color="k", ls="--", lw=0.8)
-        a1.annotate(kind, (at, 1), xycoords=("data", "axes fraction"), rotation=90, va="top",
-                    ha="right", fontsize=8)
+        a1.annotate(Event(at, kind, args).label(), (at, 1), xycoords=("data", "axes fraction"),
+                    rotation=90, va="top", ha="right", fontsize=8)
 
 
 def _neurons(plt, neurons: dict):
