@@ -17,7 +17,6 @@ KeyError. Reading never writes: :func:`open` works while a daemon writes the mem
 from __future__ import annotations
 
 import json
-import logging
 import signal
 from contextlib import contextmanager
 from functools import cached_property
@@ -26,7 +25,9 @@ from typing import TYPE_CHECKING, Iterator
 
 from nico_life.agent.probe import PROBE_FIELDS
 from nico_life.agent.probe_report import probe_curve
-from nico_life.scenario import Event, Scenario, ScenarioError, load_scenario, parse_scenario
+from nico_life.agent.signals import stop_on_signals
+from nico_life.agent.state import stored_scenario
+from nico_life.scenario import Event, Scenario, load_scenario
 from nico_life.store import MemoryStore, StoreError
 
 if TYPE_CHECKING:
@@ -35,9 +36,6 @@ if TYPE_CHECKING:
     from nico_life.agent.loop import Agent
 
 __all__ = ["Memory", "Sweep", "open", "open_sweep", "resume", "run"]
-
-log = logging.getLogger("nico_life")
-
 
 def _pandas():
     import pandas  # a dependency: the tables these users analyse
@@ -72,11 +70,7 @@ class Memory:
     def scenario(self) -> Scenario:
         """The scenario the run was started with."""
         with self._store() as st:
-            text = st.run_info()["scenario"]
-        try:
-            return parse_scenario(text, source=f"{self.path} (its scenario)")
-        except ScenarioError as exc:
-            raise StoreError(exc.problems[0]) from None
+            return stored_scenario(st)
 
     def stats(self) -> dict:
         """What ``nico-life stats --json`` prints: maps, links, experience, checkpoints, digest,
@@ -121,33 +115,12 @@ def open(path) -> Memory:  # noqa: A001 (nico_life.open, as the issue and the RE
     return Memory(path)
 
 
-@contextmanager
-def _stop_after_the_step() -> Iterator[dict]:
-    """Ctrl-C (SIGINT) asks the run to stop after the current step and checkpoint, as the CLI
-    does; outside the main thread (where Python allows no handler) it stops the usual way."""
-    stop = {"requested": False}
-
-    def handler(signum, frame):
-        stop["requested"] = True
-        log.warning("interrupted: finishing the current step, then checkpointing")
-
-    try:
-        old = signal.signal(signal.SIGINT, handler)
-    except ValueError:  # not the main thread
-        yield stop
-        return
-    try:
-        yield stop
-    finally:
-        signal.signal(signal.SIGINT, old)
-
-
 def _live(store: MemoryStore, sc: Scenario, stop_at: int | None, progress: bool) -> None:
     from nico_life.agent import Agent
 
     agent = Agent(sc, store)
     try:
-        with _stop_after_the_step() as stop:
+        with stop_on_signals(signal.SIGINT) as stop:  # Ctrl-C: after the step, a checkpoint
             on_step = (lambda s: print(f"\rstep {s.step + 1}: success {100 * s.success_rate:.0f} %",
                                        end="", flush=True)) if progress else None
             agent.live(stop_at if stop_at is not None else sc.steps,
@@ -193,10 +166,7 @@ def resume(db, *, steps: int | None = None, progress: bool = False) -> Memory:
         StoreError: no such memory, or another process writes it (one line).
     """
     with MemoryStore.open(db, writer=True) as store:
-        try:
-            sc = parse_scenario(store.run_info()["scenario"], source=f"{db} (its scenario)")
-        except ScenarioError as exc:
-            raise StoreError(exc.problems[0]) from None
+        sc = stored_scenario(store)
         last = store.last_step() or 0
         _live(store, sc, None if steps is None else last + steps, progress)
     return Memory(db)

@@ -17,13 +17,15 @@ from importlib import metadata
 from pathlib import Path
 from typing import Callable, Iterator
 
-__all__ = ["Check", "checks", "run_checks"]
+__all__ = ["BACKEND_FIX", "Check", "checks", "run_checks"]
 
 # (distribution, what it is for, required)
 PACKAGES = (("mujoco", "physics and rendering", True), ("dm-control", "the MJCF model", True),
             ("numba", "the compiled kernels", True), ("numpy", "arrays", True),
             ("opencv-python-headless", "vision", True), ("ray", "sweeps on a cluster", False))
-BACKENDS = ("egl", "osmesa", "glfw")
+# what to do about a MUJOCO_GL that mujoco refuses (the CLI says it too, before any command)
+BACKEND_FIX = ("set MUJOCO_GL to one of egl (headless: a GPU or Mesa's libEGL), osmesa "
+               "(software) or glfw (a desktop session), or unset it (nico-life then uses egl)")
 EYE_LOOKS = 20  # renders timed per eye
 
 
@@ -100,9 +102,7 @@ def _rendering() -> Iterator[Check]:
         import mujoco  # noqa: F401  (reads MUJOCO_GL when first imported)
         from nico_life.body.nico_body import gl_backend
     except (ImportError, RuntimeError) as exc:
-        yield Check("rendering backend", False, f"MUJOCO_GL={asked}: {exc}",
-                    f"set MUJOCO_GL to one of {', '.join(BACKENDS)} (egl: headless, GPU or "
-                    "Mesa's libEGL; osmesa: software; glfw: a desktop session)")
+        yield Check("rendering backend", False, f"MUJOCO_GL={asked}: {exc}", BACKEND_FIX)
         return
     backend = gl_backend()
     yield Check("rendering backend", True, f"MUJOCO_GL={asked}, mujoco {mujoco.__version__} "
@@ -128,8 +128,7 @@ def _eyes() -> Iterator[Check]:
             for side in ("right", "left"):
                 yield _look(eye, side)
     except RenderingUnavailable as exc:
-        yield Check("render eyes", False, str(exc).split(": ", 1)[0],
-                    str(exc).split("): ", 1)[-1])
+        yield Check("render eyes", False, f"cannot render ({exc.cause})", exc.fix)
 
 
 def _look(eye, side: str) -> Check:

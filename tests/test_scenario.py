@@ -162,3 +162,9 @@ def test_the_readme_lists_every_field_as_the_table_says():
     from nico_life.events import EVENT_KINDS
 
     assert all(f"`{kind}`" in readme for kind in EVENT_KINDS)
+    from conftest import cli
+
+    printed = cli("scenario", "fields", "--markdown")
+    assert printed.returncode == 0 and printed.stdout.startswith(table + "\n"), printed.stdout
+    plain = cli("scenario", "fields").stdout.splitlines()
+    assert [line.split()[0] for line in plain[:len(rows)]] == [p for p, _, _ in field_rows()]

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Iterator
 
 from nico_life.agent.loop import Agent
-from nico_life.scenario import ScenarioError, parse_scenario
+from nico_life.agent.state import stored_scenario
 from nico_life.store import MemoryStore, StoreError
 
 __all__ = ["replica"]
@@ -28,11 +28,7 @@ def replica(path) -> Iterator[Agent]:
             if store.last_step() is None:
                 raise StoreError(f"{path}: no checkpoint yet; wait for the run's first checkpoint "
                                  "(after its bootstrap) and try again")
-            try:
-                sc = parse_scenario(store.run_info()["scenario"], source=f"{path} (its scenario)")
-            except ScenarioError as exc:
-                raise StoreError(exc.problems[0]) from None
-            agent = Agent(sc, store)
+            agent = Agent(stored_scenario(store), store)
         try:
             yield agent
         finally:

@@ -67,8 +67,9 @@ def adaptation(events: list[tuple[int, str, dict]], attempts: list[tuple[int, fl
                     recovery = s
                     break
         event = Event(at, kind, args)
-        out.append({"event": event.describe(), "label": event.label(), "step": int(at), "before": before, "after": after,
-                    "plateau": plateau, "recovery_steps": recovery, "window_steps": w})
+        out.append({"event": event.describe(), "label": event.label(), "step": int(at),
+                    "before": before, "after": after, "plateau": plateau,
+                    "recovery_steps": recovery, "window_steps": w})
     return out
 
 
@@ -90,7 +91,7 @@ def memory_report(path) -> dict:
 
 
 def success_percent(errors_cm: np.ndarray) -> float:
-    """The share of successful reaches (:func:`~nico_life.skills.tools.trial.succeeded`), in percent."""
+    """The share of successful reaches (:func:`~nico_life.skills.tools.trial.succeeded`), %."""
     return 100 * success_rate(errors_cm)
 
 
@@ -196,7 +197,8 @@ def _probe(plt, probes: list[dict], events: list):
     nan = lambda v: np.nan if v is None else v
     a2.plot(steps, [nan(p["estimate_cm"]) for p in probes], ".:", color="tab:purple",
             label="eye-hand estimate")
-    a2.plot(steps, [nan(p["arm_cm"]) for p in probes], ".:", color="tab:blue", label="arm (hand to estimate)")
+    a2.plot(steps, [nan(p["arm_cm"]) for p in probes], ".:", color="tab:blue",
+            label="arm (hand to estimate)")
     _mark_events(a1, a2, events)
     a1.set_title(f"probe: {len(probes)} probes of the same held-out targets, no learning")
     a1.set_ylabel("success within 3 cm (%)")

@@ -24,7 +24,10 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["AgentState"]
+from nico_life.scenario import Scenario, ScenarioError, parse_scenario
+from nico_life.store import MemoryStore, StoreError
+
+__all__ = ["AgentState", "stored_scenario"]
 
 
 @dataclass
@@ -58,3 +61,15 @@ class AgentState:
     def single_stream(self) -> bool:
         """Whether the run draws every random choice from one generator."""
         return set(self.streams) == {""}
+
+
+def stored_scenario(store: MemoryStore) -> Scenario:
+    """The scenario the memory's run was started with.
+
+    Raises:
+        StoreError: it no longer parses (its first problem, naming the file).
+    """
+    try:
+        return parse_scenario(store.run_info()["scenario"], source=f"{store.path} (its scenario)")
+    except ScenarioError as exc:
+        raise StoreError(exc.problems[0]) from None

@@ -41,7 +41,16 @@ class NotSettledWarning(RuntimeWarning):
 
 
 class RenderingUnavailable(RuntimeError):
-    """No OpenGL context for NICO's eyes; the message is one line that says what to do."""
+    """No OpenGL context for NICO's eyes; the message is one line that says what to do.
+
+    Attributes:
+        cause: what failed (mujoco's error).
+        fix: what to do about it.
+    """
+
+    def __init__(self, cause: str, fix: str):
+        super().__init__(f"cannot render NICO's eyes ({cause}): {fix}")
+        self.cause, self.fix = cause, fix
 
 
 def gl_backend() -> str:
@@ -61,7 +70,7 @@ def _rendering_unavailable(exc: Exception) -> RenderingUnavailable:
     else:
         fix = (f"the {backend} backend (MUJOCO_GL) failed; check the GPU driver or Mesa's "
                "libEGL, or try MUJOCO_GL=osmesa; `nico-life doctor` checks rendering")
-    return RenderingUnavailable(f"cannot render NICO's eyes ({exc}): {fix}")
+    return RenderingUnavailable(str(exc), fix)
 
 
 def _finite_position(position_cm, what: str) -> np.ndarray:

@@ -72,8 +72,9 @@ def _check_rendering_backend(argv: list[str]) -> None:
         from nico_life.cli.errors import fail
 
         try:
-            fail(f"{exc}; set MUJOCO_GL to egl (headless), osmesa (software) or glfw (a desktop), "
-                 "or unset it (nico-life then uses egl); `nico-life doctor` checks rendering")
+            from nico_life.doctor import BACKEND_FIX
+
+            fail(f"{exc}; {BACKEND_FIX}; `nico-life doctor` checks rendering")
         except typer.Exit as done:
             sys.exit(done.exit_code)
 

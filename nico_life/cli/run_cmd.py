@@ -6,7 +6,6 @@ import logging
 import signal
 import sys
 from collections import deque
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Optional
 
@@ -41,31 +40,14 @@ def _load(path: Path):
         raise typer.Exit(2)
 
 
-@contextmanager
-def _stop_on_signals():
-    """SIGINT / SIGTERM ask the loop to stop after the current step (and checkpoint)."""
-    stop = {"requested": False}
-
-    def handler(signum, frame):
-        stop["requested"] = True
-        log.warning("signal %s: finishing the current step, then checkpointing",
-                    signal.Signals(signum).name)
-
-    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield stop
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
-
-
 def _drive(agent, *, stop_at: int | None, quiet: bool) -> None:
     """Bootstrap when needed, then run steps until ``stop_at`` or a signal; checkpoint at the
     end. A memory that cannot be written any more ends the run: one line, exit 3."""
     from nico_life.agent import MemoryUnwritable
+    from nico_life.agent.signals import stop_on_signals
 
     try:
-        with _stop_on_signals() as stop, Progress(
+        with stop_on_signals(signal.SIGINT, signal.SIGTERM) as stop, Progress(
                 TextColumn("{task.description}"), BarColumn(), TextColumn("{task.fields[info]}"),
                 TimeElapsedColumn(), console=err, transient=True, disable=quiet) as bars:
             def task(name, total):
@@ -134,7 +116,7 @@ def resume_command(
     quiet: bool = typer.Option(False, "--quiet", help="Only errors on stderr."),
 ) -> None:
     """Continue a run from its last checkpoint, exactly where it stopped."""
-    from nico_life.scenario import ScenarioError, parse_scenario
+    from nico_life.agent.state import stored_scenario
     from nico_life.store import SCHEMA_VERSION, MemoryStore, StoreError
 
     _setup_logging(quiet)
@@ -144,9 +126,9 @@ def resume_command(
         fail(str(exc))
     with store:
         try:
-            sc = parse_scenario(store.run_info()["scenario"], source=f"{path} (its scenario)")
-        except ScenarioError as exc:
-            fail(exc.problems[0])
+            sc = stored_scenario(store)
+        except StoreError as exc:
+            fail(str(exc))
         if store.upgraded_from is not None:
             log.info("%s: upgraded from schema %d to %d", path, store.upgraded_from, SCHEMA_VERSION)
         agent = _agent(sc, store)

@@ -17,6 +17,7 @@ def run_memory(job: dict) -> dict:
         "digest", "error"}.
     """
     from nico_life.agent import Agent, MemoryUnwritable
+    from nico_life.agent.state import stored_scenario
     from nico_life.scenario import parse_scenario
     from nico_life.store import MemoryStore
 
@@ -26,7 +27,7 @@ def run_memory(job: dict) -> dict:
         MemoryStore.create(path, scenario=job["scenario"], seed=parse_scenario(job["scenario"]).seed)
     out = {"run_id": job["run_id"], "error": None}
     with store:
-        sc = parse_scenario(store.run_info()["scenario"], source=f"{path} (its scenario)")
+        sc = stored_scenario(store)
         agent = Agent(sc, store)
         start = agent.step if agent.bootstrapped else 0
         try:
