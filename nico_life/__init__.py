@@ -2,6 +2,12 @@
 
 import os
 
+from nico_life.numerics import pin_blas
+
+# One BLAS kernel family on every x86-64 CPU that runs it, so that a seed gives the same memory on
+# every machine (nico_life/numerics.py says why); it must come before numpy loads.
+pin_blas()
+
 # Headless rendering by default: MuJoCo (and dm_control) read MUJOCO_GL when first imported.
 os.environ.setdefault("MUJOCO_GL", "egl")
 

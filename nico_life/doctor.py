@@ -76,6 +76,17 @@ def _cores() -> Iterator[Check]:
                 f"{os.environ.get('LP_NUM_THREADS', '(unset)')}")
 
 
+def _numerics() -> Iterator[Check]:
+    from nico_life.numerics import numerics_platform
+
+    here = numerics_platform()
+    if "blas=auto" in here and "x86_64" in here:
+        yield Check("numerics", True, f"{here} (numpy loaded before nico_life: OpenBLAS chose its "
+                    "own kernels, so a seed may learn other last bits than on other machines)")
+        return
+    yield Check("numerics", True, f"{here} (a seed gives one memory on every machine of this line)")
+
+
 def _numba_cache() -> Iterator[Check]:
     folder = os.environ.get("NUMBA_CACHE_DIR")
     where = Path(folder) if folder else Path(__file__).resolve().parent / "__pycache__"
@@ -149,7 +160,7 @@ def _look(eye, side: str) -> Check:
 
 def checks() -> tuple[Callable[[], Iterator[Check]], ...]:
     """The checks, in the order they run."""
-    return (_python, _packages, _cores, _numba_cache, _rendering)
+    return (_python, _packages, _cores, _numerics, _numba_cache, _rendering)
 
 
 def run_checks() -> Iterator[Check]:

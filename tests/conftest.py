@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+import nico_life  # noqa: F401  (first: it pins the BLAS kernels before any test loads numpy)
+
 TESTS = Path(__file__).resolve().parent
 ROOT = TESTS.parent
 EXE = Path(sys.executable).parent / "nico-life"

@@ -64,7 +64,7 @@ def test_doctor_passes_here():
     lines = run.stdout.splitlines()
     for name in ("python", "mujoco", "dm-control", "numba", "numpy", "opencv-python-headless",
                  "rendering backend", "render right eye", "render left eye", "numba cache",
-                 "cores"):
+                 "cores", "numerics"):
         assert any(line.split("  ")[1:2] and line[6:].startswith(name) for line in lines), name
     assert all(line.startswith(("ok  ", "      fix:", "every check")) for line in lines)
     assert "ball at" in run.stdout

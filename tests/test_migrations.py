@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from conftest import TESTS, cli, one_error_line, stats_json
+from pinned import assert_pinned
 from nico_life.store import SCHEMA_VERSION, MemoryStore, StoreError, stats
 from nico_life.store import migrations
 
@@ -19,8 +20,12 @@ SCHEMA_1_DIGEST = "b0be5cd01e97a5f56270d80b7018f6df6b9d0e8b00e6df52afc341641024a
 # practice has since changed: on the table the ball is put down and looked at (4cf0ce4d...); the
 # body: 4 ms physics steps, a move settled at 0.05 rad/s, eyes that draw fewer facets
 # (dc3b7f9f...); then 8 ms steps, walls instead of a skybox, compiled readouts and kinematics,
-# arm poses from pools, a move settled at 0.03 rad/s)
-SCHEMA_1_RESUMED_DIGEST = "b6655e65f160356d8597dac29efefdd3817a63f687b9e087edd2b3623d911e36"
+# arm poses from pools, a move settled at 0.03 rad/s; then one random stream per component). Pinned
+# per platform (tests/pinned.py):
+SCHEMA_1_RESUMED_DIGESTS = {
+    "x86_64-v3 blas=Haswell numpy=2.4 mujoco=4.1":
+        "c96c7557d98769822d5024a149f589d44a506b5f5a3c7845cfd00044b5d26d72",
+}
 
 
 def schema_of(db) -> int:
@@ -102,7 +107,8 @@ def test_the_old_memory_resumes_deterministically(old, tmp_path):
     again = tmp_path / "again.db"
     shutil.copy(SCHEMA_1, again)  # the committed file itself is never opened
     assert cli("resume", again, "--steps", 3, "--quiet").returncode == 0
-    assert stats_json(again)["digest"] == resumed["digest"] == SCHEMA_1_RESUMED_DIGEST
+    assert stats_json(again)["digest"] == resumed["digest"]
+    assert_pinned(resumed["digest"], SCHEMA_1_RESUMED_DIGESTS, what="schema1.db resumed")
     assert resumed["experience"]["eye_hand"] > 0 and resumed["probe"] == []
 
 
@@ -123,7 +129,10 @@ SCHEMA_2 = TESTS / "data" / "schema2.db"
 # tests/data/schema2.db: written at adc74f9 (schema 2: one generator for every random choice),
 # the scenario of tests/data/schema2.yaml, 4 steps; what that code and this one both make of it
 # in 3 more steps (an old memory keeps drawing from its one generator: it resumes as it ran)
-SCHEMA_2_RESUMED_DIGEST = "96e43e9af038e18dac9a531e75ec90bfe8f94ffcaf7b897a47a336ea897cbe41"
+SCHEMA_2_RESUMED_DIGESTS = {
+    "x86_64-v3 blas=Haswell numpy=2.4 mujoco=4.1":
+        "03fc37c8e79f40a2dd64502a95517fda8fedb6ebfdb983da37505aecc0817541",
+}
 
 
 @pytest.mark.slow
@@ -141,4 +150,4 @@ def test_a_schema_2_memory_upgrades_to_the_typed_state_and_resumes_as_it_ran(tmp
     assert out.returncode == 0, out.stderr
     resumed = stats_json(db)
     assert resumed["step"] == 7 and resumed["schema_version"] == SCHEMA_VERSION
-    assert resumed["digest"] == SCHEMA_2_RESUMED_DIGEST
+    assert_pinned(resumed["digest"], SCHEMA_2_RESUMED_DIGESTS, what="schema2.db resumed")

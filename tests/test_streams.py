@@ -5,6 +5,7 @@ import pytest
 
 from nico_life.skills.nico import build_nico
 from nico_life.streams import SingleStream, Streams, as_streams
+from pinned import assert_pinned
 
 
 def test_streams_are_children_of_the_seed_by_name():
@@ -54,9 +55,12 @@ def test_one_more_babbling_move_leaves_every_other_stream_as_it_was():
 
 # the tiny scenario's memory after 16 steps, with one stream per component (pinned when the
 # streams came: a change that moves it changes what every seeded run learns; re-pin on purpose)
-TINY_DIGEST = "36d8f7802e7e6fdda2880ca8590eaa6b436cfc63a26b43031f067956c4bc2ae3"
+TINY_DIGESTS = {
+    "x86_64-v3 blas=Haswell numpy=2.4 mujoco=4.1":
+        "5ac7ef9b0afad67d9eb681b59d2105d7d9c4228642a947cf5dcc48594c519978",
+}
 
 
 def test_the_tiny_run_learns_what_it_learnt(tiny):
     _, _, stats, _ = tiny
-    assert stats["digest"] == TINY_DIGEST
+    assert_pinned(stats["digest"], TINY_DIGESTS, what="the tiny run")
