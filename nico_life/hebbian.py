@@ -11,6 +11,7 @@ grow, move and prune neurons between calls; links of neurons that left a map are
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import chain
 
 import numpy as np
 
@@ -202,10 +203,13 @@ class Association:
     def links(self) -> tuple[np.ndarray, np.ndarray]:
         """(pairs, weights): k x 2 (sensory id, motor id) sorted, and their weights."""
         self._prune()
-        n = sum(len(row) for row in self._w.values())
-        s_ids = np.fromiter((s for s, row in self._w.items() for _ in row), np.int64, n)
-        m_ids = np.fromiter((m for row in self._w.values() for m in row), np.int64, n)
-        weights = np.fromiter((w for row in self._w.values() for w in row.values()), np.float64, n)
+        rows = self._w
+        lengths = np.fromiter(map(len, rows.values()), np.int64, len(rows))
+        n = int(lengths.sum())
+        # flattened with C-level iterators (a generator per link cost ~50 ms at 60,000 links)
+        s_ids = np.repeat(np.fromiter(rows.keys(), np.int64, len(rows)), lengths)
+        m_ids = np.fromiter(chain.from_iterable(rows.values()), np.int64, n)
+        weights = np.fromiter(chain.from_iterable(map(dict.values, rows.values())), np.float64, n)
         order = np.lexsort((m_ids, s_ids))  # by sensory id, then motor id
         return np.column_stack([s_ids[order], m_ids[order]]), weights[order]
 

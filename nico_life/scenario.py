@@ -133,6 +133,10 @@ FIELDS: tuple[Field, ...] = (
     Field("probe.every", "integer", 100, minimum=0,
           doc="steps between probes of held-out targets (0: none)"),
     Field("probe.targets", "integer", 100, minimum=1, doc="the probe's held-out targets"),
+    Field("snapshots.every", "integer", 500, minimum=0, grid=False,
+          doc="steps between whole copies of the memory, to restore or fork from (0: none)"),
+    Field("snapshots.keep", "integer", 5, minimum=1, grid=False,
+          doc="the newest snapshots kept (and one per decade of steps before them)"),
 )
 FIELD = {f.path: f for f in FIELDS}
 GRID_FIELDS = tuple(f.path for f in FIELDS if f.grid)  # what a sweep's grid may vary
@@ -164,6 +168,14 @@ class ProbeSchedule:
 
 
 @dataclass(frozen=True)
+class SnapshotSchedule:
+    """``snapshots:``: a whole copy of the memory every ``every`` steps, ``keep`` of them kept."""
+
+    every: int
+    keep: int
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A parsed scenario file (its fields in :data:`FIELDS`)."""
 
@@ -177,6 +189,7 @@ class Scenario:
     schedule: Schedule
     experience_capacity: int
     probe: ProbeSchedule
+    snapshots: SnapshotSchedule
     events: tuple[Event, ...] = ()
     text: str = ""
     source: str = "<scenario>"
@@ -194,7 +207,8 @@ def _assemble(values: dict[str, Any], **rest) -> Scenario:
                             v["bootstrap.epochs"]),
         schedule=Schedule({s.name: v[f"schedule.babble.{s.name}"] for s in SKILLS},
                           v["schedule.replay_epochs"], v["schedule.reach_attempts"]),
-        probe=ProbeSchedule(v["probe.every"], v["probe.targets"]), **rest)
+        probe=ProbeSchedule(v["probe.every"], v["probe.targets"]),
+        snapshots=SnapshotSchedule(v["snapshots.every"], v["snapshots.keep"]), **rest)
 
 
 def _tree(paths) -> dict:

@@ -12,7 +12,8 @@ One step, in the order the code runs it:
 4. learning, skill by skill: one online GWR pass and Hebbian update over the new rows (which
    the skill then remembers), then replay of remembered rows (4 per new row, at least 64);
 5. the probe when one is due (held-out targets, reached without learning: the clean curve);
-6. a checkpoint when one is due.
+6. a checkpoint when one is due; after it, a snapshot (a whole copy of the memory, to restore or
+   fork from) when one of the scenario's ``snapshots.every`` steps has passed since the last.
 
 A checkpoint that fails (disk full, read-only file, I/O error) is retried at the next one, with
 a warning each time, while the agent keeps learning; after three failures in a row the agent
@@ -95,6 +96,8 @@ class Agent:
             self._restore(state)
         else:
             self._track()
+        # the snapshot taken last: each multiple of snapshots.every passed gets one
+        self._snapshot_mark = self.step // sc.snapshots.every if sc.snapshots.every else 0
 
     # ------------------------------------------------------------------------------- memory
     @staticmethod
@@ -180,7 +183,24 @@ class Agent:
         self.failed_checkpoints = 0
         log.info("checkpoint at step %d: %d rows in %.1f ms", self.step, info.rows_written,
                  1e3 * info.seconds)
+        self._snapshot_if_due()
         return info
+
+    def _snapshot_if_due(self) -> None:
+        """A snapshot right after the first checkpoint of each ``snapshots.every`` steps (the
+        bootstrap's, at step 0, has none). A failed one is a warning: the memory is unharmed."""
+        every = self.scenario.snapshots.every
+        if not every or self.step // every <= self._snapshot_mark:
+            return
+        t = time.perf_counter()
+        try:
+            snap = self.store.take_snapshot(every=every, keep=self.scenario.snapshots.keep)
+        except StoreError as exc:
+            log.warning("%s", exc)
+            return
+        self._snapshot_mark = self.step // every
+        log.info("snapshot of step %d: %.1f MB in %.1f ms (%s)", self.step, snap.size_bytes / 1e6,
+                 1e3 * (time.perf_counter() - t), snap.path)
 
     def _unwritable(self, exc: CheckpointError, *, final: bool) -> MemoryUnwritable:
         last = self.store.last_step()

@@ -18,6 +18,7 @@ from nico_life.skills.tools.trial import success_rate
 from nico_life.store import StoreError
 from nico_life.store.history import History
 from nico_life.store.connection import check_file, connect_reader, writer_pid
+from nico_life.store.snapshots import damaged
 
 __all__ = ["Glance", "glance", "sparkline"]
 
@@ -70,7 +71,7 @@ def glance(path, *, window: int = 25, windows: int = 30) -> Glance:
         g = _read(conn, path, window, windows)
         conn.execute("COMMIT")
     except sqlite3.DatabaseError as exc:
-        raise StoreError(f"{path}: not a readable nico-life memory ({exc})") from None
+        raise damaged(path, f"not a readable nico-life memory ({exc})") from None
     finally:
         conn.close()
     return g

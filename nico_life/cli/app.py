@@ -33,6 +33,7 @@ def _root(
 
 from nico_life.cli.doctor_cmd import doctor_command  # noqa: E402
 from nico_life.cli.eval_cmd import eval_command  # noqa: E402
+from nico_life.cli.lifeline_cmd import fork_command, restore_command, verify_command  # noqa: E402
 from nico_life.cli.run_cmd import (report_command, resume_command, run_command,  # noqa: E402
                                    scenario_app)
 from nico_life.cli.stats_cmd import stats_command  # noqa: E402
@@ -43,6 +44,9 @@ app.command("run")(run_command)
 app.command("resume")(resume_command)
 app.command("stats")(stats_command)
 app.command("report")(report_command)
+app.command("verify")(verify_command)
+app.command("restore")(restore_command)
+app.command("fork")(fork_command)
 app.command("eval")(eval_command)
 app.command("sweep")(sweep_command)
 app.command("video")(video_command)

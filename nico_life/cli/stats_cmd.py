@@ -48,6 +48,7 @@ def stats_command(
     last = cp["last"]
     console.print(f"checkpoints: {cp['count']}" + (f", last at step {last['step']}: "
                   f"{last['rows_written']} rows in {1e3 * last['seconds']:.1f} ms" if last else ""))
+    _print_lineage(console, report)
     if report.get("adaptation"):
         ad = _table("event", "step", "before", "after", "plateau", "recovery",
                     title="adaptation, per-step reaches (success, median error; recovery in steps)")
@@ -61,6 +62,16 @@ def stats_command(
 
 
 TABLE_COLUMNS = 100  # every table fits a terminal this wide
+
+
+def _print_lineage(console, report: dict) -> None:
+    """The memory's parent, if it is a fork, and its snapshots."""
+    if report.get("fork"):
+        console.print(f"a fork of {report['fork']['parent']} at step {report['fork']['step']}")
+    snaps = report.get("snapshots") or []
+    if snaps:
+        console.print(f"snapshots: {len(snaps)}: " + ", ".join(
+            f"step {s['step']} ({s['bytes'] / 1e6:.1f} MB)" for s in snaps))
 
 
 def _table(*columns: str, title: str) -> Table:

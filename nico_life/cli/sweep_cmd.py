@@ -85,6 +85,7 @@ def sweep_command(
 ) -> None:
     """Run a scenario over seeds and a grid of settings; summarise with 95 % intervals."""
     from nico_life.cli.run_cmd import _setup_logging
+    from nico_life.store import StoreError
     from nico_life.sweep.driver import SweepMismatch, run_sweep
     from nico_life.sweep.spec import SweepError, load_sweep
 
@@ -104,7 +105,7 @@ def sweep_command(
                       TextColumn("{task.fields[rate]}"), TimeElapsedColumn(), console=err,
                       transient=True, disable=quiet) as bars:
             outcome = run_sweep(sweep, out, pool, on_progress=None if quiet else _Bars(bars, sweep))
-    except SweepMismatch as exc:
+    except (SweepMismatch, StoreError) as exc:  # a fork that could not be written
         fail(str(exc))
     finally:
         pool.close()

@@ -17,6 +17,7 @@ from typing import Any, NamedTuple
 
 from nico_life.gwr import GWR
 from nico_life.hebbian import Association
+from nico_life.store.digest import digest_of
 from nico_life.store.experience import ExperienceBuffer
 from nico_life.store.experience_rows import ExperienceRows
 from nico_life.store.connection import read_only_part
@@ -110,6 +111,9 @@ class Checkpointer:
             rows += exp_rows.write(name, ch, seen=self.experience[name].seen)
         rows += history.thin(int(step))
         rows += history.write(self._metrics, self._events, state, step) + 1
+        # what the rows must give when recomputed (`nico-life verify`): written with them
+        c.execute("INSERT OR REPLACE INTO meta VALUES ('digest', ?)", (digest_of(
+            self.maps, {n: a for n, (a, _, _) in self.links.items()}),))
         history.log_checkpoint(step, rows, time.perf_counter() - t0)
         c.execute("COMMIT")
         return rows

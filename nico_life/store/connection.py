@@ -31,7 +31,9 @@ def check_file(path: Path) -> None:
     with open(path, "rb") as fh:
         head = fh.read(100)
     if len(head) < 100 or not head.startswith(_SQLITE_MAGIC):
-        raise StoreError(f"{path}: not a nico-life memory (not an SQLite database)")
+        from nico_life.store.snapshots import damaged  # a memory whose first page was lost
+
+        raise damaged(path, "not a nico-life memory (not an SQLite database)")
 
 
 def read_only_part(path: Path) -> Path | None:

@@ -34,6 +34,7 @@ from nico_life.store.link_rows import LinkRows
 from nico_life.store.map_rows import MapRows
 from nico_life.store.migrations import upgrade, upgraded_copy
 from nico_life.store.schema import DDL, SCHEMA_VERSION, check_memory
+from nico_life.store.snapshots import Snapshot, SnapshotFolder
 
 __all__ = ["MemoryStore"]
 
@@ -109,6 +110,7 @@ class MemoryStore:
                 conn = ro if version == SCHEMA_VERSION else upgraded_copy(ro, path, version)
                 return cls(path, conn, lock=None, upgraded_from=_older(version))
             ro.close()
+            SnapshotFolder(path).clear_partials()  # a copy a killed writer left half made
             conn = connect_writer(path)
             try:
                 upgrade(conn, path, version)
@@ -187,6 +189,22 @@ class MemoryStore:
             raise StoreError(f"{self.path}: opened read-only")
         return self._cp.checkpoint(step, state)
 
+    def take_snapshot(self, *, every: int, keep: int) -> Snapshot:
+        """A whole copy of the memory as of its last checkpoint, beside it
+        (:mod:`~nico_life.store.snapshots`); older ones beyond ``keep`` are dropped.
+
+        Raises:
+            StoreError: the copy failed (the memory itself is untouched).
+        """
+        if not self.writer:
+            raise StoreError(f"{self.path}: opened read-only")
+        step = self.last_step()
+        try:
+            return SnapshotFolder(self.path).take(self._conn, step, every=every, keep=keep)
+        except (sqlite3.Error, OSError) as exc:
+            raise StoreError(f"{self.path}: snapshot of step {step} failed ({exc}); the memory "
+                             "is unharmed, the next snapshot tries again") from None
+
     def compact_wal(self) -> None:
         """Fold the write-ahead log into the database file and truncate it."""
         self._conn.execute("PRAGMA wal_checkpoint(TRUNCATE)")
@@ -199,6 +217,16 @@ class MemoryStore:
         scenario, seed, created, version = self._conn.execute(
             "SELECT scenario, seed, created, software_version FROM run").fetchone()
         return {"scenario": scenario, "seed": seed, "created": created, "software_version": version}
+
+    def meta(self, key: str) -> str | None:
+        """A value of the file's ``meta`` table (``digest``, ``fork_parent``, ...), or None."""
+        row = self._conn.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
+        return None if row is None else row[0]
+
+    def set_meta(self, key: str, value: str) -> None:
+        if not self.writer:
+            raise StoreError(f"{self.path}: opened read-only")
+        self._conn.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, value))
 
     def state(self) -> dict[str, Any]:
         """The agent state of the last checkpoint."""

@@ -13,6 +13,7 @@ import sqlite3
 from pathlib import Path
 
 from nico_life.store.errors import StoreError
+from nico_life.store.snapshots import damaged
 
 __all__ = ["SCHEMA_VERSION", "DDL", "check_memory"]
 
@@ -64,11 +65,10 @@ def check_memory(conn: sqlite3.Connection, path: Path, *, thorough: bool = False
     try:
         check = conn.execute("PRAGMA integrity_check" if thorough else "PRAGMA quick_check").fetchone()
         if not check or check[0] != "ok":
-            raise StoreError(f"{path}: the database is corrupted ({check[0] if check else 'no answer'}); "
-                             "restore it from a backup")
+            raise damaged(path, f"the database is corrupted ({check[0] if check else 'no answer'})")
         row = conn.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone()
     except sqlite3.DatabaseError as exc:
-        raise StoreError(f"{path}: not a readable nico-life memory ({exc})") from None
+        raise damaged(path, f"not a readable nico-life memory ({exc})") from None
     if row is None:
         raise StoreError(f"{path}: not a nico-life memory (no schema version)")
     version = int(row[0])

@@ -13,13 +13,15 @@ from nico_life.store.history import History
 from nico_life.store.link_rows import LinkRows
 from nico_life.store.map_rows import MapRows
 from nico_life.store.schema import check_memory
+from nico_life.store.snapshots import SnapshotFolder, damaged
 
 __all__ = ["peek_step", "stats"]
 
 
 def stats(path) -> dict:
     """Step, maps (neurons, edges, connected), links, experience, checkpoints, file size, schema
-    version and digest of the memory at ``path``."""
+    version, digest (recomputed from the rows, and as the last checkpoint stored it), snapshots
+    (step, bytes) and the fork it is ({parent, step} or None) of the memory at ``path``."""
     path = Path(path)
     check_file(path)
     conn = connect_reader(path)
@@ -29,12 +31,13 @@ def stats(path) -> dict:
         out = _read(conn)
         conn.execute("COMMIT")
     except sqlite3.DatabaseError as exc:
-        raise StoreError(f"{path}: not a readable nico-life memory ({exc})") from None
+        raise damaged(path, f"not a readable nico-life memory ({exc})") from None
     finally:
         conn.close()
     out["file_bytes"] = sum(p.stat().st_size for p in (path, path.with_name(path.name + "-wal"))
                             if p.exists())
     out["schema_version"] = version
+    out["snapshots"] = [{"step": s.step, "bytes": s.size_bytes} for s in SnapshotFolder(path).list()]
     return out
 
 
@@ -50,11 +53,16 @@ def _read(conn: sqlite3.Connection) -> dict:
                           "connected": link_rows.connected(name)}
     links_raw = {name: link_rows.links(name) for name in link_rows.names()}
     count, last = History(conn).checkpoints()
+    meta = dict(conn.execute("SELECT key, value FROM meta WHERE key IN "
+                             "('digest', 'fork_parent', 'fork_step')").fetchall())
+    fork = {"parent": meta["fork_parent"], "step": int(meta["fork_step"])} \
+        if "fork_parent" in meta else None
     return {"step": History(conn).last_step(), "maps": out_maps,
             "associations": {n: {"links": len(w)} for n, (_, w) in links_raw.items()},
             "experience": ExperienceRows(conn).counts(),
             "checkpoints": {"count": count, "last": last},
-            "digest": digest(maps_raw, links_raw)}
+            "digest": digest(maps_raw, links_raw), "stored_digest": meta.get("digest"),
+            "fork": fork}
 
 
 def peek_step(path) -> int | None:

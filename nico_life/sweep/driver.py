@@ -90,6 +90,15 @@ def run_sweep(sweep: Sweep, out_dir: Path, pool, *,
             outcome["skipped"].append(run.run_id)
         else:
             todo.append(run)
+    if sweep.fork_from is not None:  # each new run starts as a fork of the shared past
+        from nico_life.agent.fork import fork
+
+        for run in todo:
+            path = out_dir / f"{run.run_id}.sqlite"
+            if not path.exists():
+                made = fork(sweep.fork_from.memory, path, step=sweep.fork_from.step,
+                            scenario_text=run.scenario_text, scenario_source=run.run_id)
+                steps[run.run_id] = made.step
     if on_progress is not None:
         on_progress(steps)
     with _stop_file_on_sigint(stop_file):  # till the summary is written: Ctrl-C loses nothing

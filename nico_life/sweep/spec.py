@@ -7,7 +7,13 @@ seeds: [1, 2, 3, 4, 5]           # or {first: 1, count: 20}
 grid:                            # optional; every combination of the lists
   schedule.reach_attempts: [5, 10]
   method: [paper, local]
+  events[0].at: [500, 700]        # an event of the scenario: its step or one of its arguments
 ```
+
+``from: MEMORY`` (relative to the sweep file) and ``step: N`` start every run as a fork of that
+memory at its snapshot of step N (without ``step``: its last checkpoint), so the runs share the
+life before N instead of each living it again; every run's past (its seed, bootstrap and the
+events before N) must agree with the memory's (``nico_life.agent.fork``).
 
 Every problem is reported as ``file:line: field: message``, all at once, before anything runs: an
 unknown key, a grid key that is not a scenario field, a value the scenario would reject.
@@ -30,7 +36,8 @@ from nico_life.yaml_checks import Checker
 
 __all__ = ["GRID_FIELDS", "RunSpec", "Sweep", "SweepError", "load_sweep", "parse_sweep"]
 
-_TOP = ("name", "scenario", "seeds", "grid")
+_TOP = ("name", "scenario", "seeds", "grid", "from", "step")
+_EVENT_KEY = re.compile(r"^events\[(\d+)\]\.([A-Za-z_][A-Za-z0-9_.]*)$")
 
 
 class SweepError(ScenarioError):
@@ -49,12 +56,24 @@ class RunSpec:
 
 
 @dataclass(frozen=True)
+class ForkPoint:
+    """``from:`` and ``step:``: the memory every run forks from, and the snapshot's step (None:
+    its last checkpoint)."""
+
+    memory: Path
+    step: int | None
+    at: int = 0  # the step of the copied checkpoint
+    parent: object = None  # the Scenario that lived the past
+
+
+@dataclass(frozen=True)
 class Sweep:
     name: str
     source: str
     grid: dict[str, list]
     seeds: tuple[int, ...]
     runs: tuple[RunSpec, ...]
+    fork_from: ForkPoint | None = None
 
     def points(self) -> list[tuple[tuple[str, object], ...]]:
         """The grid points, in order (one empty point without a grid)."""
@@ -74,8 +93,11 @@ def _with(base: dict, point, seed: int, run_id: str) -> str:
     """The scenario text of one run: the base with the point's values and the seed."""
     data = copy.deepcopy(base)
     for key, value in point:
-        *path, leaf = key.split(".")
+        m = _EVENT_KEY.match(key)
         node = data
+        if m:  # events[i].field...: into the i-th event's mapping
+            node, key = data["events"][int(m.group(1))], m.group(2)
+        *path, leaf = key.split(".")
         for part in path:
             if not isinstance(node.get(part), dict):
                 node[part] = {}
@@ -101,6 +123,9 @@ def parse_sweep(text: str, *, source: str = "<sweep>", base_dir: Path = Path("."
     base_text = _base(ck, top, base_dir) if "scenario" in top else None
     seeds = _seeds(ck, top["seeds"][1]) if "seeds" in top else ()
     grid = _grid(ck, top["grid"][1], base_text) if "grid" in top else {}
+    fork_from = _fork_point(ck, top, base_dir) if "from" in top else None
+    if "step" in top and "from" not in top:
+        ck.error(top["step"][0], "step", "a fork's step needs `from: MEMORY`")
     if ck.problems:
         raise SweepError(ck.problems)
     base = yaml.safe_load(base_text)
@@ -111,7 +136,46 @@ def parse_sweep(text: str, *, source: str = "<sweep>", base_dir: Path = Path("."
             run_id = _run_id(point, seed)
             text = _with(base, point, seed, run_id)
             runs.append(RunSpec(run_id, point, seed, text, parse_scenario(text).steps))
-    return Sweep(name, source, grid, tuple(seeds), tuple(runs))
+    if fork_from is not None:
+        _check_forks(ck, top["from"][1], fork_from, runs)
+        if ck.problems:
+            raise SweepError(ck.problems)
+    return Sweep(name, source, grid, tuple(seeds), tuple(runs), fork_from)
+
+
+def _fork_point(ck: Checker, top: dict, base_dir: Path) -> ForkPoint | None:
+    """The fork point, after checking that its memory and snapshot are there."""
+    from nico_life.agent.fork import fork_source
+    from nico_life.agent.state import stored_scenario
+    from nico_life.store import MemoryStore, StoreError
+
+    rel = ck.text(top["from"][1], "from")
+    step = ck.integer(top["step"][1], "step", minimum=0) if "step" in top else None
+    if rel is None or ("step" in top and step is None):
+        return None
+    memory = base_dir / rel
+    try:
+        with MemoryStore.open(fork_source(memory, step), writer=False) as st:
+            parent, at = stored_scenario(st), st.last_step()
+    except StoreError as exc:
+        ck.error(top["from"][1], "from", str(exc))
+        return None
+    if at is None:
+        ck.error(top["from"][1], "from", f"{memory}: no checkpoint yet to fork from")
+        return None
+    return ForkPoint(memory, step, at, parent)
+
+
+def _check_forks(ck: Checker, node, point: ForkPoint, runs: list[RunSpec]) -> None:
+    """Report, at ``from:``'s line, the first run whose past differs from the fork point's."""
+    from nico_life.agent.fork import past_differences
+
+    for run in runs:
+        diffs = past_differences(point.parent, parse_scenario(run.scenario_text), point.at)
+        if diffs:
+            ck.error(node, "from", f"run {run.run_id} cannot fork {point.memory} at step "
+                     f"{point.at}: its past differs: {'; '.join(diffs)}")
+            return
 
 
 def _base(ck: Checker, top: dict, base_dir: Path) -> str | None:
@@ -157,7 +221,12 @@ def _grid(ck: Checker, node, base_text: str | None) -> dict[str, list]:
     base = yaml.safe_load(base_text) if base_text is not None else None
     for k, v in node.value:
         key = str(k.value)
-        if key not in GRID_FIELDS:
+        if _EVENT_KEY.match(key):
+            if base is not None and not _event_field(base, key):
+                ck.error(k, f"grid.{key}", "the scenario has no such event field (events[I].at or "
+                         "events[I].KIND.ARGUMENT, I counting from 0)")
+                continue
+        elif key not in GRID_FIELDS:
             hint = difflib.get_close_matches(key, GRID_FIELDS, n=1)
             ck.error(k, f"grid.{key}", "not a scenario field a grid can vary" +
                      (f"; did you mean {hint[0]!r}?" if hint else f"; choose from {', '.join(GRID_FIELDS)}"))
@@ -171,6 +240,21 @@ def _grid(ck: Checker, node, base_text: str | None) -> dict[str, list]:
                 _check_value(ck, item, f"grid.{key}[{i}]", base, key, value)
         grid[key] = values
     return grid
+
+
+def _event_field(base: dict, key: str) -> bool:
+    """Whether ``events[i].a.b`` names a field of the base scenario's i-th event."""
+    m = _EVENT_KEY.match(key)
+    events = base.get("events") or []
+    i = int(m.group(1))
+    if i >= len(events) or not isinstance(events[i], dict):
+        return False
+    node = events[i]
+    for part in m.group(2).split("."):
+        if not isinstance(node, dict) or part not in node:
+            return False
+        node = node[part]
+    return True
 
 
 def _check_value(ck: Checker, node, where: str, base: dict, key: str, value) -> None:
