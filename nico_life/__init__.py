@@ -29,6 +29,43 @@ def render_threads_per_core() -> None:
 
 __version__ = "0.1.0"
 
+
+def _register_envs_with_gymnasium() -> None:
+    """``gymnasium.make("nico_life/Reach-v0")`` after ``import nico_life``, whichever came first,
+    without importing Gymnasium (a fifth of a second) into every ``nico-life`` command: at once if
+    Gymnasium is loaded, else as soon as it is."""
+    import sys
+
+    if "gymnasium" in sys.modules:
+        from nico_life.envs import register_envs
+
+        register_envs()
+        return
+    import importlib.abc
+    import importlib.util
+
+    class _AfterGymnasium(importlib.abc.MetaPathFinder):
+        def find_spec(self, name, path=None, target=None):
+            if name != "gymnasium":
+                return None
+            sys.meta_path.remove(self)
+            spec = importlib.util.find_spec(name)
+            if spec is not None and spec.loader is not None:
+                run = spec.loader.exec_module
+
+                def exec_then_register(module):
+                    run(module)
+                    from nico_life.envs import register_envs
+
+                    register_envs()
+                spec.loader.exec_module = exec_then_register
+            return spec
+
+    sys.meta_path.insert(0, _AfterGymnasium())
+
+
+_register_envs_with_gymnasium()
+
 # the Python API (nico_life.api), imported when first used: `import nico_life` stays cheap
 _API = ("run", "resume", "open", "open_sweep", "Memory", "Sweep")
 __all__ = [*_API, "ScenarioError", "StoreError", "render_threads_per_core", "__version__"]

@@ -127,6 +127,7 @@ class NicoBody:
         self._eye_option.geomgroup[OUT_OF_SIGHT_GROUP] = 0
         self.last_move_settled = True
         self.last_move_steps = 0
+        self.moves = 0  # settled (or given-up) moves since the body was made: what learning costs
         # no geom collides (see the entity): skip collision detection
         m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
         self._constrain_locks()
@@ -217,6 +218,7 @@ class NicoBody:
                 break
         self.last_move_settled = settled
         self.last_move_steps = steps
+        self.moves += 1
         # positions computed inside mj_step are those before its last integration: refresh them
         mujoco.mj_kinematics(m, d)
         self._sync_ball()

@@ -1,0 +1,239 @@
+"""The side-by-side a robot-learning user asks for: SAC (Stable-Baselines3) on ``nico_life/Reach-v0``
+against nico-life's developmental learner, on the same held-out targets, both counted in physical
+moves; then the same after the right shoulder locks.
+
+Run:  pip install torch --index-url https://download.pytorch.org/whl/cpu; pip install -e '.[rl]'
+      python benchmarks/compare_rl.py [--seeds 1 2 3] [--sac-moves 30000] [--out docs/]
+
+Both learners are scored on the probe's targets of each seed (``--targets`` of them on the table,
+the lifelong probe's own: ``nico_life.agent.probe.Probe``), learning nothing while scored:
+success is the grasp point within 3 cm of the ball; the error the distance at the end (nico-life:
+after its one reach; SAC: when the episode ends, terminated or truncated after 50 moves). Moves are
+every settled move of the arm or the head while learning (babbling, practice, gazes, reaches,
+resets), never the scoring's.
+
+- nico-life: ``scenarios/control.yaml``'s schedule from a small bootstrap (``--bootstrap``
+  iterations a stage, 10 epochs), probed every ``--probe-every`` steps, the shoulder locked at
+  ``--lock-step``.
+- SAC: ``SAC("MlpPolicy", env)``, every hyperparameter Stable-Baselines3's default (learning
+  rate 3e-4, buffer 1e6, batch 256, tau 0.005, gamma 0.99, train_freq 1, 100 random steps
+  first), state observations, delta actions of at most 10 degrees a joint, scored every
+  ``--eval-every`` moves; after ``--sac-moves`` the shoulder locks and it trains on for
+  ``--lock-moves``.
+
+It prints, per learner, the moves to 90 % success (mean and 95 % t interval over seeds) and,
+after the lock, the moves back to 90 % of the locked ceiling, with every curve point, and writes
+``compare_rl.png`` and ``compare_rl.json`` into ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import nico_life  # noqa: F401  (first: registers the environment, pins the BLAS kernels)
+from nico_life.agent import Agent
+from nico_life.agent.probe import Probe
+from nico_life.envs.reach import ReachEnv
+from nico_life.scenario import parse_scenario
+from nico_life.store import MemoryStore
+from nico_life.sweep.stats import mean_ci
+
+LOCK = ("r_shoulder_z", 0.0)
+SCENARIO = """\
+name: compare-rl
+seed: {seed}
+steps: {steps}
+checkpoint_every: 1000
+workspace: table
+method: local
+bootstrap: {{gaze_iterations: {boot}, arm_iterations: {boot}, eye_hand_iterations: {boot}, epochs: 10}}
+probe: {{every: {every}, targets: {targets}}}
+snapshots: {{every: 0}}
+events:
+  - at: {lock}
+    lock_joint: {{joint: {joint}, angle_deg: {angle}}}
+"""
+
+
+def nico_life_curve(seed: int, a) -> list[dict]:
+    """The probe after every ``a.probe_every`` steps: [{moves, success, median_cm, locked}]."""
+    text = SCENARIO.format(seed=seed, steps=a.steps, boot=a.bootstrap, every=a.probe_every,
+                           targets=a.targets, lock=a.lock_step, joint=LOCK[0], angle=LOCK[1])
+    sc = parse_scenario(text)
+    curve, scoring = [], [0]
+    with tempfile.TemporaryDirectory() as d, \
+            MemoryStore.create(Path(d) / "m.sqlite", scenario=text, seed=seed) as store:
+        agent = Agent(sc, store)
+        probe = agent.run_probe
+
+        def scored():
+            before = agent.body.moves
+            result = probe()
+            scoring[0] += agent.body.moves - before
+            if result is not None:
+                curve.append({"moves": agent.body.moves - scoring[0], "step": agent.step,
+                              "success": result.success_rate, "median_cm": result.median_cm,
+                              "ceiling": result.ceiling, "locked": bool(agent.body.locked())})
+            return result
+        agent.run_probe = scored
+        agent.live(sc.steps)
+        agent.close()
+    return curve
+
+
+def sac_curve(seed: int, a) -> list[dict]:
+    """SAC's score every ``a.eval_every`` moves, before and after the lock."""
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.callbacks import BaseCallback
+    from gymnasium.wrappers import TimeLimit
+
+    probe = Probe(seed=seed, workspace="table", targets=a.targets)
+    env = TimeLimit(ReachEnv(workspace="table"), 50)
+    scorer = ReachEnv(workspace="table")
+    curve: list[dict] = []
+    model = SAC("MlpPolicy", env, seed=seed, verbose=0, device="cpu")
+
+    def score(locked: bool) -> None:
+        errors = []
+        scorer.reset(seed=seed)
+        if locked:
+            scorer.body.lock_joint(*LOCK)
+        for target in probe.targets_cm:
+            obs, info = scorer.reset(options={"target_cm": target})
+            for _ in range(50):
+                action, _ = model.predict(obs, deterministic=True)
+                obs, _, terminated, _, info = scorer.step(action)
+                if terminated:
+                    break
+            errors.append(info["distance_cm"])
+        errors = np.array(errors)
+        curve.append({"moves": env.unwrapped.moves, "success": float(np.mean(errors <= 3.0)),
+                      "median_cm": float(np.median(errors)), "locked": locked,
+                      "ceiling": probe.ceiling(dict([LOCK]) if locked else {})})
+
+    class Score(BaseCallback):
+        def __init__(self, locked: bool):
+            super().__init__()
+            self.locked, self.next = locked, env.unwrapped.moves + a.eval_every
+
+        def _on_step(self) -> bool:
+            if env.unwrapped.moves >= self.next:
+                score(self.locked)
+                self.next += a.eval_every
+            return True
+
+    score(False)
+    model.learn(a.sac_moves, callback=Score(False))
+    env.unwrapped.body.lock_joint(*LOCK)  # the same lock, and SAC trains on
+    score(True)
+    model.learn(a.lock_moves, callback=Score(True), reset_num_timesteps=False)
+    env.close()
+    scorer.close()
+    return curve
+
+
+def moves_to(curve: list[dict], *, share: float, locked: bool) -> float | None:
+    """Moves (since the lock, for ``locked``) to the first score >= ``share`` of the ceiling
+    (of 1 before the lock); None when never within the budget."""
+    points = [p for p in curve if p["locked"] == locked]
+    if not points:
+        return None
+    start = points[0]["moves"] if locked else 0
+    for p in points:
+        if p["success"] >= share * (p["ceiling"] if locked else 1.0):
+            return p["moves"] - start
+    return None
+
+
+def _summary(name: str, curves: list[list[dict]]) -> dict:
+    free = [moves_to(c, share=0.9, locked=False) for c in curves]
+    lock = [moves_to(c, share=0.9, locked=True) for c in curves]
+    return {"learner": name, "to_90": free, "to_90_ci": mean_ci(free),
+            "after_lock_to_90_of_ceiling": lock, "after_lock_ci": mean_ci(lock),
+            "best": [max(p["success"] for p in c if not p["locked"]) for c in curves],
+            "budget": [max(p["moves"] for p in c) for c in curves]}
+
+
+def _shown(ci: dict, values: list) -> str:
+    if any(v is None for v in values):
+        return f"not all within the budget ({values})"
+    if ci["ci95"] is None:
+        return f"{ci['mean']:.0f}"
+    return f"{ci['mean']:.0f} [{ci['ci95'][0]:.0f}, {ci['ci95'][1]:.0f}]"
+
+
+def _plot(curves: dict[str, list[list[dict]]], out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for (name, runs), colour in zip(curves.items(), ("tab:red", "tab:blue")):
+        for i, c in enumerate(runs):
+            for ax, locked in zip(axes, (False, True)):
+                pts = [p for p in c if p["locked"] == locked]
+                if not pts:
+                    continue
+                x0 = pts[0]["moves"] if locked else 0
+                ax.plot([p["moves"] - x0 for p in pts], [100 * p["success"] for p in pts],
+                        color=colour, alpha=0.8, label=name if i == 0 else None)
+    axes[0].set(title="from scratch", xlabel="physical moves", ylabel="success within 3 cm (%)",
+                xscale="log")
+    axes[1].set(title="after the shoulder locks (r_shoulder_z at 0°)",
+                xlabel="physical moves since the lock", xscale="symlog")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "compare_rl.png", dpi=110)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    ap.add_argument("--targets", type=int, default=50)
+    ap.add_argument("--bootstrap", type=int, default=200, help="nico-life: iterations a stage")
+    ap.add_argument("--steps", type=int, default=140, help="nico-life: lifelong steps")
+    ap.add_argument("--probe-every", type=int, default=5)
+    ap.add_argument("--lock-step", type=int, default=70)
+    ap.add_argument("--sac-moves", type=int, default=30_000)
+    ap.add_argument("--lock-moves", type=int, default=15_000)
+    ap.add_argument("--eval-every", type=int, default=2_500)
+    ap.add_argument("--only", choices=("nico-life", "sac"), default=None)
+    ap.add_argument("--out", type=Path, default=Path("docs"))
+    a = ap.parse_args()
+    a.out.mkdir(parents=True, exist_ok=True)
+    curves, seconds = {}, {}
+    learners = {"nico-life": nico_life_curve, "SAC": sac_curve}
+    for name, fn in learners.items():
+        if a.only and a.only != name.lower():
+            continue
+        t = time.perf_counter()
+        curves[name] = [fn(seed, a) for seed in a.seeds]
+        seconds[name] = time.perf_counter() - t
+    summaries = [_summary(n, c) for n, c in curves.items()]
+    print(f"seeds {a.seeds}, {a.targets} held-out table targets each; moves while learning")
+    print("| learner | moves to 90 % success | best success | moves after the lock to 90 % of "
+          "its ceiling | budget (moves) | wall time |")
+    print("|---|---|---|---|---|---|")
+    for s in summaries:
+        print(f"| {s['learner']} | {_shown(s['to_90_ci'], s['to_90'])} | "
+              f"{100 * np.mean(s['best']):.0f} % | "
+              f"{_shown(s['after_lock_ci'], s['after_lock_to_90_of_ceiling'])} | "
+              f"{max(s['budget'])} | {seconds[s['learner']]:.0f} s |")
+    (a.out / "compare_rl.json").write_text(json.dumps({"args": vars(a) | {"out": str(a.out)},
+                                                       "summaries": summaries, "curves": curves,
+                                                       "seconds": seconds}, indent=1))
+    _plot(curves, a.out)
+    print(f"curves: {a.out / 'compare_rl.json'}, plot: {a.out / 'compare_rl.png'}")
+
+
+if __name__ == "__main__":
+    main()
