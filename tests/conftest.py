@@ -65,14 +65,19 @@ def one_error_line(stderr: str) -> str:
     return errors[0]
 
 
+def run_in(d: Path, text: str, *, name: str, db: str) -> tuple:
+    """``nico-life run`` of scenario ``text`` (written to ``d/name``) into ``d/db``, which must
+    succeed: (scenario path, memory path, its stats, the run)."""
+    (d / name).write_text(text)
+    run = cli("run", d / name, "--db", d / db)
+    assert run.returncode == 0, run.stderr
+    return d / name, d / db, stats_json(d / db), run
+
+
 @pytest.fixture(scope="session")
 def tiny(tmp_path_factory):
     """The tiny scenario and its uninterrupted run: (scenario path, memory path, stats, run)."""
-    d = tmp_path_factory.mktemp("tiny")
-    (d / "tiny.yaml").write_text(TINY)
-    run = cli("run", d / "tiny.yaml", "--db", d / "ref.db")
-    assert run.returncode == 0, run.stderr
-    return d / "tiny.yaml", d / "ref.db", stats_json(d / "ref.db"), run
+    return run_in(tmp_path_factory.mktemp("tiny"), TINY, name="tiny.yaml", db="ref.db")
 
 
 @contextmanager

@@ -6,7 +6,6 @@ then passes an integrity check, holds its last good checkpoint, and ``resume`` r
 of the run that never failed.
 """
 
-import os
 import sqlite3
 import subprocess
 import sys

@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from conftest import TINY, cli, cmd, helper_env, one_error_line, stats_json
+from conftest import TINY, cli, cmd, helper_env, one_error_line, run_in, stats_json
 from nico_life.store.snapshots import SnapshotFolder, kept_steps
 
 SNAPPED = TINY + "snapshots: {every: 4, keep: 3}\n"
@@ -29,11 +29,9 @@ def test_which_snapshots_are_kept_newest_and_one_a_decade():
 def snapped(tmp_path_factory):
     """The tiny run with a snapshot every 4 steps (3 kept): (folder, memory, its stats)."""
     d = tmp_path_factory.mktemp("snapped")
-    (d / "snapped.yaml").write_text(SNAPPED)
-    run = cli("run", d / "snapped.yaml", "--db", d / "life.sqlite")
-    assert run.returncode == 0, run.stderr
+    _, memory, stats, run = run_in(d, SNAPPED, name="snapped.yaml", db="life.sqlite")
     assert "snapshot of step 16" in run.stderr
-    return d, d / "life.sqlite", stats_json(d / "life.sqlite")
+    return d, memory, stats
 
 
 def copy_life(snapped, to) -> "os.PathLike":
@@ -262,13 +260,19 @@ def test_readers_read_while_the_writer_snapshots(tmp_path):
         assert verified.returncode == 0, verified.stdout
 
 
+def _fork_sweep(d, memory, *, step: int, grid: str):
+    """A sweep file (with its base scenario, the snapped one) forking ``memory`` at ``step``."""
+    (d / "base.yaml").write_text(SNAPPED)
+    sweep = d / "sweep.yaml"
+    sweep.write_text(f"name: lock-steps\nscenario: base.yaml\nfrom: {memory}\nstep: {step}\n"
+                     f"seeds: [5]\ngrid:\n{grid}")
+    return sweep
+
+
 @pytest.mark.slow
 def test_a_sweep_from_a_fork_point_shares_the_past_and_learns_as_a_whole_run(snapped, tmp_path):
-    d, memory, _ = snapped
-    (tmp_path / "base.yaml").write_text(SNAPPED)
-    sweep = tmp_path / "sweep.yaml"
-    sweep.write_text(f"name: lock-steps\nscenario: base.yaml\nfrom: {memory}\nstep: 8\n"
-                     "seeds: [5]\ngrid:\n  events[0].at: [9, 12]\n")
+    _, memory, _ = snapped
+    sweep = _fork_sweep(tmp_path, memory, step=8, grid="  events[0].at: [9, 12]\n")
     out = cli("sweep", sweep, "--out", tmp_path / "out", "--jobs", 2, "--quiet")
     assert out.returncode == 0, out.stderr
     runs = {p.name: stats_json(p) for p in sorted((tmp_path / "out").glob("*.sqlite"))}
@@ -284,10 +288,8 @@ def test_a_sweep_from_a_fork_point_shares_the_past_and_learns_as_a_whole_run(sna
 
 def test_a_sweep_from_a_missing_fork_point_is_refused_at_its_line(snapped, tmp_path):
     _, memory, _ = snapped
-    (tmp_path / "base.yaml").write_text(SNAPPED)
-    sweep = tmp_path / "sweep.yaml"
-    sweep.write_text(f"name: lock-steps\nscenario: base.yaml\nfrom: {memory}\nstep: 5\n"
-                     "seeds: [5]\ngrid:\n  events[0].at: [9, 12]\n  events[1].at: [3]\n")
+    sweep = _fork_sweep(tmp_path, memory, step=5,
+                        grid="  events[0].at: [9, 12]\n  events[1].at: [3]\n")
     out = cli("sweep", sweep, "--out", tmp_path / "out", "--quiet")
     assert out.returncode == 2 and not (tmp_path / "out").exists()
     assert f"{sweep}:3: from: " in out.stderr and "no snapshot of step 5" in out.stderr

@@ -2,7 +2,6 @@
 ``report`` starts with a still of NICO; bad paths are one line and exit 2."""
 
 import re
-import sqlite3
 import subprocess
 import time
 

@@ -15,7 +15,6 @@ import numpy as np
 
 from nico_life.scenario import Event, ScenarioError, parse_scenario
 from nico_life.skills.tools.trial import success_rate
-from nico_life.store import StoreError
 from nico_life.store.history import History
 from nico_life.store.connection import check_file, connect_reader, writer_pid
 from nico_life.store.snapshots import damaged

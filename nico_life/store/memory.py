@@ -218,16 +218,6 @@ class MemoryStore:
             "SELECT scenario, seed, created, software_version FROM run").fetchone()
         return {"scenario": scenario, "seed": seed, "created": created, "software_version": version}
 
-    def meta(self, key: str) -> str | None:
-        """A value of the file's ``meta`` table (``digest``, ``fork_parent``, ...), or None."""
-        row = self._conn.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
-        return None if row is None else row[0]
-
-    def set_meta(self, key: str, value: str) -> None:
-        if not self.writer:
-            raise StoreError(f"{self.path}: opened read-only")
-        self._conn.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, value))
-
     def state(self) -> dict[str, Any]:
         """The agent state of the last checkpoint."""
         return History(self._conn).state()

@@ -7,7 +7,6 @@ from pathlib import Path
 
 from nico_life.store.connection import check_file, connect_reader
 from nico_life.store.digest import digest
-from nico_life.store.errors import StoreError
 from nico_life.store.experience_rows import ExperienceRows
 from nico_life.store.history import History
 from nico_life.store.link_rows import LinkRows
