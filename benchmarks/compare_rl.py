@@ -3,7 +3,9 @@ against nico-life's developmental learner, on the same held-out targets, both co
 moves; then the same after the right shoulder locks.
 
 Run:  pip install torch --index-url https://download.pytorch.org/whl/cpu; pip install -e '.[rl]'
-      python benchmarks/compare_rl.py [--seeds 1 2 3] [--sac-moves 30000] [--out docs/]
+      python benchmarks/compare_rl.py [--seeds 1 2 3] [--sac-moves 40000] [--out docs/]
+      (side by side: one process a seed with --only and its own --out, then --merge their
+      compare_rl.json files)
 
 Both learners are scored on the probe's targets of each seed (``--targets`` of them on the table,
 the lifelong probe's own: ``nico_life.agent.probe.Probe``), learning nothing while scored:
@@ -30,6 +32,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -70,18 +73,26 @@ def nico_life_curve(seed: int, a) -> list[dict]:
     with tempfile.TemporaryDirectory() as d, \
             MemoryStore.create(Path(d) / "m.sqlite", scenario=text, seed=seed) as store:
         agent = Agent(sc, store)
-        probe = agent.run_probe
+        probe, apply_event = agent.run_probe, agent.apply_event
+        lock_moves = [None]
+
+        def applied(event):  # the moves (less the scoring's) when the shoulder locks
+            lock_moves[0] = agent.body.moves - scoring[0]
+            apply_event(event)
 
         def scored():
             before = agent.body.moves
             result = probe()
             scoring[0] += agent.body.moves - before
             if result is not None:
-                curve.append({"moves": agent.body.moves - scoring[0], "step": agent.step,
-                              "success": result.success_rate, "median_cm": result.median_cm,
-                              "ceiling": result.ceiling, "locked": bool(agent.body.locked())})
+                moves = agent.body.moves - scoring[0]
+                locked = bool(agent.body.locked())
+                curve.append({"moves": moves, "step": agent.step, "success": result.success_rate,
+                              "median_cm": result.median_cm, "ceiling": result.ceiling,
+                              "locked": locked,
+                              "since_lock": moves - lock_moves[0] if locked else None})
             return result
-        agent.run_probe = scored
+        agent.run_probe, agent.apply_event = scored, applied
         agent.live(sc.steps)
         agent.close()
     return curve
@@ -98,6 +109,7 @@ def sac_curve(seed: int, a) -> list[dict]:
     scorer = ReachEnv(workspace="table")
     curve: list[dict] = []
     model = SAC("MlpPolicy", env, seed=seed, verbose=0, device="cpu")
+    lock_moves = [None]
 
     def score(locked: bool) -> None:
         errors = []
@@ -113,9 +125,11 @@ def sac_curve(seed: int, a) -> list[dict]:
                     break
             errors.append(info["distance_cm"])
         errors = np.array(errors)
-        curve.append({"moves": env.unwrapped.moves, "success": float(np.mean(errors <= 3.0)),
+        moves = env.unwrapped.moves
+        curve.append({"moves": moves, "success": float(np.mean(errors <= 3.0)),
                       "median_cm": float(np.median(errors)), "locked": locked,
-                      "ceiling": probe.ceiling(dict([LOCK]) if locked else {})})
+                      "ceiling": probe.ceiling(dict([LOCK]) if locked else {}),
+                      "since_lock": moves - lock_moves[0] if locked else None})
 
     class Score(BaseCallback):
         def __init__(self, locked: bool):
@@ -131,6 +145,7 @@ def sac_curve(seed: int, a) -> list[dict]:
     score(False)
     model.learn(a.sac_moves, callback=Score(False))
     env.unwrapped.body.lock_joint(*LOCK)  # the same lock, and SAC trains on
+    lock_moves[0] = env.unwrapped.moves
     score(True)
     model.learn(a.lock_moves, callback=Score(True), reset_num_timesteps=False)
     env.close()
@@ -141,13 +156,9 @@ def sac_curve(seed: int, a) -> list[dict]:
 def moves_to(curve: list[dict], *, share: float, locked: bool) -> float | None:
     """Moves (since the lock, for ``locked``) to the first score >= ``share`` of the ceiling
     (of 1 before the lock); None when never within the budget."""
-    points = [p for p in curve if p["locked"] == locked]
-    if not points:
-        return None
-    start = points[0]["moves"] if locked else 0
-    for p in points:
+    for p in (p for p in curve if p["locked"] == locked):
         if p["success"] >= share * (p["ceiling"] if locked else 1.0):
-            return p["moves"] - start
+            return p["since_lock"] if locked else p["moves"]
     return None
 
 
@@ -161,11 +172,14 @@ def _summary(name: str, curves: list[list[dict]]) -> dict:
 
 
 def _shown(ci: dict, values: list) -> str:
+    """``mean [95 % interval] (each seed's)``; moves cannot be negative: the interval is cut
+    at 0. A seed that never got there within the budget shows as ``-``."""
+    each = ", ".join("-" if v is None else f"{v:.0f}" for v in values)
     if any(v is None for v in values):
-        return f"not all within the budget ({values})"
+        return f"not all within the budget ({each})"
     if ci["ci95"] is None:
         return f"{ci['mean']:.0f}"
-    return f"{ci['mean']:.0f} [{ci['ci95'][0]:.0f}, {ci['ci95'][1]:.0f}]"
+    return f"{ci['mean']:.0f} [{max(ci['ci95'][0], 0):.0f}, {ci['ci95'][1]:.0f}] ({each})"
 
 
 def _plot(curves: dict[str, list[list[dict]]], out: Path) -> None:
@@ -181,18 +195,53 @@ def _plot(curves: dict[str, list[list[dict]]], out: Path) -> None:
                 pts = [p for p in c if p["locked"] == locked]
                 if not pts:
                     continue
-                x0 = pts[0]["moves"] if locked else 0
-                ax.plot([p["moves"] - x0 for p in pts], [100 * p["success"] for p in pts],
+                x = [p["since_lock"] if locked else p["moves"] for p in pts]
+                ax.plot(x, [100 * p["success"] for p in pts],
                         color=colour, alpha=0.8, label=name if i == 0 else None)
     axes[0].set(title="from scratch", xlabel="physical moves", ylabel="success within 3 cm (%)",
-                xscale="log")
+                xlim=(0, None))
     axes[1].set(title="after the shoulder locks (r_shoulder_z at 0°)",
-                xlabel="physical moves since the lock", xscale="symlog")
+                xlabel="physical moves since the lock", xlim=(0, None))
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend()
     fig.tight_layout()
     fig.savefig(out / "compare_rl.png", dpi=110)
+
+
+def report(curves: dict[str, list], seconds: dict[str, float], seeds: list, targets: int,
+           out: Path) -> None:
+    """The table (printed), compare_rl.json and compare_rl.png in ``out``."""
+    summaries = [_summary(n, c) for n, c in curves.items()]
+    print(f"seeds {seeds}, {targets} held-out table targets each; moves while learning")
+    print("| learner | moves to 90 % success | best success | moves after the lock to 90 % of "
+          "its ceiling | budget (moves) | wall time |")
+    print("|---|---|---|---|---|---|")
+    for s in summaries:
+        print(f"| {s['learner']} | {_shown(s['to_90_ci'], s['to_90'])} | "
+              f"{100 * np.mean(s['best']):.0f} % | "
+              f"{_shown(s['after_lock_ci'], s['after_lock_to_90_of_ceiling'])} | "
+              f"{max(s['budget'])} | {seconds[s['learner']]:.0f} s |")
+    (out / "compare_rl.json").write_text(json.dumps({"seeds": seeds, "targets": targets,
+                                                     "summaries": summaries, "curves": curves,
+                                                     "seconds": seconds}, indent=1))
+    _plot(curves, out)
+    print(f"curves: {out / 'compare_rl.json'}, plot: {out / 'compare_rl.png'}")
+
+
+def merged(files: list[Path]) -> tuple[dict, dict, list, int]:
+    """The curves of several runs of this script (e.g. one a seed, run side by side), as one."""
+    curves: dict[str, list] = {}
+    seconds: dict[str, float] = {}
+    seeds, targets = [], None
+    for f in files:
+        got = json.loads(f.read_text())
+        for name, runs in got["curves"].items():
+            curves.setdefault(name, []).extend(runs)
+            seconds[name] = seconds.get(name, 0.0) + got["seconds"][name]
+        seeds += [s for s in got["seeds"] if s not in seeds]
+        targets = got["targets"]
+    return curves, seconds, seeds, targets
 
 
 def main() -> None:
@@ -203,36 +252,33 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=140, help="nico-life: lifelong steps")
     ap.add_argument("--probe-every", type=int, default=5)
     ap.add_argument("--lock-step", type=int, default=70)
-    ap.add_argument("--sac-moves", type=int, default=30_000)
-    ap.add_argument("--lock-moves", type=int, default=15_000)
+    ap.add_argument("--sac-moves", type=int, default=40_000)
+    ap.add_argument("--lock-moves", type=int, default=10_000)
     ap.add_argument("--eval-every", type=int, default=2_500)
     ap.add_argument("--only", choices=("nico-life", "sac"), default=None)
+    ap.add_argument("--merge", type=Path, nargs="+", default=None,
+                    help="compare_rl.json files of earlier runs (e.g. a seed each): one table")
     ap.add_argument("--out", type=Path, default=Path("docs"))
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)
+    if a.merge:
+        report(*merged(a.merge), a.out)
+        return
     curves, seconds = {}, {}
     learners = {"nico-life": nico_life_curve, "SAC": sac_curve}
     for name, fn in learners.items():
         if a.only and a.only != name.lower():
             continue
         t = time.perf_counter()
-        curves[name] = [fn(seed, a) for seed in a.seeds]
+        curves[name] = []
+        for seed in a.seeds:
+            curves[name].append(fn(seed, a))
+            last = curves[name][-1][-1]
+            print(f"{name} seed {seed}: {last['moves']} moves, last score "
+                  f"{100 * last['success']:.0f} % ({time.perf_counter() - t:.0f} s so far)",
+                  file=sys.stderr, flush=True)
         seconds[name] = time.perf_counter() - t
-    summaries = [_summary(n, c) for n, c in curves.items()]
-    print(f"seeds {a.seeds}, {a.targets} held-out table targets each; moves while learning")
-    print("| learner | moves to 90 % success | best success | moves after the lock to 90 % of "
-          "its ceiling | budget (moves) | wall time |")
-    print("|---|---|---|---|---|---|")
-    for s in summaries:
-        print(f"| {s['learner']} | {_shown(s['to_90_ci'], s['to_90'])} | "
-              f"{100 * np.mean(s['best']):.0f} % | "
-              f"{_shown(s['after_lock_ci'], s['after_lock_to_90_of_ceiling'])} | "
-              f"{max(s['budget'])} | {seconds[s['learner']]:.0f} s |")
-    (a.out / "compare_rl.json").write_text(json.dumps({"args": vars(a) | {"out": str(a.out)},
-                                                       "summaries": summaries, "curves": curves,
-                                                       "seconds": seconds}, indent=1))
-    _plot(curves, a.out)
-    print(f"curves: {a.out / 'compare_rl.json'}, plot: {a.out / 'compare_rl.png'}")
+    report(curves, seconds, a.seeds, a.targets, a.out)
 
 
 if __name__ == "__main__":
