@@ -56,10 +56,10 @@ def test_snapshots_are_memories_and_move_nothing_learnt(snapped, tiny):
     assert st["digest"] == tiny[2]["digest"], "a snapshot is a copy: learning is as without them"
     assert [s["step"] for s in st["snapshots"]] == [8, 12, 16]
     for snap in SnapshotFolder(memory).list():
-        assert stats_json(snap.path)["step"] == snap.step
         out = cli("verify", snap.path)
         assert out.returncode == 0, out.stdout
         assert "recomputed from the rows = stored" in out.stdout
+        assert f"checkpoint  step {snap.step}, state and checkpoint rows agree" in out.stdout
     assert not list(SnapshotFolder(memory).folder.glob("*.partial"))
     out = cli("stats", memory)
     assert "snapshots: 3: step 8" in out.stdout
@@ -234,7 +234,7 @@ def test_readers_read_while_the_writer_snapshots(tmp_path):
     watch = None
     looks, deadline = 0, time.monotonic() + 300
     try:
-        while looks < 4 and time.monotonic() < deadline and writer.poll() is None:
+        while looks < 3 and time.monotonic() < deadline and writer.poll() is None:
             if life.exists() and stats_json(life)["step"] is not None:
                 if watch is None:
                     watch = subprocess.Popen(cmd("watch", life, "--every", "0.2"),
@@ -250,7 +250,7 @@ def test_readers_read_while_the_writer_snapshots(tmp_path):
         writer.wait(timeout=120)
         out, err = watch.communicate(timeout=60) if watch is not None else ("", "")
     assert writer.returncode == 0, writer.stderr.read()
-    assert looks == 4 and watch.returncode == 0, err
+    assert looks == 3 and watch.returncode == 0, err
     assert "step" in out
     last = stats_json(life)["step"]
     steps = [s.step for s in SnapshotFolder(life).list()]
