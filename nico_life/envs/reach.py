@@ -126,7 +126,6 @@ class ReachEnv(gym.Env):
         self.episode = -1
         self._applied = 0  # events applied so far (they are sorted by step)
         self._pool: PosePool | None = None
-        self._image: np.ndarray | None = None
 
     # ---------------------------------------------------------------------------- the API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
