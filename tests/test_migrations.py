@@ -23,7 +23,7 @@ SCHEMA_1_DIGEST = "b0be5cd01e97a5f56270d80b7018f6df6b9d0e8b00e6df52afc341641024a
 # arm poses from pools, a move settled at 0.03 rad/s; then one random stream per component). Pinned
 # per platform (tests/pinned.py):
 SCHEMA_1_RESUMED_DIGESTS = {
-    "x86_64-v3 blas=Haswell numpy=2.4 mujoco=4.1":
+    "x86_64-v3 blas=Haswell numpy=2.4 mujoco=4.1 cpu=AMD EPYC":
         "c96c7557d98769822d5024a149f589d44a506b5f5a3c7845cfd00044b5d26d72",
 }
 
@@ -130,7 +130,7 @@ SCHEMA_2 = TESTS / "data" / "schema2.db"
 # the scenario of tests/data/schema2.yaml, 4 steps; what that code and this one both make of it
 # in 3 more steps (an old memory keeps drawing from its one generator: it resumes as it ran)
 SCHEMA_2_RESUMED_DIGESTS = {
-    "x86_64-v3 blas=Haswell numpy=2.4 mujoco=4.1":
+    "x86_64-v3 blas=Haswell numpy=2.4 mujoco=4.1 cpu=AMD EPYC":
         "03fc37c8e79f40a2dd64502a95517fda8fedb6ebfdb983da37505aecc0817541",
 }
 

@@ -56,7 +56,7 @@ def test_one_more_babbling_move_leaves_every_other_stream_as_it_was():
 # the tiny scenario's memory after 16 steps, with one stream per component (pinned when the
 # streams came: a change that moves it changes what every seeded run learns; re-pin on purpose)
 TINY_DIGESTS = {
-    "x86_64-v3 blas=Haswell numpy=2.4 mujoco=4.1":
+    "x86_64-v3 blas=Haswell numpy=2.4 mujoco=4.1 cpu=AMD EPYC":
         "5ac7ef9b0afad67d9eb681b59d2105d7d9c4228642a947cf5dcc48594c519978",
 }
 
