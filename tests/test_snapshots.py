@@ -294,3 +294,33 @@ def test_a_sweep_from_a_missing_fork_point_is_refused_at_its_line(snapped, tmp_p
     assert out.returncode == 2 and not (tmp_path / "out").exists()
     assert f"{sweep}:3: from: " in out.stderr and "no snapshot of step 5" in out.stderr
     assert f"{sweep}:8: grid.events[1].at: the scenario has no such event field" in out.stderr
+
+
+@pytest.mark.slow
+def test_restore_refuses_while_a_writer_runs(snapped, tmp_path):
+    life = copy_life(snapped, tmp_path)
+    writer = subprocess.Popen(cmd("resume", life, "--steps", 1000, "--quiet"),
+                              stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while stats_json(life)["step"] == 16 and time.monotonic() < deadline:
+            time.sleep(0.2)  # the writer holds its lock once it has checkpointed a step
+        before = life.read_bytes()
+        out = cli("restore", life)
+        assert out.returncode == 2
+        assert f"process {writer.pid} is writing this memory" in one_error_line(out.stderr)
+        assert not list(tmp_path.glob("life.sqlite.damaged-*")), "nothing moved aside"
+    finally:
+        writer.send_signal(signal.SIGTERM)
+        writer.wait(timeout=120)
+    assert writer.returncode == 0, writer.stderr.read()
+    assert len(before) > 0 and stats_json(life)["step"] > 16
+
+
+def test_a_sweep_step_without_from_is_refused_at_its_line(tmp_path):
+    (tmp_path / "base.yaml").write_text(SNAPPED)
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text("name: s\nscenario: base.yaml\nstep: 8\nseeds: [5]\n")
+    out = cli("sweep", sweep, "--out", tmp_path / "out", "--quiet")
+    assert out.returncode == 2 and not (tmp_path / "out").exists()
+    assert f"{sweep}:3: step: a fork's step needs `from: MEMORY`" in one_error_line(out.stderr)

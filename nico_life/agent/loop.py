@@ -37,6 +37,7 @@ from nico_life.skills.base import Skill
 from nico_life.skills.curriculum import curriculum
 from nico_life.skills.nico import build_nico
 from nico_life.skills.tools.trial import reach_trial, success_rate
+from nico_life.skills.tools.workspace import targets_in_region
 from nico_life.store import CheckpointError, CheckpointInfo, MemoryStore, StoreError, digest_of
 from nico_life.streams import SingleStream, Streams
 
@@ -233,18 +234,7 @@ class Agent:
 
     def _targets(self, n: int) -> np.ndarray:
         """Fresh reach targets in the workspace (within the target region when one is set)."""
-        if self.target_region is None:
-            return self.target_poses.draw(n)[1]
-        c = np.asarray(self.target_region["center_cm"])
-        r = self.target_region["radius_cm"]
-        picked = np.zeros((0, 3))
-        for _ in range(50):
-            hand = self.target_poses.draw(64 * n)[1]
-            picked = np.vstack([picked, hand[np.linalg.norm(hand - c, axis=1) <= r]])
-            if len(picked) >= n:
-                return picked[:n]
-        log.warning("target region %s holds few reachable targets; using the whole workspace", c)
-        return np.vstack([picked, self.target_poses.draw(n)[1]])[:n]
+        return targets_in_region(self.target_poses, n, self.target_region)
 
     def _reach_attempts(self) -> tuple[np.ndarray, dict[str, list]]:
         """Reach for fresh targets; return the errors (cm) and the new rows by skill name."""

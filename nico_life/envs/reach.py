@@ -63,10 +63,11 @@ from nico_life.body.kinematics import HEAD, JOINTS, RIGHT_ARM
 from nico_life.body.nico_body import NicoBody
 from nico_life.events import event_kind
 from nico_life.skills.tools.perception import CENTRE_PX, Eye
-from nico_life.skills.tools.reachability import nearest_reach_cm
+from nico_life.skills.tools.reachability import ceiling
 from nico_life.skills.tools.trial import SUCCESS_CM
-from nico_life.skills.tools.workspace import WORKSPACES, PosePool
-from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH, find_ball
+from nico_life.skills.tools.workspace import (WORKSPACES, PosePool, centring_head_angles,
+                                              targets_in_region)
+from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH
 
 __all__ = ["ReachEnv", "SUCCESS_BONUS", "STATE_FIELDS"]
 
@@ -120,7 +121,7 @@ class ReachEnv(gym.Env):
                 "angles": angles})
         self.body = NicoBody(table=workspace == "table")
         self._born = self.body.get_state()  # what a seeded reset starts from
-        self.eye = Eye(self.body, rng=np.random.default_rng(0))  # what sensor_noise events set
+        self.eye = Eye(self.body, rng=np.random.default_rng(0))  # its rng: each seeded reset's
         self.target_region: dict | None = None  # what a target_region event sets
         self.moves = 0
         self.episode = -1
@@ -138,7 +139,8 @@ class ReachEnv(gym.Env):
             event_kind(e.kind).apply(e.args, self)
             self._applied += 1
         given = (options or {}).get("target_cm")
-        target = self._target() if given is None else np.asarray(given, np.float64).reshape(3)
+        target = targets_in_region(self._pool, 1, self.target_region)[0] if given is None else \
+            np.asarray(given, np.float64).reshape(3)
         self.body.place_ball(target)
         head = {} if self.head else dict(zip(HEAD, self._head_for(target)))
         self._move({**{j: 0.0 for j in RIGHT_ARM}, **head})
@@ -171,29 +173,19 @@ class ReachEnv(gym.Env):
         """The share of ``targets`` fresh targets the arm can bring its grasp point within 3 cm
         of, with its locks (forward kinematics, no learning): what a perfect learner reaches."""
         hand = PosePool(np.random.default_rng(seed), self.workspace).draw(targets)[1]
-        return float(np.mean(nearest_reach_cm(hand, locked=self.body.locked()) <= SUCCESS_CM))
+        return ceiling(hand, locked=self.body.locked(), within_cm=SUCCESS_CM)
 
     # ------------------------------------------------------------------------------- inside
     def _start_over(self) -> None:
         for joint in list(self.body.locked()):
             self.body.unlock_joint(joint)
         self.body.set_state(self._born)  # the same physics, to the last bit, after every seed
-        self.eye.noise_px, self.target_region = 0.0, None
+        # the eye's noise (a sensor_noise event) draws from the episode's generator
+        self.eye.rng, self.eye.noise_px, self.target_region = self.np_random, 0.0, None
         self._pool = PosePool(self.np_random, self.workspace)
         self.episode, self._applied, self.moves = -1, 0, 0
 
-    def _target(self) -> np.ndarray:
-        """A fresh target (within the target region when an event set one)."""
-        for _ in range(200):
-            hand = self._pool.draw(1)[1][0]
-            r = self.target_region
-            if r is None or np.linalg.norm(hand - np.asarray(r["center_cm"])) <= r["radius_cm"]:
-                return hand
-        return hand  # a region with almost no reachable targets: anywhere in the workspace
-
     def _head_for(self, target: np.ndarray) -> np.ndarray:
-        from nico_life.skills.tools.workspace import centring_head_angles
-
         angles, _ = centring_head_angles(target[None])
         return angles[0]
 
@@ -209,16 +201,12 @@ class ReachEnv(gym.Env):
         return (2.0 * (q - self._angle_lo) / (self._angle_hi - self._angle_lo) - 1.0).clip(-1, 1)
 
     def _observe(self):
-        image = self.body.render_eye(width=SMALL_WIDTH, height=SMALL_HEIGHT)
         if self.obs_mode == "pixels":
+            image = self.body.render_eye(width=SMALL_WIDTH, height=SMALL_HEIGHT)
             return {"image": image, "angles": self._angles().astype(np.float32)}
-        found = find_ball(image)
-        ball = np.zeros(3)
-        if found is not None:
-            xy = found.xy
-            if self.eye.noise_px > 0:  # a sensor_noise event
-                xy = xy + self.np_random.normal(0.0, self.eye.noise_px, 2)
-            ball = np.array([*((xy - CENTRE_PX) / CENTRE_PX).clip(-1, 1), 1.0])
+        xy = self.eye.look()  # the centroid at 80 x 60, with the eye's noise
+        ball = np.zeros(3) if xy is None else \
+            np.array([*((xy - CENTRE_PX) / CENTRE_PX).clip(-1, 1), 1.0])
         return np.concatenate([ball, self._angles()]).astype(np.float32)
 
     def _info(self, distance_cm: float) -> dict[str, Any]:

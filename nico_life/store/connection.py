@@ -15,7 +15,7 @@ from pathlib import Path
 
 from nico_life.store.errors import StoreError
 
-__all__ = ["check_file", "check_writable", "connect_reader", "connect_writer", "read_only_part",
+__all__ = ["check_file", "memory_bytes", "check_writable", "connect_reader", "connect_writer", "read_only_part",
            "writer_pid", "WriterLock", "WalFolder"]
 
 _SQLITE_MAGIC = b"SQLite format 3\x00"
@@ -34,6 +34,11 @@ def check_file(path: Path) -> None:
         from nico_life.store.snapshots import damaged  # a memory whose first page was lost
 
         raise damaged(path, "not a nico-life memory (not an SQLite database)")
+
+
+def memory_bytes(path: Path) -> int:
+    """The memory's size on disk: the file and its write-ahead log."""
+    return sum(p.stat().st_size for p in (path, path.with_name(path.name + "-wal")) if p.exists())
 
 
 def read_only_part(path: Path) -> Path | None:

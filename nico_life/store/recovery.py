@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
-from nico_life.store.connection import check_file, connect_reader, writer_pid
+from nico_life.store.connection import check_file, connect_reader, memory_bytes, writer_pid
 from nico_life.store.errors import StoreError
 from nico_life.store.schema import SCHEMA_VERSION
 from nico_life.store.snapshots import Snapshot, SnapshotFolder, copy_consistent, is_sound
@@ -47,7 +47,7 @@ def verify(path) -> list[Finding]:
         check_file(path)
     except StoreError as exc:
         return [Finding("file", False, str(exc).split(": ", 1)[-1])]
-    out = [Finding("file", True, f"{_size(path) / 1e6:.2f} MB an SQLite database")]
+    out = [Finding("file", True, f"{memory_bytes(path) / 1e6:.2f} MB an SQLite database")]
     try:
         conn = connect_reader(path)
         try:
@@ -140,6 +140,3 @@ def _set_aside(path: Path) -> Path | None:
     os.replace(path, aside)
     return aside
 
-
-def _size(path: Path) -> int:
-    return sum(p.stat().st_size for p in (path, path.with_name(path.name + "-wal")) if p.exists())

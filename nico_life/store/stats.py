@@ -5,7 +5,7 @@ from __future__ import annotations
 import sqlite3
 from pathlib import Path
 
-from nico_life.store.connection import check_file, connect_reader
+from nico_life.store.connection import check_file, connect_reader, memory_bytes
 from nico_life.store.digest import digest
 from nico_life.store.experience_rows import ExperienceRows
 from nico_life.store.history import History
@@ -33,8 +33,7 @@ def stats(path) -> dict:
         raise damaged(path, f"not a readable nico-life memory ({exc})") from None
     finally:
         conn.close()
-    out["file_bytes"] = sum(p.stat().st_size for p in (path, path.with_name(path.name + "-wal"))
-                            if p.exists())
+    out["file_bytes"] = memory_bytes(path)
     out["schema_version"] = version
     out["snapshots"] = [{"step": s.step, "bytes": s.size_bytes} for s in SnapshotFolder(path).list()]
     return out

@@ -13,6 +13,7 @@ Everything here is vectorised forward kinematics; no simulator is needed to draw
 
 from __future__ import annotations
 
+import logging
 from functools import lru_cache
 
 import numpy as np
@@ -21,7 +22,7 @@ from nico_life.body.arena import BALL_RADIUS_M, TABLE_CENTER, TABLE_HALF, TABLE_
 from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM, forward_cm, frames
 from nico_life.skills.tools.options import WORKSPACES
 
-__all__ = ["WORKSPACES", "PosePool", "centring_head_angles", "sample_arm_configs", "joint_bounds",
+__all__ = ["WORKSPACES", "PosePool", "targets_in_region", "centring_head_angles", "sample_arm_configs", "joint_bounds",
            "TABLE_BALL_Z_CM"]
 
 TABLE_BALL_Z_CM = 100.0 * (TABLE_TOP_Z + BALL_RADIUS_M)
@@ -189,3 +190,22 @@ class PosePool:
         self._seed, self._used = state["seed"], int(state["used"])
         self._locked = {k: float(v) for k, v in state["locked"].items()}
         self._batch = None if self._seed is None else self._draw_batch()
+
+
+def targets_in_region(pool: PosePool, n: int, region: dict | None) -> np.ndarray:
+    """``n`` fresh targets (cm) from ``pool``, within ``region`` (a ``target_region`` event's
+    ``{center_cm, radius_cm}``) when one is set; a region with too few reachable targets is
+    filled up from the whole workspace, with a warning."""
+    if region is None:
+        return pool.draw(n)[1]
+    c = np.asarray(region["center_cm"])
+    r = region["radius_cm"]
+    picked = np.zeros((0, 3))
+    for _ in range(50):
+        hand = pool.draw(64 * n)[1]
+        picked = np.vstack([picked, hand[np.linalg.norm(hand - c, axis=1) <= r]])
+        if len(picked) >= n:
+            return picked[:n]
+    logging.getLogger(__name__).warning(
+        "target region %s holds few reachable targets; using the whole workspace", c)
+    return np.vstack([picked, pool.draw(n)[1]])[:n]
