@@ -102,6 +102,18 @@ class Association:
             if len(row) > self.max_links:
                 self._drop(s, min(row, key=lambda k: (row[k], -k)))
 
+    def weaken(self, factor: float) -> None:
+        """Scale every link's weight by ``factor`` in (0, 1]: after a change of the body the
+        links learnt before it keep their order, but new co-activations outweigh them at once."""
+        if not 0.0 < factor <= 1.0:
+            raise ValueError(f"Association.weaken: factor must be in (0, 1]; got {factor!r}")
+        for s, row in self._w.items():
+            for m in row:
+                row[m] *= factor
+                self._upserted.add((s, m))
+        self._best.clear()
+        self._version += 1
+
     def _prune(self) -> None:
         """Drop links whose neurons have left either map since the last look."""
         now = (self.sensory.removed_total, self.motor.removed_total)

@@ -13,6 +13,7 @@ schedule:
   replay_epochs: 1                         # passes over replayed experience per step (0: none)
   reach_attempts: 5                        # per step
 experience_capacity: 20000                 # samples kept per skill (reservoir sampling)
+learning: true                             # false: a frozen baseline (reaches, learns nothing)
 probe: {every: 100, targets: 100}          # held-out targets reached without learning (every: 0: none)
 events:
   - at: 1500
@@ -82,7 +83,7 @@ class Field:
 
     Attributes:
         path: where it is in the file, dotted (``schedule.babble.arm``).
-        kind: ``text``, ``integer`` or ``choice``.
+        kind: ``text``, ``integer``, ``boolean`` or ``choice``.
         default: its value when the file leaves it out (:data:`REQUIRED`: it may not).
         minimum: an integer's smallest value.
         choices: a choice's values.
@@ -106,6 +107,8 @@ class Field:
             return ck.text(node, self.path)
         if self.kind == "choice":
             return ck.choice(node, self.path, self.choices)
+        if self.kind == "boolean":
+            return ck.boolean(node, self.path)
         return ck.integer(node, self.path, minimum=self.minimum, allow_null=self.nullable)
 
 
@@ -130,6 +133,9 @@ FIELDS: tuple[Field, ...] = (
     Field("schedule.reach_attempts", "integer", 5, minimum=1, doc="reach attempts per step"),
     Field("experience_capacity", "integer", 20000, minimum=1,
           doc="samples each skill remembers (reservoir sampling)"),
+    Field("learning", "boolean", True,
+          doc="false: after its bootstrap the agent reaches and probes but learns nothing (the "
+              "paper's original model, a frozen baseline)"),
     Field("probe.every", "integer", 100, minimum=0,
           doc="steps between probes of held-out targets (0: none)"),
     Field("probe.targets", "integer", 100, minimum=1, doc="the probe's held-out targets"),
@@ -188,6 +194,7 @@ class Scenario:
     bootstrap: Bootstrap
     schedule: Schedule
     experience_capacity: int
+    learning: bool
     probe: ProbeSchedule
     snapshots: SnapshotSchedule
     events: tuple[Event, ...] = ()

@@ -81,6 +81,13 @@ class Checker:
             return None
         return value
 
+    def boolean(self, node, where: str):
+        value = scalar(node)
+        if not isinstance(value, bool):
+            self.error(node, where, f"expected true or false, got {describe(node)}")
+            return None
+        return value
+
     def text(self, node, where: str):
         value = scalar(node)
         if not isinstance(value, str) or not value.strip():

@@ -85,7 +85,7 @@ def test_the_probe_metrics_of_each_event():
     assert first["before"]["step"] == 300 and first["after"]["step"] == 400
     assert first["plateau"]["success_rate"] == pytest.approx((0.70 + 0.80 + 0.82) / 3)
     assert first["recovery_steps"] is None, "never back at 96 % while locked"
-    assert first["ceiling"] == 0.85 and first["ceiling_steps"] == 200, "0.80 >= 0.9 * 0.85"
+    assert first["ceiling"] == 0.85 and first["ceiling_steps"] == 300, "0.82 >= 0.95 * 0.85"
     assert first["plateau_vs_ceiling"] == pytest.approx(first["plateau"]["success_rate"] / 0.85)
     assert "backward_transfer" not in first
     assert second["before"]["step"] == 600

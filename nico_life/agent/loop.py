@@ -3,14 +3,20 @@ events, babbling, reach attempts, and learning with replay, checkpointed into it
 
 One step, in the order the code runs it:
 
-1. the scenario events due at this step (lock or unlock a joint, move the targets, eye noise);
+1. the scenario events due at this step (:mod:`nico_life.events`: a lock, an encoder or an eye
+   off, a tool, a weak servo, another ball, the targets moved, eye noise);
 2. practice: each skill in turn (gaze, arm, eye-hand) practises the iterations of the schedule
    (babbling; on a table the eye-hand skill puts the ball down and looks at it);
 3. reach attempts at fresh targets: gaze at the ball, then reach; the errors are metrics, every
    seen reach is an arm sample, and what the eye-hand skill makes of it
    (:meth:`~nico_life.skills.practice.TablePractice.after_reach`) an eye-hand sample;
-4. learning, skill by skill: one online GWR pass and Hebbian update over the new rows (which
-   the skill then remembers), then replay of remembered rows (4 per new row, at least 64);
+4. learning, skill by skill: first the skill's predictions for the new rows are tested (a jump
+   in their errors is a surprise: the body or the world changed, and the skill's memory turns
+   over to what comes after, :mod:`nico_life.skills.tools.surprise`); then one online GWR pass
+   and Hebbian update over the new rows (which the skill then remembers), then replay of
+   remembered rows (4 per new row, at least 64);
+   With ``learning: false`` (a frozen baseline) steps 2 and 4 are skipped and nothing of a
+   reach is kept: the agent is its bootstrap's forever.
 5. the probe when one is due (held-out targets, reached without learning: the clean curve);
 6. a checkpoint when one is due; after it, a snapshot (a whole copy of the memory, to restore or
    fork from) when one of the scenario's ``snapshots.every`` steps has passed since the last.
@@ -36,6 +42,7 @@ from nico_life.scenario import Event, Scenario
 from nico_life.skills.base import Skill
 from nico_life.skills.curriculum import curriculum
 from nico_life.skills.nico import build_nico
+from nico_life.skills.tools.surprise import Surprise
 from nico_life.skills.tools.trial import reach_trial, success_rate
 from nico_life.skills.tools.workspace import targets_in_region
 from nico_life.store import CheckpointError, CheckpointInfo, MemoryStore, StoreError, digest_of
@@ -46,6 +53,7 @@ __all__ = ["Agent", "MemoryUnwritable", "StepSummary", "MAX_FAILED_CHECKPOINTS"]
 log = logging.getLogger("nico_life.agent")
 
 REPLAY_FACTOR = 4  # replayed samples per new sample
+STALE_LINKS = 0.01  # after a surprise, the weight left to a skill's links from before it
 MAX_FAILED_CHECKPOINTS = 3  # in a row; then the agent stops
 
 
@@ -85,6 +93,8 @@ class Agent:
                                       experience_capacity=sc.experience_capacity, streams=streams)
         self.streams, self.body, self.eye, self.world = nico.streams, nico.body, nico.eye, nico.world
         self.skills = nico.skills
+        self.surprises = {s.name: Surprise(floor=s.surprise_floor) for s in self.skills}
+        self.skills.arm.corrects = sc.learning  # the frozen model reaches as it was made
         # reach targets: anywhere the whole arm reaches (a locked joint does not move them)
         self.target_poses = nico.target_poses
         self.probe = Probe(seed=sc.seed, workspace=sc.workspace, targets=sc.probe.targets) \
@@ -138,8 +148,11 @@ class Agent:
         for skill in self.skills:
             st.load_experience(skill.name, into=skill.memory)
             skill.set_state(state.skills.get(skill.name, {}))
+            kept = (state.adaptation or {}).get(skill.name, {})
+            skill.memory.restore_turnover(kept.get("trusted_from"))
+            self.surprises[skill.name].set_state(kept.get("surprise", []))
         self.body.set_state({"physics": state.physics, "locks": state.locks,
-                             "ball_in_hand": state.ball_in_hand})
+                             "ball_in_hand": state.ball_in_hand, "changes": state.body_changes})
         self.eye.noise_px = state.noise_px
         self.target_region = state.target_region
         if state.poses is not None:  # None: the pools as the seed makes them
@@ -155,7 +168,10 @@ class Agent:
             locks=body["locks"], ball_in_hand=body["ball_in_hand"], noise_px=self.eye.noise_px,
             target_region=self.target_region,
             poses={"babble": self.world.poses.get_state(), "targets": self.target_poses.get_state()},
-            skills={s.name: s.get_state() for s in self.skills})
+            skills={s.name: s.get_state() for s in self.skills}, body_changes=body["changes"],
+            adaptation={s.name: {"trusted_from": s.memory.trusted_from,
+                                 "surprise": self.surprises[s.name].get_state()}
+                        for s in self.skills})
 
     def checkpoint(self, *, final: bool = False) -> CheckpointInfo | None:
         """Write what changed since the last good checkpoint.
@@ -249,14 +265,32 @@ class Agent:
                 continue
             look = r.look
             self.store.record_metric(self.step, "gaze_error_px", r.gaze_error_px)
+            if not self.scenario.learning:  # frozen: nothing of the reach is kept
+                continue
             arm.health.observe(look.before_deg, look.command_deg, look.reached_deg)
             rows[arm.name].append(arm.layout.join(hand_cm=look.hand_cm, arm_deg=look.reached_deg))
             rows[eye_hand.name].append(skills.practice.after_reach(self.world, r))
         return np.array(errors), rows
 
+    def _notice(self, skill: Skill, new: np.ndarray) -> None:
+        """Test the skill's predictions on the new rows; after a surprise its memory turns over
+        (the rows from before now stale), its links from before weaken (new co-activations
+        outweigh them) and ``turnover:<skill>`` records how many rows went stale."""
+        surprise = self.surprises[skill.name]
+        surprise.observe(skill.prediction_errors(new))
+        if surprise.surprised():
+            skill.memory.turn_over(self.step)
+            for link in skill.links():
+                link.assoc.weaken(STALE_LINKS)
+            self.store.record_metric(self.step, f"turnover:{skill.name}", skill.memory.stale)
+            log.info("step %d: %s's predictions failed; its memory turns over (%d rows stale)",
+                     self.step, skill.name, skill.memory.stale)
+
     def _learn(self, skill: Skill, new: np.ndarray) -> None:
-        """Online update on the new rows (remembered), then replay from the skill's memory."""
+        """Test the predictions, online update on the new rows (remembered), then replay from
+        the skill's memory."""
         if len(new):
+            self._notice(skill, new)
             skill.learn(new, epochs=1)
         epochs = self.scenario.schedule.replay_epochs
         if epochs and len(skill.memory):
@@ -272,10 +306,11 @@ class Agent:
         events = tuple(sc.events_at(self.step))
         for event in events:
             self.apply_event(event)
+        # frozen (learning: false): no practice and nothing learnt, the reaches only
         babbled = {s.name: self.skills.practise(s, self.world, sc.schedule.babble[s.name]).rows
-                   for s in self.skills}
+                   for s in self.skills} if sc.learning else {}
         errors, reached = self._reach_attempts()
-        for skill in self.skills:
+        for skill in self.skills if sc.learning else ():
             self._learn(skill, np.vstack([babbled[skill.name], *reached.get(skill.name, [])]))
         step = self.step
         self.step += 1

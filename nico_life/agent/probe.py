@@ -78,11 +78,15 @@ class Probe:
         self.targets_cm = sample_arm_configs(rng, targets, workspace)[1]
         self._ceilings: dict[tuple, float] = {}
 
-    def ceiling(self, locked: dict[str, float]) -> float:
-        """The share of the targets the arm with these locks can reach within 3 cm (cached)."""
-        key = tuple(sorted(locked.items()))
+    def ceiling(self, locked: dict[str, float], *, tool_cm: float = 0.0,
+                strength: dict[str, float] | None = None) -> float:
+        """The share of the targets the arm with these locks, tool and weak servos can reach
+        within 3 cm (cached; the arguments as :meth:`NicoBody.reach_limits` gives them)."""
+        strength = strength or {}
+        key = (tuple(sorted(locked.items())), float(tool_cm), tuple(sorted(strength.items())))
         if key not in self._ceilings:
-            self._ceilings[key] = ceiling(self.targets_cm, locked=locked, within_cm=SUCCESS_CM)
+            self._ceilings[key] = ceiling(self.targets_cm, locked=locked, tool_cm=tool_cm,
+                                          strength=strength, within_cm=SUCCESS_CM)
         return self._ceilings[key]
 
     def reaches(self, skills, body, *, step: int, noise_px: float = 0.0) -> dict[str, np.ndarray]:
@@ -114,13 +118,15 @@ class Probe:
     def run(self, skills, body, *, step: int, noise_px: float = 0.0) -> ProbeResult:
         """:meth:`reaches`, summarised by :meth:`summary`."""
         return self.summary(self.reaches(skills, body, step=step, noise_px=noise_px), step=step,
-                            locked=body.locked())
+                            **body.reach_limits())
 
-    def summary(self, reaches: dict[str, np.ndarray], *, step: int,
-                locked: dict[str, float]) -> ProbeResult:
-        """A :class:`ProbeResult` from :meth:`reaches`' arrays and the body's locks."""
+    def summary(self, reaches: dict[str, np.ndarray], *, step: int, locked: dict[str, float],
+                tool_cm: float = 0.0, strength: dict[str, float] | None = None) -> ProbeResult:
+        """A :class:`ProbeResult` from :meth:`reaches`' arrays and the body's reach limits
+        (:meth:`NicoBody.reach_limits`)."""
         err, est, arm = reaches["error_cm"], reaches["estimate_cm"], reaches["arm_cm"]
         seen = ~np.isnan(est)
         med = lambda v: float(np.median(v)) if len(v) else float("nan")
         return ProbeResult(int(step), success_rate(err), med(err), med(est[seen]),
-                           med(arm[seen]), float(seen.mean()), self.ceiling(locked))
+                           med(arm[seen]), float(seen.mean()),
+                           self.ceiling(locked, tool_cm=tool_cm, strength=strength))

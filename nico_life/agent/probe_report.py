@@ -13,7 +13,7 @@ event are its segment):
 | ``plateau`` | the mean of the segment's last three probes (success; median error) |
 | ``recovery_steps`` | steps from the event to the first probe back at the pre-event success (for an unlock: the success before the joint's lock) (None: not within the segment); the recovery time of DARPA L2M's lifelong-learning metrics |
 | ``ceiling`` | the share of probe targets the body could reach in the segment (forward kinematics) |
-| ``ceiling_steps`` | steps to the first probe at >= 90 % of the ceiling (None: not reached) |
+| ``ceiling_steps`` | steps to the first probe at >= 95 % of the ceiling (None: not reached) |
 | ``plateau_vs_ceiling`` | plateau success / ceiling |
 | ``backward_transfer`` | an unlock only: the plateau after it minus the probe before the joint's lock (what the full body kept, or gained, through the locked time) |
 """
@@ -29,7 +29,7 @@ from nico_life.scenario import Event
 __all__ = ["CEILING_SHARE", "PLATEAU_PROBES", "probe_adaptation", "probe_curve"]
 
 PLATEAU_PROBES = 3
-CEILING_SHARE = 0.9  # "close to the ceiling"
+CEILING_SHARE = 0.95  # "close to the ceiling" (issue 20: within 300 steps of a change)
 
 
 def probe_curve(metrics: list[tuple[int, str, float]]) -> list[dict]:
@@ -88,7 +88,7 @@ def probe_adaptation(events: list[tuple[int, str, dict]], probes: list[dict]) ->
                  _first_step(segment, at, CEILING_SHARE * ceiling),
                  "plateau_vs_ceiling": None if plateau is None or not ceiling else
                  plateau["success_rate"] / ceiling}
-        if event_kind(kind).undoes:
+        if event_kind(kind).undone_kind(args):
             entry["backward_transfer"] = None if level is None or plateau is None or \
                 undone is None else plateau["success_rate"] - level["success_rate"]
         out.append(entry)
@@ -104,7 +104,9 @@ def _undone_before(earlier, kind: str, args: dict) -> int | None:
     """The step of the last earlier event that this one undoes (an unlock: the lock of its
     joint), or None."""
     spec = event_kind(kind)
-    if spec.undoes is None:
+    undone = spec.undone_kind(args)
+    if undone is None:
         return None
-    return next((at for at, k, a in reversed(earlier)
-                 if k == spec.undoes and event_kind(k).about(a) == spec.about(args)), None)
+    return next((at for at, k, a in reversed(earlier) if k == undone and
+                 event_kind(k).undone_kind(a) is None and
+                 event_kind(k).about(a) == spec.about(args)), None)

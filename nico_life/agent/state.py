@@ -15,6 +15,8 @@ every memory the same way.
 | ``target_region`` | ``{center_cm, radius_cm}`` reach targets are drawn from, or None |
 | ``poses`` | the pose pools' states (``babble``, ``targets``); None: as the seed makes them (memories from before the pools) |
 | ``skills`` | each skill's own state (:meth:`~nico_life.skills.base.Skill.get_state`), by name |
+| ``body_changes`` | what the scenario's events changed in the body and the world besides locks (:class:`~nico_life.body.changes.BodyChanges`); memories from before them have none |
+| ``adaptation`` | by skill: ``trusted_from`` (the step of its memory's last turnover still in force, or None) and ``surprise`` (its recent prediction errors); memories from before them have none |
 """
 
 from __future__ import annotations
@@ -43,6 +45,8 @@ class AgentState:
     target_region: dict | None
     poses: dict[str, dict] | None
     skills: dict[str, dict]
+    body_changes: dict | None = None
+    adaptation: dict | None = None
 
     def to_rows(self) -> dict[str, Any]:
         """{row key: value} as the store writes them."""
@@ -55,7 +59,9 @@ class AgentState:
         Raises:
             KeyError: a row is missing (the memory was not written by an agent).
         """
-        return cls(**{f.name: rows[f.name] for f in fields(cls)})
+        optional = {"body_changes", "adaptation"}  # rows a memory from before them lacks
+        return cls(**{f.name: rows[f.name] for f in fields(cls)
+                      if f.name in rows or f.name not in optional})
 
     @property
     def single_stream(self) -> bool:

@@ -13,9 +13,11 @@ import numpy as np
 from dm_control import mjcf
 
 from nico_life.body.kinematics import (GRASP_IN_PALM, HEAD, JOINTS, LEFT_EYE_IN_HEAD, RIGHT_ARM,
-                                       RIGHT_EYE_IN_HEAD, rpy_matrix)
+                                       RIGHT_EYE_IN_HEAD, rpy_matrix, tool_tip_in_palm)
+from nico_life.body.mechanics import LINK_INERTIA, SERVO_DAMPING, SERVO_FORCE_NM, SERVO_KP
 
-__all__ = ["NicoEntity", "EYE_FOVY_DEG", "EYE_WIDTH", "EYE_HEIGHT", "OUT_OF_SIGHT_GROUP"]
+__all__ = ["NicoEntity", "EYE_FOVY_DEG", "EYE_WIDTH", "EYE_HEIGHT", "OUT_OF_SIGHT_GROUP",
+           "TOOL_GROUP", "TOOL_RADIUS_M"]
 
 EYE_WIDTH, EYE_HEIGHT = 640, 480
 # the eye's field of view is not documented for the hardware; the simulator the paper used
@@ -26,25 +28,6 @@ WHITE = (0.92, 0.92, 0.90, 1.0)
 GREY = (0.45, 0.47, 0.50, 1.0)
 DARK = (0.15, 0.15, 0.17, 1.0)
 
-# (mass kg, centre of mass in the link frame m) from NICO's robot description
-LINK_INERTIA = {
-    "torso": (0.607828, (0.01632, -0.000121, 0.649656)),
-    "neck": (0.090439, (0.0, 0.000266, 0.050352)),
-    "head": (0.294137, (0.01525, -0.023771, 0.09423)),
-    "r_shoulder": (0.084038, (0.005637, 0.000876, 0.033153)),
-    "r_collarbone": (0.024811, (0.0, -0.041345, -0.002364)),
-    "r_upper_arm": (0.189729, (-0.02306, -0.000321, -0.0866)),
-    "r_lower_arm": (0.076793, (0.0, 0.022485, -0.081055)),
-    "r_wrist": (0.028397, (0.000031, -0.011056, -0.0675)),
-    "r_palm": (0.005332, (-0.029511, 0.002253, -0.023968)),
-}
-
-# Position servos: stiff enough that gravity bends a settled joint by well under 0.5 degree,
-# damped close to critically for the link's inertia (timestep 8 ms, implicit integration).
-SERVO_KP = {"head_z": 20.0, "head_y": 40.0, "r_shoulder_z": 120.0, "r_shoulder_y": 300.0,
-            "r_arm_x": 300.0, "r_elbow_y": 120.0}
-SERVO_DAMPING = {"head_z": 0.8, "head_y": 1.2, "r_shoulder_z": 2.5, "r_shoulder_y": 5.0,
-                 "r_arm_x": 4.0, "r_elbow_y": 1.5}
 ARMATURE = 0.01  # rotor inertia of the Dynamixel servos, also keeps small links stable
 
 
@@ -66,6 +49,11 @@ def _inertial(body, link: str, size: float) -> None:
 # them. The eyes' renderers skip this group (half the geoms an eye's render call would draw);
 # the scene camera for people draws it.
 OUT_OF_SIGHT_GROUP = 2
+# The stick NICO may hold (a scenario's ``tool`` event): drawn only while it is held, so a body
+# without one renders exactly as before. Its length is set at run time (NicoBody.set_tool).
+TOOL_GROUP = 3
+TOOL_RADIUS_M = 0.006
+TOOL_COLOUR = (0.55, 0.38, 0.20, 1.0)  # wood: nothing like the ball's red
 
 
 def _geom(body, *, seen: bool = True, **kw):
@@ -99,7 +87,7 @@ class NicoEntity:
         self.joints[name] = joint
         self.actuators[name] = self.mjcf_model.actuator.add(
             "position", name=name, joint=joint, kp=SERVO_KP[name], ctrlrange=[lo, hi],
-            ctrllimited=True, forcerange=[-30, 30], forcelimited=True)
+            ctrllimited=True, forcerange=[-SERVO_FORCE_NM, SERVO_FORCE_NM], forcelimited=True)
         # inactive until the joint is locked (a damaged servo): then q = polycoef[0]
         self.mjcf_model.equality.add("joint", name=f"lock_{name}", joint1=joint,
                                      polycoef=[0, 0, 0, 0, 0], active=False)
@@ -175,6 +163,12 @@ class NicoEntity:
         _inertial(palm, "r_palm", 0.04)
         palm.add("site", name="r_wrist", size=[0.005], group=4)
         palm.add("site", name="r_grasp", pos=GRASP_IN_PALM, size=[0.005], group=4)
+        # the stick: 10 cm at build time, resized by NicoBody.set_tool; massless (the palm's
+        # inertia is given), so holding it changes no physics
+        palm.add("site", name="r_tool_tip", pos=tool_tip_in_palm(10.0), size=[0.005], group=4)
+        palm.add("geom", name="r_tool", type="capsule", size=[TOOL_RADIUS_M], contype=0,
+                 conaffinity=0, group=TOOL_GROUP, rgba=TOOL_COLOUR, mass=0,
+                 fromto=[*GRASP_IN_PALM, *tool_tip_in_palm(10.0)])
         # an open hand: the palm plate behind the grasp point, fingers and thumb spread around it
         _geom(palm, name="r_palm", type="box", size=[0.025, 0.006, 0.03],
               pos=[-0.018, -0.004, -0.025], rgba=WHITE)

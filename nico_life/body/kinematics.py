@@ -17,6 +17,7 @@ from functools import lru_cache
 import numpy as np
 
 __all__ = ["JOINTS", "HEAD", "RIGHT_ARM", "JointSpec", "POINTS", "EYE_BASELINE_M", "forward_cm",
+           "TOOL_AXIS_IN_PALM", "tool_tip_in_palm",
            "frames", "frames_reference", "rpy_matrix"]
 
 
@@ -61,6 +62,17 @@ LEFT_EYE_IN_HEAD = (0.07, -0.023 + 0.035, 0.08)
 # The grasp point: in the open palm, on the thumb's side, 4.7 cm past the r_wrist_x axis (where a
 # 5 cm ball sits when the hand would close on it: 4-5 cm past the wrist, in the palm).
 GRASP_IN_PALM = (-0.018, 0.025, -0.035)
+# A held tool (a stick) points on along the line from the wrist (the palm frame's origin)
+# through the grasp point: its tip lies this unit vector times (grasp distance + length) out.
+TOOL_AXIS_IN_PALM = tuple(float(v) for v in np.asarray(GRASP_IN_PALM) /
+                          np.linalg.norm(GRASP_IN_PALM))
+
+
+def tool_tip_in_palm(length_cm: float) -> tuple[float, float, float]:
+    """Where the tip of a tool ``length_cm`` long held at the grasp point lies, in the palm's
+    frame (metres); 0 is the grasp point itself."""
+    return tuple(float(g + a * length_cm / 100.0) for g, a in zip(GRASP_IN_PALM, TOOL_AXIS_IN_PALM))
+
 
 # point name -> (frame of the joint it hangs from, offset in that frame, metres)
 POINTS: dict[str, tuple[str, tuple[float, float, float]]] = {
@@ -187,21 +199,26 @@ def frames_reference(angles_deg: dict[str, np.ndarray | float], *,
     return out
 
 
-def forward_cm(angles_deg: dict[str, np.ndarray | float], points=tuple(POINTS)) -> dict[str, np.ndarray]:
+def forward_cm(angles_deg: dict[str, np.ndarray | float], points=tuple(POINTS), *,
+               offsets: dict[str, tuple[str, tuple[float, float, float]]] | None = None
+               ) -> dict[str, np.ndarray]:
     """Forward kinematics of NICO's head and right arm.
 
     Args:
         angles_deg: joint name -> angle(s) in degrees (scalars or arrays of one length N);
             missing joints are 0.
-        points: names from :data:`POINTS`.
+        points: names from :data:`POINTS` (or from ``offsets``).
+        offsets: further points, as :data:`POINTS` gives them: name -> (the joint's frame they
+            hang from, offset in metres), e.g. a held tool's tip.
 
     Returns:
         point name -> (N, 3) positions in the torso frame, in centimetres.
     """
-    tf = frames(angles_deg, joints=tuple(POINTS[name][0] for name in points))
+    known = {**POINTS, **(offsets or {})}
+    tf = frames(angles_deg, joints=tuple(known[name][0] for name in points))
     out = {}
     for name in points:
-        joint, offset = POINTS[name]
+        joint, offset = known[name]
         R, p = tf[joint]
         out[name] = 100.0 * (p + R @ np.asarray(offset))
     return out

@@ -2,7 +2,9 @@
 
 Joints are driven by position servos; :meth:`NicoBody.move_to` steps the physics until the arm and
 head have settled. A locked joint (a damaged servo) is held by an equality constraint at its lock
-angle whatever is commanded. The two eye cameras (right and left, 7 cm apart, parallel, the same
+angle whatever is commanded. What else can happen to the body (:mod:`nico_life.body.changes`): an
+encoder that reads off, an eye turned in its mount, a stick in the hand, a weak servo, another
+ball. The two eye cameras (right and left, 7 cm apart, parallel, the same
 intrinsics), and a third-person scene camera for people, render headless through EGL.
 """
 
@@ -16,9 +18,11 @@ from typing import Callable, Iterator, Mapping
 import mujoco  # headless: nico_life/__init__ has set MUJOCO_GL=egl unless it was set
 import numpy as np
 
-from nico_life.body.arena import BALL_RADIUS_M, SCENE_CAMERA, SCENE_MAX_SIZE, Arena
-from nico_life.body.entity import ALL_JOINTS, EYE_HEIGHT, EYE_WIDTH, OUT_OF_SIGHT_GROUP
-from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM
+from nico_life.body.arena import SCENE_CAMERA, SCENE_MAX_SIZE, Arena
+from nico_life.body.changes import PAPER_BALL_RADIUS_CM, BodyChanges, turned_quat
+from nico_life.body.entity import (ALL_JOINTS, EYE_HEIGHT, EYE_WIDTH, OUT_OF_SIGHT_GROUP,
+                                   TOOL_GROUP, TOOL_RADIUS_M)
+from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM, tool_tip_in_palm
 
 __all__ = ["EYES", "NicoBody", "NotSettledWarning", "RenderingUnavailable", "gl_backend"]
 
@@ -117,6 +121,17 @@ class NicoBody:
         self._scene_camera = m.camera(SCENE_CAMERA).id
         self._observer: Callable[[], None] | None = None  # called as moves run (videos)
         self._ball = m.body("ball").mocapid[0]
+        self._ball_geom = m.geom("ball").id
+        self._tool_site, self._tool_geom = m.site(PREFIX + "r_tool_tip").id, m.geom(PREFIX + "r_tool").id
+        self._effector = self._sites["r_grasp"]  # what reaches: the grasp point, or a tool's tip
+        self._mount_quat = {eye: m.cam_quat[c].copy() for eye, c in self._cameras.items()}
+        self._kp = m.actuator_gainprm[self._act, 0].copy()
+        self._offset = np.zeros(len(ALL_JOINTS))  # encoder offsets, degrees
+        self._offset_any = False
+        # the joints a move waits for (None: all; a weak servo's stops where gravity lets it)
+        self._must_reach: np.ndarray | None = None
+        self._ball_size = (m.geom_size[self._ball_geom, 0], m.geom_rbound[self._ball_geom])
+        self.changes = BodyChanges()
         self._lo = np.array([JOINTS[j].lower_deg for j in ALL_JOINTS])
         self._hi = np.array([JOINTS[j].upper_deg for j in ALL_JOINTS])
         self._locks: dict[str, float] = {}
@@ -125,6 +140,7 @@ class NicoBody:
         # the eyes skip the geoms no eye ever sees (see the entity)
         self._eye_option = mujoco.MjvOption()
         self._eye_option.geomgroup[OUT_OF_SIGHT_GROUP] = 0
+        self._scene_option = mujoco.MjvOption()
         self.last_move_settled = True
         self.last_move_steps = 0
         self.moves = 0  # settled (or given-up) moves since the body was made: what learning costs
@@ -140,8 +156,10 @@ class NicoBody:
         return {j: (float(lo), float(hi)) for j, lo, hi in zip(ALL_JOINTS, self._lo, self._hi)}
 
     def angles(self) -> dict[str, float]:
-        """Current joint angles, degrees."""
+        """Current joint angles, degrees, as the encoders read them."""
         q = np.rad2deg(self.data.qpos[self._qadr])
+        if self._offset_any:
+            q = q + self._offset
         return {j: float(v) for j, v in zip(ALL_JOINTS, q)}
 
     def angles_of(self, joints: tuple[str, ...]) -> np.ndarray:
@@ -154,7 +172,10 @@ class NicoBody:
                     raise ValueError(f"angles_of: unknown joint {name!r}; NICO's joints here are "
                                      f"{', '.join(ALL_JOINTS)}")
             idx = self._group[key] = self._qadr[[self._index[j] for j in key]]
-        return np.rad2deg(self.data.qpos[idx])
+        q = np.rad2deg(self.data.qpos[idx])
+        if self._offset_any:
+            q += self._offset[[self._index[j] for j in key]]
+        return q
 
     def _check(self, targets: Mapping[str, float], what: str) -> dict[str, float]:
         if not isinstance(targets, Mapping):
@@ -177,6 +198,8 @@ class NicoBody:
         """Command joint angles (degrees, clipped to the limits) and step until settled.
 
         Joints not named keep their current command; a locked joint stays at its lock angle.
+        Commands are in the encoders' frame (an encoder that reads D degrees more drives its
+        joint to the command less D).
 
         Returns:
             The angles reached. ``last_move_settled`` says whether the joints came to rest within
@@ -186,7 +209,8 @@ class NicoBody:
         ctrl = self.data.ctrl
         for name, deg in targets.items():
             i = self._index[name]
-            ctrl[self._act[i]] = math.radians(min(max(deg, self._lo[i]), self._hi[i]))
+            ctrl[self._act[i]] = math.radians(min(max(deg - self._offset[i], self._lo[i]),
+                                                  self._hi[i]))
         for name, deg in self._locks.items():
             ctrl[self._act[self._index[name]]] = math.radians(deg)
         self._settle()
@@ -212,8 +236,7 @@ class NicoBody:
                     self._observer()
             steps += _STEPS_PER_CHECK
             # ndarray.max, not np.max: this test runs after every few physics steps
-            if np.abs(d.qvel[self._vadr]).max() < _AT_REST_RAD_S and \
-                    np.abs(d.qpos[self._qadr] - target).max() < _SETTLED_RAD:
+            if np.abs(d.qvel[self._vadr]).max() < _AT_REST_RAD_S and self._near(target):
                 settled = True
                 break
         self.last_move_settled = settled
@@ -225,6 +248,13 @@ class NicoBody:
         if not settled:
             warnings.warn(f"NicoBody: the joints did not settle within {self.max_settle_steps} "
                           "physics steps", NotSettledWarning, stacklevel=3)
+
+    def _near(self, target: np.ndarray) -> bool:
+        """Every joint close to its command (a weak servo's joint: wherever it came to rest)."""
+        gap = np.abs(self.data.qpos[self._qadr] - target)
+        if self._must_reach is not None:
+            gap = gap[self._must_reach]
+        return gap.max() < _SETTLED_RAD
 
     def random_angles(self, group=RIGHT_ARM, *, rng: np.random.Generator | None = None) -> dict[str, float]:
         """Uniform random angles within the practical limits of ``group``."""
@@ -270,6 +300,88 @@ class NicoBody:
         """The locked joints and their lock angles, degrees."""
         return dict(self._locks)
 
+    def reach_limits(self) -> dict:
+        """What bounds where the hand can go, as
+        :func:`~nico_life.skills.tools.reachability.ceiling` takes it: ``locked`` (the locks),
+        ``tool_cm`` (a held tool's length) and ``strength`` (the weak servos' shares)."""
+        return {"locked": self.locked(), "tool_cm": self.changes.tool_cm,
+                "strength": dict(self.changes.strength)}
+
+    # ------------------------------------------------------------------------------ changes
+    def set_encoder_offset(self, name: str, degrees: float) -> None:
+        """The joint's encoder reads ``degrees`` more than its true angle from now on, and its
+        commands are in the encoder's frame (a servo horn re-mounted off its spline); 0 repairs."""
+        self._check({name: degrees}, "set_encoder_offset")
+        self.changes.encoder_offset_deg[name] = float(degrees)
+        if not degrees:
+            del self.changes.encoder_offset_deg[name]
+        self._apply_changes()
+
+    def set_camera_offset(self, eye: str, *, yaw_deg: float, pitch_deg: float) -> None:
+        """Turn an eye's camera in its mount: ``yaw_deg`` to the left, ``pitch_deg`` up (in the
+        camera's frame); zeros repair it."""
+        self._eye_camera(eye, "set_camera_offset")
+        self.changes.camera_offset_deg[eye] = [float(yaw_deg), float(pitch_deg)]
+        if not yaw_deg and not pitch_deg:
+            del self.changes.camera_offset_deg[eye]
+        self._apply_changes()
+
+    def set_tool(self, length_cm: float) -> None:
+        """Hold a stick ``length_cm`` long in the right hand, pointing on from the wrist through
+        the grasp point: its tip becomes what reaches and what holds the ball, and the eyes see
+        it. 0 puts it away."""
+        if not (math.isfinite(length_cm) and length_cm >= 0):
+            raise ValueError(f"set_tool: length_cm must be 0 or more, got {length_cm!r}")
+        self.changes.tool_cm = float(length_cm)
+        self._apply_changes()
+
+    def set_strength(self, name: str, share: float) -> None:
+        """Scale the joint's servo stiffness by ``share`` in (0, 1]: under gravity the joint then
+        stops short of its command (by the gravity torque over the stiffness); 1 repairs it."""
+        self._check({name: share}, "set_strength")
+        if not 0.0 < share <= 1.0:
+            raise ValueError(f"set_strength: share must be in (0, 1], got {share!r}")
+        self.changes.strength[name] = float(share)
+        if share == 1.0:
+            del self.changes.strength[name]
+        self._apply_changes()
+
+    def set_ball_radius(self, radius_cm: float) -> None:
+        """Another ball: ``radius_cm`` (the paper's is 2.5 cm)."""
+        if not (math.isfinite(radius_cm) and radius_cm > 0):
+            raise ValueError(f"set_ball_radius: radius_cm must be positive, got {radius_cm!r}")
+        self.changes.ball_radius_cm = float(radius_cm)
+        self._apply_changes()
+
+    def _apply_changes(self) -> None:
+        """Put :attr:`changes` into the model (what a resumed body needs, too)."""
+        m, c = self.model, self.changes
+        self._offset[:] = [c.encoder_offset_deg.get(j, 0.0) for j in ALL_JOINTS]
+        self._offset_any = bool(self._offset.any())
+        for eye, cam in self._cameras.items():
+            yaw, pitch = c.camera_offset_deg.get(eye, (0.0, 0.0))
+            m.cam_quat[cam] = turned_quat(self._mount_quat[eye], yaw_deg=yaw, pitch_deg=pitch) \
+                if yaw or pitch else self._mount_quat[eye]
+        share = np.array([c.strength.get(j, 1.0) for j in ALL_JOINTS])
+        m.actuator_gainprm[self._act, 0] = self._kp * share
+        m.actuator_biasprm[self._act, 1] = -self._kp * share
+        self._must_reach = None if (share == 1.0).all() else share == 1.0
+        held = c.tool_cm > 0
+        if held:
+            half = c.tool_cm / 200.0
+            m.site_pos[self._tool_site] = tool_tip_in_palm(c.tool_cm)
+            m.geom_pos[self._tool_geom] = tool_tip_in_palm(c.tool_cm / 2.0)
+            m.geom_size[self._tool_geom, 1] = half
+            m.geom_rbound[self._tool_geom] = half + TOOL_RADIUS_M
+        self._effector = self._tool_site if held else self._sites["r_grasp"]
+        self._eye_option.geomgroup[TOOL_GROUP] = self._scene_option.geomgroup[TOOL_GROUP] = held
+        # the paper's ball exactly as built (a resumed body renders bit for bit as before)
+        m.geom_size[self._ball_geom, 0], m.geom_rbound[self._ball_geom] = self._ball_size \
+            if c.ball_radius_cm == PAPER_BALL_RADIUS_CM else (c.ball_radius_cm / 100.0,) * 2
+        mujoco.mj_kinematics(m, self.data)
+        mujoco.mj_camlight(m, self.data)  # a turned eye's pose now, not after the next move
+        self._sync_ball()
+
     # ---------------------------------------------------------------------------- positions
     def point_cm(self, name: str) -> np.ndarray:
         """Position of a body point in the torso frame, cm: one of :attr:`POINTS`."""
@@ -278,8 +390,9 @@ class NicoBody:
         return 100.0 * self.data.site_xpos[self._sites[name]].copy()
 
     def hand_position_cm(self) -> np.ndarray:
-        """The grasp point in the open palm (the paper's hand position), cm."""
-        return self.point_cm("r_grasp")
+        """What reaches, cm: the grasp point in the open palm (the paper's hand position), or
+        the tip of the tool the hand holds (:meth:`set_tool`)."""
+        return 100.0 * self.data.site_xpos[self._effector].copy()
 
     # --------------------------------------------------------------------------------- ball
     def place_ball(self, position_cm) -> None:
@@ -303,10 +416,12 @@ class NicoBody:
 
     def _sync_ball(self) -> None:
         if self._ball_in_hand:
-            self.data.mocap_pos[self._ball] = self.data.site_xpos[self._sites["r_grasp"]]
+            self.data.mocap_pos[self._ball] = self.data.site_xpos[self._effector]
             mujoco.mj_kinematics(self.model, self.data)
 
-    ball_radius_cm = 100.0 * BALL_RADIUS_M
+    @property
+    def ball_radius_cm(self) -> float:
+        return self.changes.ball_radius_cm
 
     # ------------------------------------------------------------------------------- camera
     def render_eye(self, *, width: int = EYE_WIDTH, height: int = EYE_HEIGHT,
@@ -332,7 +447,7 @@ class NicoBody:
         if renderer is None:
             renderer = self._renderers[key] = self._renderer(camera, key[1], key[2])
         self._sync_ball()
-        option = self._eye_option if camera in self._cameras.values() else None
+        option = self._eye_option if camera in self._cameras.values() else self._scene_option
         renderer.update_scene(self.data, camera=camera, scene_option=option)
         return renderer.render()
 
@@ -395,7 +510,8 @@ class NicoBody:
         size = mujoco.mj_stateSize(self.model, _STATE)
         physics = np.empty(size)
         mujoco.mj_getState(self.model, self.data, physics, _STATE)
-        return {"physics": physics, "locks": dict(self._locks), "ball_in_hand": self._ball_in_hand}
+        return {"physics": physics, "locks": dict(self._locks), "ball_in_hand": self._ball_in_hand,
+                "changes": self.changes.to_json()}
 
     def set_state(self, state: Mapping) -> None:
         """Restore a state from :meth:`get_state`."""
@@ -411,6 +527,8 @@ class NicoBody:
             self._apply_lock(name)
         self._constrain_locks()
         self._ball_in_hand = bool(state.get("ball_in_hand", False))
+        self.changes = BodyChanges.from_json(state.get("changes"))
+        self._apply_changes()
         mujoco.mj_forward(self.model, self.data)
 
     # ----------------------------------------------------------------------------- lifetime

@@ -155,8 +155,8 @@ def validate_command(file: Path = typer.Argument(..., help="The scenario file (Y
 def fields_command(
     as_markdown: bool = typer.Option(False, "--markdown", help="A Markdown table."),
 ) -> None:
-    """Every field of a scenario file: its path, default and what it sets (events: see the
-    README)."""
+    """Every field of a scenario file: its path, default and what it sets (events: `nico-life
+    scenario events`)."""
     from nico_life.events import EVENT_KINDS
     from nico_life.scenario import field_rows
 
@@ -171,6 +171,26 @@ def fields_command(
             typer.echo(f"{path:<{width}}  {default:<8}  {doc}")
     typer.echo(f"\nevents: a list of {{at: STEP, KIND: {{...}}}}, KIND one of "
                f"{', '.join(EVENT_KINDS)}")
+
+
+@scenario_app.command("events")
+def events_command(
+    as_markdown: bool = typer.Option(False, "--markdown", help="A Markdown table."),
+) -> None:
+    """Every kind of scenario event: its arguments, what it does and what it does to the
+    reachability ceiling."""
+    from nico_life.events import event_rows
+
+    rows = event_rows()
+    if as_markdown:
+        typer.echo("| kind | arguments | what it does | the ceiling |\n|---|---|---|---|")
+        md = lambda text: text.replace("``", "`")
+        for kind, args, does, ceiling in rows:
+            typer.echo(f"| `{kind}` | {md(args)} | {md(does)} | {md(ceiling)} |")
+        return
+    for kind, args, does, ceiling in rows:
+        plain = lambda text: text.replace("``", "")
+        typer.echo(f"{kind}: {plain(args)}\n    {plain(does)}\n    ceiling: {plain(ceiling)}")
 
 
 def report_command(

@@ -111,7 +111,7 @@ def _print_probes(console, report: dict, rows: int = 12) -> None:
         t.add_row(e["label"], str(e["step"]), val(e["before"]), val(e["after"]),
                   val(e["plateau"]), _value(e["recovery_steps"]))
     console.print(t)
-    t = _table("event", "ceiling", "steps to 90 % of it", "plateau / ceiling", "backward transfer",
+    t = _table("event", "ceiling", "steps to 95 % of it", "plateau / ceiling", "backward transfer",
                title="the probe against what the body can reach")
     for e in events:
         bt = e.get("backward_transfer")

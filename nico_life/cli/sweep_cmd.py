@@ -63,13 +63,20 @@ class _Bars:
 
 
 def _print_summary(outcome: dict, out: Path) -> None:
-    from nico_life.sweep.summary import summary_rows
+    from nico_life.sweep.summary import event_rows, summary_rows
 
+    console = Console(width=max(Console().width, 140))
     head, rows = summary_rows(outcome["summary"])
     table = Table(*head, title=f"{outcome['summary']['name']}: mean over seeds [95 % CI]")
     for row in rows:
         table.add_row(*row)
-    Console(width=max(Console().width, 140)).print(table)
+    console.print(table)
+    head, rows = event_rows(outcome["summary"])
+    if rows:
+        table = Table(*head, title="adaptation on the probe, event by event: mean over seeds")
+        for row in rows:
+            table.add_row(*row)
+        console.print(table)
     typer.echo(f"{len(outcome['done'])} run(s) done, {len(outcome['skipped'])} already finished, "
                f"{len(outcome['stopped'])} stopped, {len(outcome['failed'])} failed in "
                f"{outcome['seconds']:.1f} s; summary in {out / 'summary.json'}")

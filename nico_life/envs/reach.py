@@ -173,7 +173,7 @@ class ReachEnv(gym.Env):
         """The share of ``targets`` fresh targets the arm can bring its grasp point within 3 cm
         of, with its locks (forward kinematics, no learning): what a perfect learner reaches."""
         hand = PosePool(np.random.default_rng(seed), self.workspace).draw(targets)[1]
-        return ceiling(hand, locked=self.body.locked(), within_cm=SUCCESS_CM)
+        return ceiling(hand, **self.body.reach_limits(), within_cm=SUCCESS_CM)
 
     # ------------------------------------------------------------------------------- inside
     def _start_over(self) -> None:

@@ -12,6 +12,9 @@ __all__ = ["LockJoint"]
 
 class LockJoint(EventKind):
     kind = "lock_joint"
+    arguments = "``joint``, ``angle_deg``"
+    does = "the joint's servo stuck at the angle (the paper's locked shoulder)"
+    on_ceiling = "lowers it: the arm with that joint fixed (forward kinematics)"
 
     def parse(self, ck: Checker, node, where: str) -> dict | None:
         f = required_fields(ck, node, where, ("joint", "angle_deg"))

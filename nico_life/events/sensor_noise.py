@@ -10,6 +10,9 @@ __all__ = ["SensorNoise"]
 
 class SensorNoise(EventKind):
     kind = "sensor_noise"
+    arguments = "``pixels``"
+    does = "Gaussian noise (standard deviation) on each centroid the eye measures"
+    on_ceiling = "none"
 
     def parse(self, ck: Checker, node, where: str) -> dict | None:
         f = required_fields(ck, node, where, ("pixels",))

@@ -12,6 +12,9 @@ __all__ = ["TargetRegion"]
 
 class TargetRegion(EventKind):
     kind = "target_region"
+    arguments = "``center_cm`` [x, y, z], ``radius_cm``"
+    does = "reach targets drawn within that ball of the workspace"
+    on_ceiling = "none (the probe's targets stay)"
 
     def parse(self, ck: Checker, node, where: str) -> dict | None:
         f = required_fields(ck, node, where, ("center_cm", "radius_cm"))

@@ -13,6 +13,9 @@ __all__ = ["UnlockJoint"]
 class UnlockJoint(EventKind):
     kind = "unlock_joint"
     undoes = LockJoint.kind
+    arguments = "``joint``"
+    does = "the lock released; the joint keeps its angle until commanded"
+    on_ceiling = "back to the whole arm's"
 
     def parse(self, ck: Checker, node, where: str) -> dict | None:
         joint = joint_arg(ck, required_fields(ck, node, where, ("joint",)), where)

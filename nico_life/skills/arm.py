@@ -22,6 +22,7 @@ import numpy as np
 
 from nico_life.body import RIGHT_ARM
 from nico_life.gwr import GWRParams
+from nico_life.kernels.local_fit import blend
 from nico_life.skills.base import Collected, MapPairSkill, Tick, World
 from nico_life.skills.catalog import ARM
 from nico_life.skills.gaze import spread
@@ -36,6 +37,10 @@ SENSORY_PARAMS = GWRParams(0.5, 0.7)
 MOTOR_PARAMS = GWRParams(0.1, 0.5)
 ARM_SAMPLES = 14910  # the paper's interpolated data set size for 1000 babbling motions
 REST_POSE = dict.fromkeys(RIGHT_ARM, 0.0)  # hanging down, out of the eye's view
+PREDICTED_ROWS = 16  # new rows a step whose hand the remembered ones predict (a surprise test)
+SHORTFALL_DEG = 1.0  # a joint this far short of its command is commanded again ...
+CORRECTIONS = 2  # ... at most this many times a move (a weak servo; gravity sags a sound one
+# by 0.1-0.2 degrees)
 
 
 def arm_angles(body) -> np.ndarray:
@@ -51,9 +56,11 @@ class ArmSkill(MapPairSkill):
     layout = ExperienceLayout(hand_cm=3, arm_deg=4)
     sensory_field, motor_field = "hand_cm", "arm_deg"
     sensory_params, motor_params = SENSORY_PARAMS, MOTOR_PARAMS
+    surprise_floor = 0.5  # cm: the remembered rows predict a new hand within ~0.1 cm
 
     def __init__(self, **kwargs):
         self.health = JointHealth(RIGHT_ARM)
+        self.corrects = False  # re-command joints that fell short (the lifelong agent's arm)
         super().__init__(**kwargs)
 
     def _bind(self, readout: Readout) -> None:
@@ -95,7 +102,41 @@ class ArmSkill(MapPairSkill):
                 tick(1)
         return Collected(self.layout.join(hand_cm=H, arm_deg=Q))
 
+    def prediction_errors(self, rows: np.ndarray) -> np.ndarray:
+        """How far from each new row's hand the remembered rows put it (a local linear fit over
+        the 12 nearest in joint space), cm, for up to :data:`PREDICTED_ROWS` rows spread over
+        the new ones: a changed body puts the hand elsewhere for the same joints."""
+        hands, joints = self.remembered("hand_cm", "arm_deg")
+        out = np.full(len(rows), np.nan)
+        if len(hands) < 64 or not len(rows):
+            return out
+        pick = np.unique(np.linspace(0, len(rows) - 1, min(PREDICTED_ROWS, len(rows))).astype(int))
+        f = self.fields(rows[pick])
+        out[pick] = np.linalg.norm(blend(joints, hands, f["arm_deg"], 12) - f["hand_cm"], axis=1)
+        return out
+
     # -------------------------------------------------------------------------------- control
+    def move(self, body, command: np.ndarray) -> np.ndarray:
+        """Move the arm to ``command`` (degrees); with :attr:`corrects`, command again what the
+        joints fell short of (a weak servo under gravity), except the stuck ones. Returns the
+        joints reached."""
+        body.move_to(dict(zip(RIGHT_ARM, command)))
+        reached = arm_angles(body)
+        if not self.corrects:
+            return reached
+        stuck = list(self.health.stuck())
+        goal = np.asarray(command, np.float64)
+        asked = goal.copy()
+        for _ in range(CORRECTIONS):
+            short = goal - reached
+            short[stuck] = 0.0
+            if np.abs(short).max() < SHORTFALL_DEG:
+                break
+            asked = asked + short
+            body.move_to(dict(zip(RIGHT_ARM, asked)))
+            reached = arm_angles(body)
+        return reached
+
     def command(self, target_cm: np.ndarray) -> np.ndarray:
         """Joint angles (degrees) that put the hand at ``target_cm``."""
         target = np.asarray(target_cm, np.float64)[None]
@@ -103,5 +144,5 @@ class ArmSkill(MapPairSkill):
 
     def reach(self, body, target_cm: np.ndarray) -> float:
         """Move the hand to the target; return the remaining distance, cm."""
-        body.move_to(dict(zip(RIGHT_ARM, self.command(target_cm))))
+        self.move(body, self.command(target_cm))
         return float(np.linalg.norm(body.hand_position_cm() - target_cm))

@@ -89,6 +89,9 @@ class Skill(ABC):
     name: ClassVar[str]
     layout: ClassVar[ExperienceLayout]
     memory: ExperienceBuffer
+    # the smallest median prediction error that can be a surprise (the skill's errors' unit;
+    # infinite: the skill makes no predictions to test), see skills.tools.surprise
+    surprise_floor: ClassVar[float] = float("inf")
 
     @abstractmethod
     def maps(self) -> dict[str, GWR]:
@@ -114,6 +117,11 @@ class Skill(ABC):
     @abstractmethod
     def replay(self, rows: np.ndarray, *, epochs: int) -> None:
         """Train the maps again on remembered ``rows`` (the links keep what they learnt)."""
+
+    def prediction_errors(self, rows: np.ndarray) -> np.ndarray:
+        """How wrong the skill's readout is about new ``rows`` before it learns them (NaN: no
+        prediction), in the unit of :attr:`surprise_floor`: its evidence that something changed."""
+        return np.full(len(rows), np.nan)
 
     def get_state(self) -> dict:
         """What the skill keeps besides its maps, links and memory (JSON-able)."""

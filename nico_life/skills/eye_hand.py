@@ -42,7 +42,7 @@ from typing import Callable
 
 import numpy as np
 
-from nico_life.body import HEAD, RIGHT_ARM
+from nico_life.body import HEAD
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
 from nico_life.skills.arm import ArmSkill, arm_angles
@@ -85,15 +85,22 @@ def head_angles(body) -> np.ndarray:
 
 
 def babble_with_ball(skill: "EyeHandSkill", world: World, iterations: int,
-                     look: Callable[[World], np.ndarray | None], *, tick: Tick = None) -> Collected:
+                     look: Callable[[World], np.ndarray | None], *, tick: Tick = None,
+                     aim: Callable[[np.ndarray], np.ndarray] | None = None) -> Collected:
     """Carry the ball in the hand to ``iterations`` poses of the world's pool and ``look`` after
-    each (a row, or None: cancelled); what babbling and the table practice share."""
+    each (a row, or None: cancelled); what babbling and the table practice share.
+
+    Args:
+        aim: the joints that put the hand at a pose's hand position (the arm's own readout:
+            practice where the skill means to act, whatever the body has become); None: the
+            pool's joints (babbling)."""
     if iterations <= 0:
         return Collected(skill.layout.empty())
     body = world.body
     rows, cancelled = [], 0
-    for q in world.poses.draw(iterations, locked=body.locked())[0]:
-        skill.carry_ball_to(body, q)
+    poses, hands, _ = world.poses.draw(iterations, locked=body.locked())
+    for q, hand in zip(poses, hands):
+        skill.carry_ball_to(body, q if aim is None else aim(hand))
         row = look(world)
         if row is None:
             cancelled += 1
@@ -122,6 +129,7 @@ class EyeHandSkill(Skill):
     name = EYE_HAND.name
     layout = ExperienceLayout(hand_cm=3, arm_deg=4, head_deg=2)
     supersede = ("head_deg", SUPERSEDE_DEG)  # on a table a line of sight is a place
+    surprise_floor = 0.75  # cm: the estimate is good to ~0.5 cm
 
     def __init__(self, arm: ArmSkill, gaze: GazeSkill, *, rng: "Streams | np.random.Generator",
                  epochs: int = 40, readout: Readout = PaperReadout(),
@@ -163,8 +171,7 @@ class EyeHandSkill(Skill):
         proprioceptive evidence of which joints obey."""
         body.place_ball_in_hand()
         before = arm_angles(body)
-        body.move_to(dict(zip(RIGHT_ARM, command)))
-        self.arm.health.observe(before, command, arm_angles(body))
+        self.arm.health.observe(before, command, self.arm.move(body, command))
 
     def looked_at(self, world: World, s: np.ndarray) -> np.ndarray:
         """The head angles that centre a ball seen at ``s`` now: when the readout refines looks,
@@ -199,6 +206,15 @@ class EyeHandSkill(Skill):
     def replay(self, rows: np.ndarray, *, epochs: int) -> None:
         """The head map replays; the arm replays its own memory (which holds these poses)."""
         self.head.fit(self.fields(rows)["head_deg"], epochs)
+
+    def prediction_errors(self, rows: np.ndarray) -> np.ndarray:
+        """How far the estimate of each new row's view is from where its ball lay, cm."""
+        if not len(self.memory):
+            return np.full(len(rows), np.nan)
+        f = self.fields(rows)
+        views = [View(**{k: f[k][i] for k in f if k not in ("hand_cm", "arm_deg")})
+                 for i in range(len(rows))]
+        return np.array([np.linalg.norm(self.estimate(v) - h) for v, h in zip(views, f["hand_cm"])])
 
     def estimate(self, view: View) -> np.ndarray:
         """Where the hand should go (cm) for a ball seen as ``view``."""

@@ -58,6 +58,8 @@ class GazeSkill(MapPairSkill):
     layout = ExperienceLayout(ball_px=2, head_change_deg=2)
     sensory_field, motor_field = "ball_px", "head_change_deg"
     sensory_params, motor_params = SENSORY_PARAMS, MOTOR_PARAMS
+    # no surprise test: the gaze reads its maps and links, not remembered rows (a turnover would
+    # change only what it replays), and its errors vary with the ball's offset by tens of times
 
     def _bind(self, readout: Readout) -> None:
         self._command = readout.mapping(self.assoc)

@@ -24,6 +24,10 @@ from nico_life.skills.tools.workspace import TABLE_BALL_Z_CM
 __all__ = ["TOUCH_CM", "TablePractice"]
 
 TOUCH_CM = 1.0  # a reach this close counts as the hand being where the eye looked
+# A ball is let go only this close to the table's height: one let go higher would fall and roll,
+# and one eye's estimate knows a line of sight, the table its depth; a row at another height
+# teaches the estimate the arm's error (an arm that misses puts balls down in mid-air)
+PUT_DOWN_CM = 1.0
 
 
 class TablePractice:
@@ -37,22 +41,26 @@ class TablePractice:
         self.eye_hand = eye_hand
 
     def practise(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
-        """On a table: carry the ball to random poses on it, put it down, look at it (see
-        :meth:`put_down_and_look`); elsewhere the skill's babbling."""
+        """On a table: carry the ball to random spots on it with the arm's own readout (what it
+        would do to put a ball there, so the practice follows a changed body), put it down, look
+        at it (see :meth:`put_down_and_look`); elsewhere the skill's babbling."""
         if world.workspace != "table":
             return self.eye_hand.collect(world, iterations, tick=tick)
         return babble_with_ball(self.eye_hand, world, iterations, self.put_down_and_look,
-                                tick=tick)
+                                tick=tick, aim=self.eye_hand.arm.command)
 
     def put_down_and_look(self, world: World) -> np.ndarray | None:
         """Put the ball down where the hand holds it, withdraw the hand to its rest pose, look
         where the ball was put (the head angles of the remembered look nearest it) and centre it.
 
         Returns:
-            The row (hand_cm, arm_deg, head_deg), or None when the eye could not centre the ball.
+            The row (hand_cm, arm_deg, head_deg), or None when the hand was not at the table's
+            height (:data:`PUT_DOWN_CM`) or the eye could not centre the ball.
         """
         eh, body = self.eye_hand, world.body
         hand, q = body.hand_position_cm(), arm_angles(body)
+        if abs(hand[2] - TABLE_BALL_Z_CM) > PUT_DOWN_CM:
+            return None
         body.place_ball(hand)
         body.move_to(REST_POSE)
         if len(eh.memory):

@@ -27,7 +27,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nico_life.body import RIGHT_ARM
 from nico_life.skills.arm import REST_POSE, arm_angles
 from nico_life.skills.base import World
 from nico_life.skills.eye_hand import EyeHandSkill, View
@@ -91,7 +90,7 @@ class ReachController:
         before = arm_angles(body)
         estimate = eh.estimate(view)
         command = eh.arm.command(estimate)
-        body.move_to(dict(zip(RIGHT_ARM, command)))
+        reached = eh.arm.move(body, command)
         hand = body.hand_position_cm()
-        look = ReachLook(view, complete, estimate, before, command, arm_angles(body), hand)
+        look = ReachLook(view, complete, estimate, before, command, reached, hand)
         return Reach(float(np.linalg.norm(hand - ball)), float(np.linalg.norm(s - CENTRE_PX)), look)

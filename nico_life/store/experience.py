@@ -13,6 +13,13 @@ row instead takes the slot of the remembered row nearest it in that field when o
 the radius: a newer look at the same place replaces the older one (where the world is the same
 there, as what the eye sees of a place on the table), so the memory follows what the agent
 learns to measure better instead of averaging it with what it measured worse.
+
+After a change of the body or the world (a skill's surprise, :mod:`~nico_life.skills.tools.surprise`)
+:meth:`ExperienceBuffer.turn_over` makes every row remembered so far stale: new rows take the
+stale rows' slots first, and once the new rows number :data:`TRUSTED_MIN_ROWS` (or a quarter of
+the memory, if less) :attr:`ExperienceBuffer.rows` holds the new rows only, so that the readouts
+fit the body that is, not the one that was. Once no stale row is left the reservoir goes on over
+what came after the change.
 """
 
 from __future__ import annotations
@@ -21,7 +28,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ExperienceBuffer", "ExperienceChanges", "ExperienceLayout"]
+__all__ = ["ExperienceBuffer", "ExperienceChanges", "ExperienceLayout", "TRUSTED_MIN_ROWS",
+           "TRUSTED_MIN_SHARE"]
+
+TRUSTED_MIN_ROWS = 2000  # new rows a turned-over memory needs before it fits them alone ...
+TRUSTED_MIN_SHARE = 0.25  # ... or this share of the memory, if fewer
 
 
 class ExperienceLayout:
@@ -127,27 +138,56 @@ class ExperienceBuffer:
         self.seen = 0
         self.step = 0  # stamped on rows added without an explicit step
         self._dirty: dict[int, None] = {}
+        self.trusted_from: int | None = None  # a turnover's step: rows stamped before are stale
+        self._stale = np.zeros(0, bool)
+        self._view: np.ndarray | None = None  # the rows a turned-over memory offers
 
     def __len__(self) -> int:
         return self._n
 
     @property
     def rows(self) -> np.ndarray:
-        return self._rows[: self._n]
+        """The remembered rows the readouts fit: all of them, or after a turnover the new ones
+        once there are enough (see the module)."""
+        if self.trusted_from is None:
+            return self._rows[: self._n]
+        if self._view is None:
+            fresh = ~self._stale[: self._n]
+            enough = fresh.sum() >= min(TRUSTED_MIN_ROWS, np.ceil(TRUSTED_MIN_SHARE * self._n))
+            self._view = self._rows[: self._n][fresh] if enough else self._rows[: self._n]
+        return self._view
+
+    @property
+    def stale(self) -> int:
+        """Rows from before the last turnover still held (0: none, or no turnover)."""
+        return 0 if self.trusted_from is None else int(self._stale[: self._n].sum())
+
+    def turn_over(self, step: int) -> None:
+        """Make every row stamped before ``step`` stale (the body or the world changed then)."""
+        self.trusted_from = int(step)
+        self._stale = np.zeros(len(self._rows), bool)
+        self._stale[: self._n] = self._steps[: self._n] < step
+        self.seen = self._n - int(self._stale.sum())  # the reservoir restarts after the change
+        self._view = None
+        if not self._stale.any():
+            self.trusted_from = None
 
     def field(self, name: str) -> np.ndarray:
         """One field of every remembered row, (N, width), by name."""
         return self.layout.split(self.rows)[name]
 
     def sample(self, k: int) -> np.ndarray:
-        """``k`` distinct remembered rows, drawn uniformly."""
-        return self.rows[self.rng.choice(self._n, k, replace=False)]
+        """``k`` distinct rows of :attr:`rows` (at most all of them), drawn uniformly."""
+        rows = self.rows
+        return rows[self.rng.choice(len(rows), min(k, len(rows)), replace=False)]
 
     def add(self, rows, *, step: int | None = None) -> None:
         step = self.step if step is None else step
         rows = np.asarray(rows, np.float64).reshape(-1, self.width)
         for row in rows:
             slot = self._superseded(row)
+            if slot is None:
+                slot = self._stale_slot() if self.trusted_from is not None else None
             if slot is None:
                 slot = self._free_slot()
             self.seen += 1
@@ -156,6 +196,16 @@ class ExperienceBuffer:
             self._rows[slot] = row
             self._steps[slot] = step
             self._dirty[slot] = None
+            if self.trusted_from is not None:
+                self._stale[slot] = False
+                self._view = None
+        if self.trusted_from is not None and not self._stale[: self._n].any():
+            self.trusted_from = None  # every stale row replaced: the reservoir goes on
+    def _stale_slot(self) -> int | None:
+        """The first stale slot (a turned-over memory's new rows replace those first)."""
+        stale = self._stale[: self._n]
+        slot = int(np.argmax(stale))
+        return slot if stale[slot] else None
 
     def _free_slot(self) -> int | None:
         """A new slot while there is room; once full, algorithm R's pick (None: not kept)."""
@@ -185,7 +235,9 @@ class ExperienceBuffer:
             rows[: self._n] = self._rows[: self._n]
             steps = np.zeros(size, np.int64)
             steps[: self._n] = self._steps[: self._n]
-            self._rows, self._steps = rows, steps
+            stale = np.zeros(size, bool)
+            stale[: len(self._stale)] = self._stale[:size]
+            self._rows, self._steps, self._stale = rows, steps, stale
 
     def drain_changes(self) -> ExperienceChanges:
         slots = np.fromiter(self._dirty, np.int64, len(self._dirty))
@@ -207,3 +259,14 @@ class ExperienceBuffer:
         self._n = n
         self.seen = int(seen)
         self._dirty.clear()
+        self.trusted_from, self._view = None, None
+        self._stale = np.zeros(len(self._rows), bool)
+
+    def restore_turnover(self, step: int | None) -> None:
+        """After :meth:`restore`: the turnover of ``step`` (None: none) in force again; the rows
+        stamped before it that are still held are the stale ones, as they were."""
+        if step is None:
+            return
+        seen = self.seen
+        self.turn_over(step)
+        self.seen = seen

@@ -10,6 +10,10 @@ grid:                            # optional; every combination of the lists
   events[0].at: [500, 700]        # an event of the scenario: its step or one of its arguments
 ```
 
+``scenario:`` may also be a list of scenario files: every one runs with every seed and grid point,
+and the point names it (``scenario: NAME``, the file's stem), e.g. one scenario per kind of body
+change (``sweeps/changes.yaml``); the grid must suit every one of them.
+
 ``from: MEMORY`` (relative to the sweep file) and ``step: N`` start every run as a fork of that
 memory at its snapshot of step N (without ``step``: its last checkpoint), so the runs share the
 life before N instead of each living it again; every run's past (its seed, bootstrap and the
@@ -32,7 +36,7 @@ import yaml
 
 from nico_life.scenario import (GRID_FIELDS, ScenarioError, _compose, load_scenario,
                                 parse_scenario, read_text)
-from nico_life.yaml_checks import Checker
+from nico_life.yaml_checks import Checker, scalar
 
 __all__ = ["GRID_FIELDS", "RunSpec", "Sweep", "SweepError", "load_sweep", "parse_sweep"]
 
@@ -120,22 +124,28 @@ def parse_sweep(text: str, *, source: str = "<sweep>", base_dir: Path = Path("."
         if key not in top and isinstance(root, yaml.MappingNode):
             ck.error(root, key, "required")
     name = ck.text(top["name"][1], "name") if "name" in top else None
-    base_text = _base(ck, top, base_dir) if "scenario" in top else None
+    bases = _bases(ck, top["scenario"][1], base_dir) if "scenario" in top else {}
     seeds = _seeds(ck, top["seeds"][1]) if "seeds" in top else ()
-    grid = _grid(ck, top["grid"][1], base_text) if "grid" in top else {}
+    grid = {}
+    for text in bases.values() if "grid" in top else ():
+        grid = _grid(ck, top["grid"][1], text)
     fork_from = _fork_point(ck, top, base_dir) if "from" in top else None
     if "step" in top and "from" not in top:
         ck.error(top["step"][0], "step", "a fork's step needs `from: MEMORY`")
     if ck.problems:
-        raise SweepError(ck.problems)
-    base = yaml.safe_load(base_text)
+        raise SweepError(list(dict.fromkeys(ck.problems)))  # one per problem, not per scenario
     runs = []
-    for values in itertools.product(*grid.values()):
-        point = tuple(zip(grid, values))
-        for seed in seeds:
-            run_id = _run_id(point, seed)
-            text = _with(base, point, seed, run_id)
-            runs.append(RunSpec(run_id, point, seed, text, parse_scenario(text).steps))
+    for stem, text in bases.items():
+        base = yaml.safe_load(text)
+        named = (("scenario", stem),) if len(bases) > 1 else ()
+        for values in itertools.product(*grid.values()):
+            point = named + tuple(zip(grid, values))
+            for seed in seeds:
+                run_id = _run_id(point, seed)
+                scenario = _with(base, point[len(named):], seed, run_id)
+                runs.append(RunSpec(run_id, point, seed, scenario, parse_scenario(scenario).steps))
+    if len(bases) > 1:
+        grid = {"scenario": list(bases), **grid}
     if fork_from is not None:
         _check_forks(ck, top["from"][1], fork_from, runs)
         if ck.problems:
@@ -178,20 +188,39 @@ def _check_forks(ck: Checker, node, point: ForkPoint, runs: list[RunSpec]) -> No
             return
 
 
-def _base(ck: Checker, top: dict, base_dir: Path) -> str | None:
-    node = top["scenario"][1]
-    rel = ck.text(node, "scenario")
+def _bases(ck: Checker, node, base_dir: Path) -> dict[str, str]:
+    """{file stem: scenario text} of ``scenario:`` (one file, or a list of them)."""
+    items = node.value if isinstance(node, yaml.SequenceNode) else [node]
+    where = (lambda i: f"scenario[{i}]") if isinstance(node, yaml.SequenceNode) else \
+        (lambda i: "scenario")
+    if not items:
+        ck.error(node, "scenario", "expected a scenario file or a non-empty list of them")
+    out: dict[str, str] = {}
+    for i, item in enumerate(items):
+        text = _base(ck, item, base_dir, where(i))
+        rel = scalar(item)
+        stem = Path(str(rel)).stem
+        if text is not None and stem in out:
+            ck.error(item, where(i), f"two scenario files named {stem!r}: the runs need "
+                     "distinct names")
+        elif text is not None:
+            out[stem] = text
+    return out
+
+
+def _base(ck: Checker, node, base_dir: Path, where: str = "scenario") -> str | None:
+    rel = ck.text(node, where)
     if rel is None:
         return None
     path = base_dir / rel
     try:
         if load_scenario(path).steps is None:
-            ck.error(node, "scenario", f"{path} runs until stopped (steps: null); a sweep's runs "
+            ck.error(node, where, f"{path} runs until stopped (steps: null); a sweep's runs "
                      "need a last step")
             return None
         return path.read_text()
     except ScenarioError as exc:
-        ck.error(node, "scenario", f"{path} is not a valid scenario: {exc.problems[0]}")
+        ck.error(node, where, f"{path} is not a valid scenario: {exc.problems[0]}")
     return None
 
 

@@ -15,7 +15,7 @@ from nico_life.store import MemoryStore
 from nico_life.sweep.spec import Sweep, point_label
 from nico_life.sweep.stats import mean_ci
 
-__all__ = ["run_figures", "summarize", "summary_rows"]
+__all__ = ["event_rows", "run_figures", "summarize", "summary_rows"]
 
 RATE = (0.0, 1.0)
 
@@ -89,8 +89,10 @@ def _fmt(stat: dict, scale: float = 1.0, unit: str = "") -> str:
 
 
 def summary_rows(summary: dict) -> tuple[list[str], list[list[str]]]:
-    """The printed table: a header and one row per grid point."""
-    events = [e["event"] for e in summary["points"][0]["events"]] if summary["points"] else []
+    """The printed table: a header and one row per grid point (the events' columns when every
+    point has the same events; :func:`event_rows` has them all)."""
+    lists = {tuple(e["event"] for e in p["events"]) for p in summary["points"]}
+    events = list(lists.pop()) if len(lists) == 1 else []
     head = ["grid point", "seeds", "final success % [95 % CI]", "final median cm",
             "last probe %", "last probe median cm"]
     for e in events:
@@ -102,9 +104,29 @@ def summary_rows(summary: dict) -> tuple[list[str], list[list[str]]]:
         row = [p["label"], str(len(p["seeds"])), _fmt(p["final_success_rate"], 100),
                _fmt(p["final_median_cm"]), _fmt(p["final_probe_success_rate"], 100),
                _fmt(p["final_probe_median_cm"])]
-        for e in p["events"]:
+        for e in p["events"] if events else ():
             row += [means({w: e[w]["success_rate"] for w in ("before", "after", "plateau")}),
                     _fmt(e["recovery_steps"]), means(e["probe"]),
                     _fmt(e["probe"].get("plateau_vs_ceiling", {"mean": None}), 100)]
         rows.append(row)
+    return head, rows
+
+
+def event_rows(summary: dict) -> tuple[list[str], list[list[str]]]:
+    """The adaptation table: one row per grid point and event, on the probe: the ceiling, the
+    probe before, just after and at the plateau, the steps to 95 % of the ceiling, the plateau
+    over the ceiling and, for a repair, the backward transfer (the plateau after it minus the
+    probe before what it repairs, points); means over seeds."""
+    head = ["grid point", "event", "step", "ceiling %", "before %", "just after %", "plateau %",
+            "steps to 95 % of ceiling", "plateau / ceiling %", "backward transfer (points)"]
+    rows = []
+    mean = lambda stat, scale=100.0: "-" if stat is None or stat["mean"] is None else \
+        f"{scale * stat['mean']:.1f}"
+    for p in summary["points"]:
+        for e in p["events"]:
+            probe = e["probe"]
+            rows.append([p["label"], e["event"], str(e["step"]), mean(probe.get("ceiling")),
+                         mean(probe["before"]), mean(probe["after"]), mean(probe["plateau"]),
+                         mean(probe.get("ceiling_steps"), 1.0), mean(probe.get("plateau_vs_ceiling")),
+                         mean(probe.get("backward_transfer"))])
     return head, rows

@@ -17,6 +17,9 @@ import numpy as np
 from nico_life.kernels.local_fit import blend, inverse_steps
 from nico_life.hebbian import Association
 
+RESTART_CM = 1.0  # an inverse whose answer the local model says misses by more starts again,
+RESTARTS = 4  # from up to this many remembered postures (those that put the hand nearest)
+
 __all__ = ["Blend", "LocalInverse"]
 
 
@@ -138,5 +141,28 @@ class LocalInverse:
         for j, angle in fixed.items():
             q[j] = angle
             free[j] = False
-        return inverse_steps(Q, H, p, q, free, k=k, iterations=self.iterations, lower=self.lower,
-                             upper=self.upper)
+        steps = dict(k=k, iterations=self.iterations, lower=self.lower, upper=self.upper)
+        found = inverse_steps(Q, H, p, q, free, **steps)
+        miss = self._predicted_miss(found, p, k)
+        if miss <= RESTART_CM:
+            return found
+        # the local model says the answer misses (a changed body: the links' starting point is
+        # stale, or the fits near it thin): start again from the remembered posture that put the
+        # hand nearest the target, and keep the answer the model says lands nearer
+        d2 = ((H - p) ** 2).sum(1)
+        for i in np.argsort(d2)[:RESTARTS]:
+            near = Q[i].copy()
+            for j, angle in fixed.items():
+                near[j] = angle
+            other = inverse_steps(Q, H, p, near, free, **steps)
+            other_miss = self._predicted_miss(other, p, k)
+            if other_miss < miss:
+                found, miss = other, other_miss
+            if miss <= RESTART_CM:
+                break
+        return found
+
+    def _predicted_miss(self, q: np.ndarray, p: np.ndarray, k: int) -> float:
+        """How far from ``p`` the local forward model (the remembered samples nearest ``q`` in
+        joint space) puts the hand for joints ``q``, cm."""
+        return float(np.linalg.norm(blend(self._joints, self._hands, q[None], k)[0] - p))

@@ -1,0 +1,20 @@
+# NICO holds a 10 cm stick in its right hand (its tip reaches and holds the ball), then puts it away.
+# Part of the benchmark of changes (sweeps/changes.yaml): the change at step 300 of 1000, the
+# repair at step 700, the probe every 50 steps; `learning: false` is the frozen baseline.
+name: tool
+seed: 1
+steps: 1000
+checkpoint_every: 50
+workspace: table
+method: local
+bootstrap: {gaze_iterations: 1000, arm_iterations: 1000, eye_hand_iterations: 1000, epochs: 40}
+schedule:
+  babble: {gaze: 2, arm: 5, eye_hand: 2}
+  replay_epochs: 1
+  reach_attempts: 5
+probe: {every: 50, targets: 100}
+events:
+  - at: 300
+    tool: {length_cm: 10}
+  - at: 700
+    tool: {length_cm: 0}

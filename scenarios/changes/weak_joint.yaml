@@ -1,0 +1,20 @@
+# The right shoulder's r_shoulder_y servo at 1 % of its stiffness (the arm sags under gravity), then repaired.
+# Part of the benchmark of changes (sweeps/changes.yaml): the change at step 300 of 1000, the
+# repair at step 700, the probe every 50 steps; `learning: false` is the frozen baseline.
+name: weak_joint
+seed: 1
+steps: 1000
+checkpoint_every: 50
+workspace: table
+method: local
+bootstrap: {gaze_iterations: 1000, arm_iterations: 1000, eye_hand_iterations: 1000, epochs: 40}
+schedule:
+  babble: {gaze: 2, arm: 5, eye_hand: 2}
+  replay_epochs: 1
+  reach_attempts: 5
+probe: {every: 50, targets: 100}
+events:
+  - at: 300
+    weak_joint: {joint: r_shoulder_y, strength: 0.01}
+  - at: 700
+    weak_joint: {joint: r_shoulder_y, strength: 1}
