@@ -291,3 +291,38 @@ def test_a_frozen_agent_reaches_and_probes_but_learns_nothing(tmp_path):
             agent.close()
     s = stats_json(tmp_path / "f.db")
     assert [p["step"] for p in s["probe"]] == [0, 4, 8], "and probes"
+
+
+ADAPTS = """\
+name: adapts
+seed: 2
+steps: 40
+checkpoint_every: 10
+workspace: table
+method: local
+bootstrap: {gaze_iterations: 150, arm_iterations: 150, eye_hand_iterations: 150, epochs: 10}
+schedule:
+  babble: {gaze: 1, arm: 3, eye_hand: 1}
+  replay_epochs: 1
+  reach_attempts: 5
+experience_capacity: 3000
+probe: {every: 10, targets: 30}
+events:
+  - at: 10
+    encoder_offset: {joint: r_elbow_y, degrees: 12}
+"""
+
+
+def test_after_a_change_the_learner_beats_the_frozen_baseline(tmp_path):
+    probes = {}
+    for learning in ("true", "false"):
+        path = tmp_path / f"{learning}.yaml"
+        path.write_text(ADAPTS + f"learning: {learning}\n")
+        out = cli("run", path, "--db", tmp_path / f"{learning}.db", "--quiet")
+        assert out.returncode == 0, out.stderr
+        probes[learning] = {p["step"]: p["success_rate"] for p in stats_json(tmp_path / f"{learning}.db")["probe"]}
+    learnt, frozen = probes["true"], probes["false"]
+    # the probe of step 10 runs before step 10's event
+    assert frozen[20] < 0.5 * frozen[10], ("the change costs the frozen model most of its "
+                                           "reaches", frozen)
+    assert learnt[40] > frozen[40] + 0.25 and learnt[40] > learnt[20], (learnt, frozen)

@@ -20,11 +20,12 @@ SCHEMA_1_DIGEST = "b0be5cd01e97a5f56270d80b7018f6df6b9d0e8b00e6df52afc341641024a
 # practice has since changed: on the table the ball is put down and looked at (4cf0ce4d...); the
 # body: 4 ms physics steps, a move settled at 0.05 rad/s, eyes that draw fewer facets
 # (dc3b7f9f...); then 8 ms steps, walls instead of a skybox, compiled readouts and kinematics,
-# arm poses from pools, a move settled at 0.03 rad/s; then one random stream per component). Pinned
-# per platform (tests/pinned.py):
+# arm poses from pools, a move settled at 0.03 rad/s; then one random stream per component; then
+# issue 20's adaptation: surprise turnovers, put-downs at the table's height, aimed practice,
+# inverse restarts). Pinned per platform (tests/pinned.py):
 SCHEMA_1_RESUMED_DIGESTS = {
     "x86_64-v3 blas=Haswell numpy=2.4 mujoco=4.1 cpu=AMD EPYC":
-        "c96c7557d98769822d5024a149f589d44a506b5f5a3c7845cfd00044b5d26d72",
+        "8aefef2c191a616e141a799fc4a3f2864073eaacc33ac639a84379df19620923",
 }
 
 
@@ -131,7 +132,7 @@ SCHEMA_2 = TESTS / "data" / "schema2.db"
 # in 3 more steps (an old memory keeps drawing from its one generator: it resumes as it ran)
 SCHEMA_2_RESUMED_DIGESTS = {
     "x86_64-v3 blas=Haswell numpy=2.4 mujoco=4.1 cpu=AMD EPYC":
-        "03fc37c8e79f40a2dd64502a95517fda8fedb6ebfdb983da37505aecc0817541",
+        "38057899425f10516335a28f3751b4677ba75fa0ae7970d970bfc5d325146154",
 }
 
 

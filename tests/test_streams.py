@@ -54,10 +54,12 @@ def test_one_more_babbling_move_leaves_every_other_stream_as_it_was():
 
 
 # the tiny scenario's memory after 16 steps, with one stream per component (pinned when the
-# streams came: a change that moves it changes what every seeded run learns; re-pin on purpose)
+# streams came: a change that moves it changes what every seeded run learns; re-pin on purpose;
+# re-pinned for issue 20: surprise turnovers, balls put down only at the table's height, practice
+# aimed with the arm's readout and inverse restarts change what a seeded run learns)
 TINY_DIGESTS = {
     "x86_64-v3 blas=Haswell numpy=2.4 mujoco=4.1 cpu=AMD EPYC":
-        "5ac7ef9b0afad67d9eb681b59d2105d7d9c4228642a947cf5dcc48594c519978",
+        "3c85a3a3f34390705173a453da480310746533d4dd4c891ac6bc685677ebee5a",
 }
 
 
