@@ -11,7 +11,8 @@ each snapshot):
   put down at (the estimate from one eye knows a line of sight, the table gives the depth), as
   the median and the share more than 1 cm off;
 - the GWR maps' neuron counts (the cap is 6000);
-- the rows the memory set aside (a turnover after a surprise, if the version has them).
+
+and, for the memory, its turnovers (a skill's surprise: the step, the rows it made stale).
 """
 
 from __future__ import annotations
@@ -59,13 +60,20 @@ def main() -> None:
     paths = [s.path for s in SnapshotFolder(Path(args.memory)).list()] + [args.memory]
     rows = [figures(p, args.change_step) for p in paths]
     keys = list(rows[-1])
-    print(f"{'':52s}" + "".join(f"step {r['step']:>6}" for r in rows))
+    print(f"{'':52s}" + "".join(f"{'step ' + str(r['step']):>11}" for r in rows))
     for k in keys[1:]:
         cells = []
         for r in rows:
             v = r.get(k)
             cells.append(f"{v:11.2f}" if isinstance(v, float) else f"{v!s:>11}")
         print(f"{k:52s}" + "".join(cells))
+    print("turnovers:", ", ".join(f"{skill} at step {step} ({n} rows stale)"
+                                  for step, skill, n in turnovers(args.memory)) or "none")
+
+
+def turnovers(path) -> list[tuple[int, str, int]]:
+    with MemoryStore.open(path, writer=False) as st:
+        return [(int(s), n.split(":", 1)[1], int(v)) for s, n, v in st.metrics(prefix="turnover:")]
 
 
 if __name__ == "__main__":

@@ -209,7 +209,7 @@ CHANGES = TINY.replace("""events:
     tool: {length_cm: 0}""")
 
 
-def test_every_kind_applies_repairs_and_survives_a_stop_and_resume(tmp_path):
+def test_every_kind_applies_repairs_and_survives_a_kill_and_resume(tmp_path):
     scenario = tmp_path / "changes.yaml"
     scenario.write_text(CHANGES)
     ref = cli("run", scenario, "--db", tmp_path / "ref.db", "--quiet")
@@ -225,9 +225,8 @@ def test_every_kind_applies_repairs_and_survives_a_stop_and_resume(tmp_path):
     for line in p.stderr:
         if "checkpoint at step 8" in line:  # the tool, the weak servo, the eye: all in force
             break
-    p.send_signal(signal.SIGTERM)
-    _, rest = p.communicate(timeout=300)
-    assert p.returncode == 0, rest
+    p.send_signal(signal.SIGKILL)
+    p.communicate(timeout=300)
     assert 8 <= stats_json(db)["step"] < 16
     assert cli("resume", db, "--quiet").returncode == 0
     assert stats_json(db)["digest"] == ref["digest"]
@@ -314,13 +313,16 @@ events:
 
 
 def test_after_a_change_the_learner_beats_the_frozen_baseline(tmp_path):
-    probes = {}
+    probes, turnovers = {}, {}
     for learning in ("true", "false"):
         path = tmp_path / f"{learning}.yaml"
         path.write_text(ADAPTS + f"learning: {learning}\n")
         out = cli("run", path, "--db", tmp_path / f"{learning}.db", "--quiet")
         assert out.returncode == 0, out.stderr
-        probes[learning] = {p["step"]: p["success_rate"] for p in stats_json(tmp_path / f"{learning}.db")["probe"]}
+        s = stats_json(tmp_path / f"{learning}.db")
+        probes[learning] = {p["step"]: p["success_rate"] for p in s["probe"]}
+        turnovers[learning] = [(t["skill"], t["step"]) for t in s["turnovers"]]
+    assert ("arm", 10) in turnovers["true"] and not turnovers["false"], turnovers
     learnt, frozen = probes["true"], probes["false"]
     # the probe of step 10 runs before step 10's event
     assert frozen[20] < 0.5 * frozen[10], ("the change costs the frozen model most of its "

@@ -75,18 +75,22 @@ def adaptation(events: list[tuple[int, str, dict]], attempts: list[tuple[int, fl
 
 def memory_report(path) -> dict:
     """:func:`nico_life.store.stats` plus ``adaptation`` (the per-step success around each
-    scenario event), ``probe`` (the probe curve) and ``probe_adaptation`` (the lifelong-learning
-    metrics of :mod:`~nico_life.agent.probe_report`)."""
+    scenario event), ``probe`` (the probe curve), ``probe_adaptation`` (the lifelong-learning
+    metrics of :mod:`~nico_life.agent.probe_report`) and ``turnovers`` (each surprise that turned
+    a skill's memory over: its step, the skill and the rows it made stale)."""
     report = stats(path)
     with MemoryStore.open(path, writer=False) as st:
         with st.snapshot():
             events = st.events()
             attempts = [(s, v) for s, _, v in st.metrics("reach_error_cm")]
             probes = probe_curve(st.metrics(prefix="probe:"))
+            turnovers = [{"step": int(s), "skill": n.split(":", 1)[1], "stale_rows": int(v)}
+                         for s, n, v in st.metrics(prefix="turnover:")]
     last = report["step"] if report["step"] is not None else 0
     report["adaptation"] = adaptation(events, attempts, max(last - 1, 0))
     report["probe"] = probes
     report["probe_adaptation"] = probe_adaptation(events, probes)
+    report["turnovers"] = sorted(turnovers, key=lambda t: (t["step"], t["skill"]))
     return report
 
 

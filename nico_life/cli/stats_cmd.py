@@ -59,6 +59,10 @@ def stats_command(
                        fmt(e["plateau"]), _value(e["recovery_steps"]))
         console.print(ad)
     _print_probes(console, report)
+    if report.get("turnovers"):
+        console.print("turnovers (a skill's predictions failed; its memory follows the new body): "
+                      + ", ".join(f"{t['skill']} at step {t['step']} ({t['stale_rows']} rows stale)"
+                                  for t in report["turnovers"]), highlight=False)
 
 
 TABLE_COLUMNS = 100  # every table fits a terminal this wide
