@@ -210,3 +210,23 @@ def test_a_bad_sweep_file_starts_nothing(tmp_path):
                         base_dir=tmp_path).seeds
     assert seeds == (3, 4, 5, 6)
     shutil.rmtree(tmp_path / "out", ignore_errors=True)
+
+
+def test_a_sweep_of_several_scenarios_names_each_and_checks_each(tmp_path):
+    (tmp_path / "a").mkdir()
+    (tmp_path / "tiny.yaml").write_text(SCENARIO)
+    (tmp_path / "other.yaml").write_text(SCENARIO.replace("name: tiny", "name: other"))
+    (tmp_path / "a" / "tiny.yaml").write_text(SCENARIO)
+    sweep = parse_sweep("name: s\nscenario: [tiny.yaml, other.yaml]\nseeds: [1, 2]\n"
+                        "grid:\n  learning: [true, false]\n", base_dir=tmp_path)
+    assert len(sweep.runs) == 8 and sweep.grid["scenario"] == ["tiny", "other"]
+    assert sweep.runs[0].run_id == "scenario=tiny-learning=True-seed1"
+    assert sweep.runs[-1].point == (("scenario", "other"), ("learning", False))
+    assert "learning: false" in sweep.runs[-1].scenario_text
+    with pytest.raises(SweepError) as exc:
+        parse_sweep("name: s\nscenario:\n  - tiny.yaml\n  - a/tiny.yaml\n  - gone.yaml\nseeds: [1]\n",
+                    source="s.yaml", base_dir=tmp_path)
+    assert any(p.startswith("s.yaml:4: scenario[1]: two scenario files named 'tiny'")
+               for p in exc.value.problems), exc.value.problems
+    assert any(p.startswith("s.yaml:5: scenario[2]:") and "no such scenario file" in p
+               for p in exc.value.problems), exc.value.problems

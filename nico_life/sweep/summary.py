@@ -66,7 +66,8 @@ def summarize(sweep: Sweep, out_dir: Path) -> dict:
         for k, first in enumerate(figs[0]["adaptation"] if figs else []):
             per = [f["adaptation"][k] for f in figs if len(f["adaptation"]) > k]
             entry["events"].append({
-                "event": first["event"], "step": first["step"],
+                "event": first["event"], "label": first.get("label", first["event"]),
+                "step": first["step"],
                 **{w: {"success_rate": mean_ci((e[w]["success_rate"] for e in per), bounds=RATE),
                        "median_cm": mean_ci(e[w]["median_cm"] for e in per)}
                    for w in ("before", "after", "plateau")},
@@ -125,7 +126,8 @@ def event_rows(summary: dict) -> tuple[list[str], list[list[str]]]:
     for p in summary["points"]:
         for e in p["events"]:
             probe = e["probe"]
-            rows.append([p["label"], e["event"], str(e["step"]), mean(probe.get("ceiling")),
+            rows.append([p["label"], e.get("label", e["event"]), str(e["step"]),
+                         mean(probe.get("ceiling")),
                          mean(probe["before"]), mean(probe["after"]), mean(probe["plateau"]),
                          mean(probe.get("ceiling_steps"), 1.0), mean(probe.get("plateau_vs_ceiling")),
                          mean(probe.get("backward_transfer"))])
