@@ -98,7 +98,9 @@ def test_the_summary_matches_a_hand_computation(swept):
     assert got["ci95"] == pytest.approx([max(0, np.mean(finals) - half), min(1, np.mean(finals) + half)])
     (event,) = point["events"]
     assert event["step"] == 3 and event["event"].startswith("lock_joint")
-    assert set(event) == {"event", "step", "before", "after", "plateau", "recovery_steps", "probe"}
+    assert set(event) == {"event", "label", "step", "before", "after", "plateau", "recovery_steps",
+                          "probe"}
+    assert event["label"] == "lock r_shoulder_z at 0°"
     per_run = [stats_json(d / "out" / f"{r}.sqlite") for r in point["runs"]]
     assert event["probe"]["ceiling"]["values"] == pytest.approx(
         [s["probe_adaptation"][0]["ceiling"] for s in per_run])
