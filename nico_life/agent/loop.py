@@ -15,11 +15,12 @@ One step, in the order the code runs it:
    over to what comes after, :mod:`nico_life.skills.tools.surprise`); then one online GWR pass
    and Hebbian update over the new rows (which the skill then remembers), then replay of
    remembered rows (4 per new row, at least 64);
-   With ``learning: false`` (a frozen baseline) steps 2 and 4 are skipped and nothing of a
-   reach is kept: the agent is its bootstrap's forever.
 5. the probe when one is due (held-out targets, reached without learning: the clean curve);
 6. a checkpoint when one is due; after it, a snapshot (a whole copy of the memory, to restore or
    fork from) when one of the scenario's ``snapshots.every`` steps has passed since the last.
+
+With ``learning: false`` (a frozen baseline, the paper's "original model") steps 2 and 4 are
+skipped and nothing of a reach is kept: the agent stays what its bootstrap made it.
 
 A checkpoint that fails (disk full, read-only file, I/O error) is retried at the next one, with
 a warning each time, while the agent keeps learning; after three failures in a row the agent
