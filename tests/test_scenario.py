@@ -20,7 +20,8 @@ events:
 """
 
 
-@pytest.mark.parametrize("path", sorted((ROOT / "scenarios").glob("*.yaml")), ids=lambda p: p.name)
+@pytest.mark.parametrize("path", sorted((ROOT / "scenarios").rglob("*.yaml")),
+                         ids=lambda p: str(p.relative_to(ROOT / "scenarios")))
 def test_shipped_scenarios_are_valid(path):
     sc = load_scenario(path)
     assert sc.name and sc.seed >= 0
@@ -39,6 +40,17 @@ def test_shipped_scenarios_cover_the_use_cases():
     assert {"quickstart.yaml", "paper.yaml", "shoulder_lock.yaml", "lifelong.yaml"} <= names
     lifelong = load_scenario(ROOT / "scenarios" / "lifelong.yaml")
     assert [e.kind for e in lifelong.events][:2] == ["lock_joint", "unlock_joint"]
+
+
+def test_the_benchmark_of_changes_covers_every_kind_that_changes_the_body():
+    from nico_life.events import EVENT_KINDS
+    from nico_life.sweep.spec import load_sweep
+
+    sweep = load_sweep(ROOT / "sweeps" / "changes.yaml")
+    kinds = {e.kind for r in sweep.runs for e in parse_scenario(r.scenario_text).events}
+    assert kinds == set(EVENT_KINDS) - {"target_region", "sensor_noise"}
+    assert {dict(r.point)["learning"] for r in sweep.runs} == {True, False}
+    assert sorted({r.seed for r in sweep.runs}) == [1, 2, 3]
 
 
 def test_parsed_values_and_defaults():
