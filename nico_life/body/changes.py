@@ -14,12 +14,9 @@ resumed run has the same body; the events of :mod:`nico_life.events` set its fie
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, field
 
-import numpy as np
-
-__all__ = ["BodyChanges", "PAPER_BALL_RADIUS_CM", "turned_quat"]
+__all__ = ["BodyChanges", "PAPER_BALL_RADIUS_CM"]
 
 PAPER_BALL_RADIUS_CM = 2.5  # the arena's BALL_RADIUS_M (this module loads without the simulator)
 
@@ -47,26 +44,3 @@ class BodyChanges:
                    tool_cm=float(s.get("tool_cm", 0.0)),
                    strength={str(k): float(v) for k, v in s.get("strength", {}).items()},
                    ball_radius_cm=float(s.get("ball_radius_cm", PAPER_BALL_RADIUS_CM)))
-
-
-def _axis_quat(axis: int, deg: float) -> np.ndarray:
-    q = np.zeros(4)
-    half = math.radians(deg) / 2.0
-    q[0] = math.cos(half)
-    q[1 + axis] = math.sin(half)
-    return q
-
-
-def _mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    w1, x1, y1, z1 = a
-    w2, x2, y2, z2 = b
-    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
-
-
-def turned_quat(mount_quat, *, yaw_deg: float, pitch_deg: float) -> np.ndarray:
-    """A camera's orientation (MuJoCo quaternion, w first) turned in its mount: ``yaw_deg``
-    about its up axis (positive: it looks to the left), then ``pitch_deg`` about its image-right
-    axis (positive: it looks up). MuJoCo cameras look along their -z with +y up."""
-    q = _mul(np.asarray(mount_quat, np.float64), _axis_quat(1, yaw_deg))
-    return _mul(q, _axis_quat(0, pitch_deg))

@@ -19,7 +19,7 @@ import mujoco  # headless: nico_life/__init__ has set MUJOCO_GL=egl unless it wa
 import numpy as np
 
 from nico_life.body.arena import SCENE_CAMERA, SCENE_MAX_SIZE, Arena
-from nico_life.body.changes import PAPER_BALL_RADIUS_CM, BodyChanges, turned_quat
+from nico_life.body.changes import PAPER_BALL_RADIUS_CM, BodyChanges
 from nico_life.body.entity import (ALL_JOINTS, EYE_HEIGHT, EYE_WIDTH, OUT_OF_SIGHT_GROUP,
                                    TOOL_GROUP, TOOL_RADIUS_M)
 from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM, tool_tip_in_palm
@@ -77,6 +77,18 @@ def _rendering_unavailable(exc: Exception) -> RenderingUnavailable:
     return RenderingUnavailable(str(exc), fix)
 
 
+def _turned_quat(mount_quat: np.ndarray, *, yaw_deg: float, pitch_deg: float) -> np.ndarray:
+    """A camera's orientation turned in its mount: ``yaw_deg`` about its up axis (positive: it
+    looks to the left), then ``pitch_deg`` about its image-right axis (positive: it looks up);
+    MuJoCo cameras look along their -z with +y up."""
+    out = np.array(mount_quat, np.float64)
+    for axis, deg in (((0.0, 1.0, 0.0), yaw_deg), ((1.0, 0.0, 0.0), pitch_deg)):
+        turn = np.empty(4)
+        mujoco.mju_axisAngle2Quat(turn, np.array(axis), math.radians(deg))
+        mujoco.mju_mulQuat(out, out.copy(), turn)
+    return out
+
+
 def _finite_position(position_cm, what: str) -> np.ndarray:
     try:
         p = np.asarray(position_cm, dtype=np.float64)
@@ -115,7 +127,8 @@ class NicoBody:
         self._act = np.array([m.actuator(PREFIX + j).id for j in ALL_JOINTS])
         self._eq = np.array([m.equality(PREFIX + "lock_" + j).id for j in ALL_JOINTS])
         self._index = {j: i for i, j in enumerate(ALL_JOINTS)}
-        self._group: dict[tuple[str, ...], np.ndarray] = {}  # joint group -> qpos addresses
+        # joint group -> (qpos addresses, joint indices)
+        self._group: dict[tuple[str, ...], tuple[np.ndarray, list[int]]] = {}
         self._sites = {p: m.site(PREFIX + p).id for p in POINTS}
         self._cameras = {eye: m.camera(f"{PREFIX}{eye}_eye").id for eye in EYES}
         self._scene_camera = m.camera(SCENE_CAMERA).id
@@ -165,16 +178,18 @@ class NicoBody:
     def angles_of(self, joints: tuple[str, ...]) -> np.ndarray:
         """Current angles of ``joints`` (e.g. :attr:`RIGHT_ARM`), degrees, in that order."""
         key = tuple(joints)
-        idx = self._group.get(key)
-        if idx is None:
+        found = self._group.get(key)
+        if found is None:
             for name in key:
                 if name not in self._index:
                     raise ValueError(f"angles_of: unknown joint {name!r}; NICO's joints here are "
                                      f"{', '.join(ALL_JOINTS)}")
-            idx = self._group[key] = self._qadr[[self._index[j] for j in key]]
+            joints = [self._index[j] for j in key]
+            found = self._group[key] = (self._qadr[joints], joints)
+        idx, joints = found
         q = np.rad2deg(self.data.qpos[idx])
         if self._offset_any:
-            q += self._offset[[self._index[j] for j in key]]
+            q += self._offset[joints]
         return q
 
     def _check(self, targets: Mapping[str, float], what: str) -> dict[str, float]:
@@ -360,7 +375,7 @@ class NicoBody:
         self._offset_any = bool(self._offset.any())
         for eye, cam in self._cameras.items():
             yaw, pitch = c.camera_offset_deg.get(eye, (0.0, 0.0))
-            m.cam_quat[cam] = turned_quat(self._mount_quat[eye], yaw_deg=yaw, pitch_deg=pitch) \
+            m.cam_quat[cam] = _turned_quat(self._mount_quat[eye], yaw_deg=yaw, pitch_deg=pitch) \
                 if yaw or pitch else self._mount_quat[eye]
         share = np.array([c.strength.get(j, 1.0) for j in ALL_JOINTS])
         m.actuator_gainprm[self._act, 0] = self._kp * share

@@ -139,7 +139,6 @@ class ExperienceBuffer:
         self.step = 0  # stamped on rows added without an explicit step
         self._dirty: dict[int, None] = {}
         self.trusted_from: int | None = None  # a turnover's step: rows stamped before are stale
-        self._stale = np.zeros(0, bool)
         self._view: np.ndarray | None = None  # the rows a turned-over memory offers
 
     def __len__(self) -> int:
@@ -152,24 +151,27 @@ class ExperienceBuffer:
         if self.trusted_from is None:
             return self._rows[: self._n]
         if self._view is None:
-            fresh = ~self._stale[: self._n]
+            fresh = ~self._stale_mask()
             enough = fresh.sum() >= min(TRUSTED_MIN_ROWS, np.ceil(TRUSTED_MIN_SHARE * self._n))
             self._view = self._rows[: self._n][fresh] if enough else self._rows[: self._n]
         return self._view
 
+    def _stale_mask(self) -> np.ndarray:
+        """Which remembered rows are stale: stamped before the turnover (the rows added since
+        are stamped at or after it), so the steps the store keeps are all a resume needs."""
+        return self._steps[: self._n] < self.trusted_from
+
     @property
     def stale(self) -> int:
         """Rows from before the last turnover still held (0: none, or no turnover)."""
-        return 0 if self.trusted_from is None else int(self._stale[: self._n].sum())
+        return 0 if self.trusted_from is None else int(self._stale_mask().sum())
 
     def turn_over(self, step: int) -> None:
         """Make every row stamped before ``step`` stale (the body or the world changed then)."""
         self.trusted_from = int(step)
-        self._stale = np.zeros(len(self._rows), bool)
-        self._stale[: self._n] = self._steps[: self._n] < step
-        self.seen = self._n - int(self._stale.sum())  # the reservoir restarts after the change
+        self.seen = self._n - self.stale  # the reservoir restarts after the change
         self._view = None
-        if not self._stale.any():
+        if not self.stale:
             self.trusted_from = None
 
     def field(self, name: str) -> np.ndarray:
@@ -196,16 +198,15 @@ class ExperienceBuffer:
             self._rows[slot] = row
             self._steps[slot] = step
             self._dirty[slot] = None
-            if self.trusted_from is not None:
-                self._stale[slot] = False
-                self._view = None
-        if self.trusted_from is not None and not self._stale[: self._n].any():
+            self._view = None
+        if self.trusted_from is not None and not self.stale:
             self.trusted_from = None  # every stale row replaced: the reservoir goes on
+
     def _stale_slot(self) -> int | None:
         """The first stale slot (a turned-over memory's new rows replace those first)."""
-        stale = self._stale[: self._n]
-        slot = int(np.argmax(stale))
-        return slot if stale[slot] else None
+        stale = self._stale_mask()
+        slot = int(np.argmax(stale)) if len(stale) else 0
+        return slot if len(stale) and stale[slot] else None
 
     def _free_slot(self) -> int | None:
         """A new slot while there is room; once full, algorithm R's pick (None: not kept)."""
@@ -235,9 +236,7 @@ class ExperienceBuffer:
             rows[: self._n] = self._rows[: self._n]
             steps = np.zeros(size, np.int64)
             steps[: self._n] = self._steps[: self._n]
-            stale = np.zeros(size, bool)
-            stale[: len(self._stale)] = self._stale[:size]
-            self._rows, self._steps, self._stale = rows, steps, stale
+            self._rows, self._steps = rows, steps
 
     def drain_changes(self) -> ExperienceChanges:
         slots = np.fromiter(self._dirty, np.int64, len(self._dirty))
@@ -260,13 +259,8 @@ class ExperienceBuffer:
         self.seen = int(seen)
         self._dirty.clear()
         self.trusted_from, self._view = None, None
-        self._stale = np.zeros(len(self._rows), bool)
 
     def restore_turnover(self, step: int | None) -> None:
         """After :meth:`restore`: the turnover of ``step`` (None: none) in force again; the rows
         stamped before it that are still held are the stale ones, as they were."""
-        if step is None:
-            return
-        seen = self.seen
-        self.turn_over(step)
-        self.seen = seen
+        self.trusted_from, self._view = (None if step is None else int(step)), None

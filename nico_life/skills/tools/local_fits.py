@@ -150,7 +150,9 @@ class LocalInverse:
         # stale, or the fits near it thin): start again from the remembered posture that put the
         # hand nearest the target, and keep the answer the model says lands nearer
         d2 = ((H - p) ** 2).sum(1)
-        for i in np.argsort(d2)[:RESTARTS]:
+        nearest = np.argpartition(d2, RESTARTS)[:RESTARTS] if len(d2) > RESTARTS else \
+            np.arange(len(d2))
+        for i in nearest[np.argsort(d2[nearest])]:
             near = Q[i].copy()
             for j, angle in fixed.items():
                 near[j] = angle

@@ -31,11 +31,8 @@ def _hand_cm(q: np.ndarray, tool_cm: float = 0.0, *, chunk: int = 50_000) -> np.
     """What reaches (the grasp point, or a tool's tip) for poses ``q`` (N, 4), cm."""
     if len(q) > chunk:  # bounded memory: the kinematics keeps every joint's frame per pose
         return np.vstack([_hand_cm(q[i:i + chunk], tool_cm) for i in range(0, len(q), chunk)])
-    angles = dict(zip(RIGHT_ARM, q.T))
-    if not tool_cm:
-        return forward_cm(angles, points=("r_grasp",))["r_grasp"]
-    tip = {"tool_tip": ("r_wrist_x", tool_tip_in_palm(tool_cm))}
-    return forward_cm(angles, points=("tool_tip",), offsets=tip)["tool_tip"]
+    tip = {"tip": ("r_wrist_x", tool_tip_in_palm(tool_cm))}  # length 0: the grasp point
+    return forward_cm(dict(zip(RIGHT_ARM, q.T)), points=("tip",), offsets=tip)["tip"]
 
 
 def _holdable(q: np.ndarray, strength: tuple[tuple[str, float], ...]) -> np.ndarray:
