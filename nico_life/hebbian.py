@@ -225,6 +225,28 @@ class Association:
         order = np.lexsort((m_ids, s_ids))  # by sensory id, then motor id
         return np.column_stack([s_ids[order], m_ids[order]]), weights[order]
 
+    def linked_sensory_ids(self) -> np.ndarray:
+        """The sensory neurons with at least one link, sorted (as ``table()``'s unique ids)."""
+        self._prune()
+        return np.sort(np.fromiter(self._w.keys(), np.int64, len(self._w)))
+
+    def links_of(self, sensory_ids) -> tuple[np.ndarray, np.ndarray]:
+        """The links of some sensory neurons, as :attr:`links` lists them (sorted by sensory id,
+        then motor id): (pairs, weights); cost ~ their links, not all of them.
+
+        Args:
+            sensory_ids: linked sensory neurons (see :meth:`linked_sensory_ids`), sorted.
+        """
+        self._prune()
+        rows = [self._w[s] for s in np.asarray(sensory_ids, np.int64).tolist()]
+        motor = [sorted(row) for row in rows]
+        lengths = np.fromiter(map(len, motor), np.int64, len(motor))
+        n = int(lengths.sum())
+        s_ids = np.repeat(np.asarray(sensory_ids, np.int64), lengths)
+        m_ids = np.fromiter(chain.from_iterable(motor), np.int64, n)
+        weights = np.fromiter((row[m] for row, ms in zip(rows, motor) for m in ms), np.float64, n)
+        return np.column_stack([s_ids, m_ids]), weights
+
     # ---------------------------------------------------------------------------------- journal
     def drain_changes(self) -> AssociationChanges:
         """What changed since the last call (cost ~ the change); clears the journal."""

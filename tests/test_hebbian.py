@@ -124,3 +124,29 @@ def test_bad_input():
         assoc.learn([[0, 0], [1, 1]], [[0]])
     with pytest.raises(ValueError, match="dimension 2"):
         assoc.learn([[0, 0, 0]], [[0]])
+
+
+def test_the_links_of_some_neurons_are_those_of_all_in_the_same_order(trained):
+    *_, assoc = trained
+    pairs, weights = assoc.links
+    ids = assoc.linked_sensory_ids()
+    assert np.array_equal(ids, np.unique(pairs[:, 0]))
+    some = ids[::7]
+    got_pairs, got_weights = assoc.links_of(some)
+    keep = np.isin(pairs[:, 0], some)
+    assert np.array_equal(got_pairs, pairs[keep]) and np.array_equal(got_weights, weights[keep])
+
+
+def test_a_blend_over_links_reads_the_means_it_needs_to_the_bit(trained):
+    """The gaze's local readout computes a linked neuron's mean when a query needs it: the same
+    answer, bit for bit, as the blend over every neuron's mean."""
+    from nico_life.kernels.local_fit import blend
+    from nico_life.skills.tools.local_fits import Blend, _link_means
+
+    rng, M, S, sensory, motor, assoc = trained
+    ids, means = _link_means(assoc, forward=True)
+    X = S[rng.choice(len(S), 50)] + rng.normal(0, 0.1, (50, S.shape[1]))
+    want = blend(sensory.weights_of(ids), means, X, 12)
+    readout = Blend(assoc, k=12)
+    got = np.vstack([readout(x) for x in X])  # one query at a time, as the gaze asks
+    assert np.array_equal(got, want)

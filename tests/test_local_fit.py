@@ -81,3 +81,20 @@ def test_trimmed_circle_matches_the_reference(seed):
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
     assert np.hypot(got[0] - 150, got[1] - 110) < 1.0  # the cut is dropped: the circle's centre
     assert trimmed_circle(points[:8], **kw) is None is trimmed_circle_reference(points[:8], **kw)
+
+
+def test_link_means_are_those_of_add_at_and_bincount_to_the_bit():
+    from nico_life.kernels.local_fit import link_means_into
+
+    rng = np.random.default_rng(5)
+    owner = np.sort(rng.integers(0, 30, 400))
+    weights = rng.uniform(0.01, 3.0, 400)
+    vectors = rng.normal(0, 10, (400, 3))
+    total = np.zeros((30, 3))
+    np.add.at(total, owner, weights[:, None] * vectors)
+    want = total / np.bincount(owner, weights=weights, minlength=30)[:, None]
+    rows = rng.permutation(60)[:30]
+    means = np.full((60, 3), np.nan)
+    link_means_into(owner, weights, vectors, rows, means)
+    assert np.array_equal(means[rows], want)
+    assert np.isnan(np.delete(means, rows, axis=0)).all()  # only the groups' rows written

@@ -14,15 +14,13 @@ import numpy as np
 
 from nico_life.kernels.nearest import _k_nearest
 
-__all__ = ["blend", "blend_reference", "inverse_steps", "inverse_steps_reference"]
+__all__ = ["blend", "blend_at", "blend_reference", "link_means_into", "inverse_steps", "inverse_steps_reference"]
 
 
 @nb.njit(cache=True, nogil=True)
-def _blend(points, means, X, k, out):
+def _blend_fit(points, means, X, idx, d2, out):
     dim = X.shape[1]
-    idx = np.empty((X.shape[0], k), np.int64)
-    d2 = np.empty((X.shape[0], k))
-    _k_nearest(points, X, k, idx, d2)
+    k = idx.shape[1]
     for i in range(X.shape[0]):
         dd = d2[i]
         med = np.median(dd)
@@ -40,6 +38,14 @@ def _blend(points, means, X, k, out):
         for c in range(dim + 1):
             M[c, c] += 1e-12
         out[i] = np.linalg.solve(M, AtW @ Y)[0]
+
+
+@nb.njit(cache=True, nogil=True)
+def _blend(points, means, X, k, out):
+    idx = np.empty((X.shape[0], k), np.int64)
+    d2 = np.empty((X.shape[0], k))
+    _k_nearest(points, X, k, idx, d2)
+    _blend_fit(points, means, X, idx, d2, out)
 
 
 def blend(points: np.ndarray, means: np.ndarray, X: np.ndarray, k: int) -> np.ndarray:
@@ -61,6 +67,53 @@ def blend(points: np.ndarray, means: np.ndarray, X: np.ndarray, k: int) -> np.nd
     out = np.empty((len(X), means.shape[1]))
     _blend(points, means, X, k, out)
     return out
+
+
+def blend_at(points: np.ndarray, means: np.ndarray, X: np.ndarray, idx: np.ndarray,
+             d2: np.ndarray) -> np.ndarray:
+    """:func:`blend` with the neighbours already found (:func:`~nico_life.kernels.nearest.k_nearest`
+    of ``X`` in ``points``): only the rows of ``means`` that ``idx`` names are read, so a caller
+    whose outputs are dear to compute fills just those.
+
+    Args:
+        idx, d2: (Q, k) the neighbours of each query, nearest first, and their squared distances.
+    """
+    points = np.asarray(points, np.float64)
+    means = np.asarray(means, np.float64)
+    X = np.ascontiguousarray(np.atleast_2d(X), np.float64)
+    out = np.empty((len(X), means.shape[1]))
+    _blend_fit(points, means, X, np.ascontiguousarray(idx, np.int64),
+               np.ascontiguousarray(d2, np.float64), out)
+    return out
+
+
+@nb.njit(cache=True, nogil=True)
+def _link_means_into(owner, weights, vectors, rows, means):
+    total = np.zeros((rows.shape[0], vectors.shape[1]))
+    norm = np.zeros(rows.shape[0])
+    for j in range(owner.shape[0]):  # in the links' order, as np.add.at and np.bincount add
+        o = owner[j]
+        for c in range(vectors.shape[1]):
+            total[o, c] += weights[j] * vectors[j, c]
+        norm[o] += weights[j]
+    for i in range(rows.shape[0]):
+        for c in range(vectors.shape[1]):
+            means[rows[i], c] = total[i, c] / norm[i]
+
+
+def link_means_into(owner: np.ndarray, weights: np.ndarray, vectors: np.ndarray,
+                    rows: np.ndarray, means: np.ndarray) -> None:
+    """Weighted means of link groups, written into ``means[rows]``: group ``i`` is the links
+    with ``owner == i``, each weighing its row of ``vectors`` by its weight. The sums run in the
+    links' order, so a mean is the same to the bit as ``np.add.at`` and ``np.bincount`` make it.
+
+    Args:
+        owner: (L,) the group of each link, 0..len(rows)-1; weights: (L,); vectors: (L, dim).
+        rows: (G,) where each group's mean goes; means: (N, dim), written in place.
+    """
+    _link_means_into(np.ascontiguousarray(owner, np.int64), np.ascontiguousarray(weights, np.float64),
+                     np.ascontiguousarray(vectors, np.float64), np.ascontiguousarray(rows, np.int64),
+                     means)
 
 
 def blend_reference(points: np.ndarray, means: np.ndarray, X: np.ndarray, k: int) -> np.ndarray:

@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from nico_life.kernels.local_fit import blend, inverse_steps
+from nico_life.kernels.local_fit import blend, blend_at, inverse_steps, link_means_into
+from nico_life.kernels.nearest import k_nearest
 from nico_life.hebbian import Association
 
 RESTART_CM = 1.0  # an inverse whose answer the local model says misses by more starts again,
@@ -39,6 +40,38 @@ def _link_means(assoc: Association, *, forward: bool):
     return ids, total / norm[:, None]
 
 
+class _LinkedNeurons:
+    """The linked sensory neurons of an association as a one-to-one readout's points, each
+    standing for the link-weighted mean of its motor vectors. A mean is computed when a query
+    first needs it (a blend reads a dozen of them): flattening every link at each change of the
+    links, as :func:`_link_means` does, cost the gaze ~18 ms a step at 28,000 links (step 4000
+    of a life), and the links grow with the life."""
+
+    def __init__(self, assoc: Association):
+        self.assoc = assoc
+        self._version = None
+
+    def points(self) -> np.ndarray:
+        if self._version != self.assoc.version:
+            self._ids = self.assoc.linked_sensory_ids()
+            self._points = self.assoc.sensory.weights_of(self._ids)
+            self._means = np.zeros((len(self._ids), self.assoc.motor.dim))
+            self._known = np.zeros(len(self._ids), bool)
+            self._version = self.assoc.version
+        return self._points
+
+    def means_at(self, idx: np.ndarray) -> np.ndarray:
+        """The means array, its rows ``idx`` (indices into :meth:`points`) filled."""
+        need = np.unique(idx)
+        need = need[~self._known[need]]
+        if len(need):
+            pairs, w = self.assoc.links_of(self._ids[need])  # ids sorted: need's order
+            owner = np.searchsorted(self._ids[need], pairs[:, 0])
+            link_means_into(owner, w, self.assoc.motor.weights_of(pairs[:, 1]), need, self._means)
+            self._known[need] = True
+        return self._means
+
+
 class _Source:
     """Where a local readout takes its (sensory, motor) pairs from: the remembered samples when
     there are some, otherwise the linked neurons of one side (``forward``: the sensory ones),
@@ -52,11 +85,18 @@ class _Source:
         self._version = None
         self._pairs = (np.zeros((0, 1)), np.zeros((0, 1)))
 
-    def __call__(self) -> tuple[np.ndarray, np.ndarray]:
+    def remembered(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The remembered samples, or None when there are none."""
         if self.samples is not None:
             inputs, outputs = self.samples()
             if len(inputs):
                 return inputs, outputs
+        return None
+
+    def __call__(self) -> tuple[np.ndarray, np.ndarray]:
+        found = self.remembered()
+        if found is not None:
+            return found
         if self._version != self.assoc.version:
             ids, means = _link_means(self.assoc, forward=self.forward)
             own = (self.assoc.sensory if self.forward else self.assoc.motor).weights_of(ids)
@@ -75,15 +115,21 @@ class Blend:
         self.assoc = assoc
         self.k = k
         self._source = _Source(assoc, samples, forward=True)
-
-    def _refresh(self) -> None:
-        self._points, self._means = self._source()
+        self._linked = _LinkedNeurons(assoc)
 
     def __call__(self, X) -> np.ndarray:
-        self._refresh()
         X = np.atleast_2d(np.asarray(X, np.float64))
-        k = min(self.k or 4 * (X.shape[1] + 1), len(self._points))
-        return blend(self._points, self._means, X, k)
+        k_wanted = self.k or 4 * (X.shape[1] + 1)
+        found = self._source.remembered()
+        if found is not None:
+            points, means = found
+            return blend(points, means, X, min(k_wanted, len(points)))
+        points = self._linked.points()
+        k = min(k_wanted, len(points))
+        if k < 1:
+            raise ValueError("Association: no links yet; call learn() with training pairs first")
+        idx, d2 = k_nearest(points, X, k)
+        return blend_at(points, self._linked.means_at(idx), X, idx, d2)
 
 
 class LocalInverse:
