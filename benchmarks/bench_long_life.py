@@ -7,8 +7,8 @@ Run:  python benchmarks/bench_long_life.py [--steps 20000] [--seed 29] [--window
 Runs the scenario (by default ``scenarios/control.yaml`` with seed 29: no events, so what grows
 is the life itself) for ``--steps`` steps in this process, as ``nico-life run`` would (the same
 checkpoints, probes and snapshots), and prints per window of steps: steps/s, the memory file
-(with its WAL) and the process's resident memory. Then the figures of issue 26: steps/s over the
-last window against steps 200-1000, the file's growth per 1000 steps after step 5000, and how
+(its WAL written back) and the process's resident memory. Then the figures of issue 26:
+steps/s over the last window against steps 200-1000, the file's growth per 1000 steps after step 5000, and how
 far the resident memory strays after step 1000. Steps per CPU second (this process's CPU time,
 all its threads) are printed beside steps/s: on a machine whose load changes during the run
 they are the fair comparison; alone, the two agree.
@@ -36,8 +36,11 @@ def rss_mb() -> float:
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3
 
 
-def file_mb(db: Path) -> float:
-    return sum(p.stat().st_size for p in (db, Path(f"{db}-wal")) if p.exists()) / 1e6
+def file_mb(store, db: Path) -> float:
+    """The memory file's size with its WAL's pages written back into it (the WAL file itself
+    is reused, its size a high-water mark of up to a few MB: it would hide slow growth)."""
+    store.compact_wal()
+    return db.stat().st_size / 1e6
 
 
 def main() -> None:
@@ -75,7 +78,7 @@ def main() -> None:
                     agent.run_step()
                 now, now_cpu = time.perf_counter(), time.process_time()
                 elapsed[mark], cpu[mark] = now - start, now_cpu - cpu_start
-                rows.append((mark, (mark - last_step) / (now - last_t), file_mb(db), rss_mb(),
+                rows.append((mark, (mark - last_step) / (now - last_t), file_mb(store, db), rss_mb(),
                              (mark - last_step) / (now_cpu - last_cpu)))
                 print(f"{mark:>7} {rows[-1][1]:>8.2f} {rows[-1][4]:>9.2f} {rows[-1][2]:>8.2f} "
                       f"{rows[-1][3]:>7.0f}", flush=True)
