@@ -8,10 +8,10 @@ Runs the scenario (by default ``scenarios/control.yaml`` with seed 29: no events
 is the life itself) for ``--steps`` steps in this process, as ``nico-life run`` would (the same
 checkpoints, probes and snapshots), and prints per window of steps: steps/s, the memory file
 (its WAL written back) and the process's resident memory. Then the figures of issue 26:
-steps/s over the last window against steps 200-1000, the file's growth per 1000 steps after step 5000, and how
-far the resident memory strays after step 1000. Steps per CPU second (this process's CPU time,
-all its threads) are printed beside steps/s: on a machine whose load changes during the run
-they are the fair comparison; alone, the two agree.
+steps/s over the last window against steps 200-1000, the file's growth per 1000 steps after
+step 5000, and how far the resident memory strays after step 1000. Steps per CPU second (this
+process's CPU time, all its threads) are printed beside steps/s: on a machine whose load changes
+during the run they are the fair comparison; alone, the two agree.
 """
 
 from __future__ import annotations
@@ -49,7 +49,8 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=29)
     ap.add_argument("--window", type=int, default=1000)
     ap.add_argument("--scenario", type=Path, default=ROOT / "scenarios" / "control.yaml")
-    ap.add_argument("--db", type=Path, default=None, help="keep the memory here (default: a temp file)")
+    ap.add_argument("--db", type=Path, default=None,
+                    help="keep the memory here (default: a temp file)")
     a = ap.parse_args()
 
     from nico_life.agent import Agent
@@ -78,8 +79,9 @@ def main() -> None:
                     agent.run_step()
                 now, now_cpu = time.perf_counter(), time.process_time()
                 elapsed[mark], cpu[mark] = now - start, now_cpu - cpu_start
-                rows.append((mark, (mark - last_step) / (now - last_t), file_mb(store, db), rss_mb(),
-                             (mark - last_step) / (now_cpu - last_cpu)))
+                done = mark - last_step
+                rows.append((mark, done / (now - last_t), file_mb(store, db), rss_mb(),
+                             done / (now_cpu - last_cpu)))
                 print(f"{mark:>7} {rows[-1][1]:>8.2f} {rows[-1][4]:>9.2f} {rows[-1][2]:>8.2f} "
                       f"{rows[-1][3]:>7.0f}", flush=True)
                 last_step, last_t, last_cpu = mark, now, now_cpu

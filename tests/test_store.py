@@ -310,7 +310,7 @@ def test_a_long_life_keeps_every_probe_and_thins_the_rest(tmp_path):
     for name in ("reach_error_cm", "gaze_error_px"):
         got = np.array(kept[name])
         recent = got[got >= steps - KEEP_STEPS]
-        middle = got[(got < steps - KEEP_STEPS - KEEP_STEPS // 5) & (got >= steps - 10 * KEEP_STEPS)]
+        middle = got[(got >= steps - 10 * KEEP_STEPS) & (got < steps - KEEP_STEPS - KEEP_STEPS // 5)]
         old = got[got < steps - 10 * KEEP_STEPS - KEEP_STEPS // 5]
         assert len(recent) >= KEEP_STEPS, "the last KEEP_STEPS steps whole"
         assert middle.size and np.all(middle % 10 == 0), "one step in 10 before them"

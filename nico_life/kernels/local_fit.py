@@ -14,7 +14,8 @@ import numpy as np
 
 from nico_life.kernels.nearest import _k_nearest
 
-__all__ = ["blend", "blend_at", "blend_reference", "link_means_into", "inverse_steps", "inverse_steps_reference"]
+__all__ = ["blend", "blend_at", "blend_reference", "link_means_into", "inverse_steps",
+           "inverse_steps_reference"]
 
 
 @nb.njit(cache=True, nogil=True)
@@ -111,9 +112,9 @@ def link_means_into(owner: np.ndarray, weights: np.ndarray, vectors: np.ndarray,
         owner: (L,) the group of each link, 0..len(rows)-1; weights: (L,); vectors: (L, dim).
         rows: (G,) where each group's mean goes; means: (N, dim), written in place.
     """
-    _link_means_into(np.ascontiguousarray(owner, np.int64), np.ascontiguousarray(weights, np.float64),
-                     np.ascontiguousarray(vectors, np.float64), np.ascontiguousarray(rows, np.int64),
-                     means)
+    c = np.ascontiguousarray
+    _link_means_into(c(owner, np.int64), c(weights, np.float64), c(vectors, np.float64),
+                     c(rows, np.int64), means)
 
 
 def blend_reference(points: np.ndarray, means: np.ndarray, X: np.ndarray, k: int) -> np.ndarray:
