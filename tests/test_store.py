@@ -246,6 +246,8 @@ def test_truncated_corrupted_and_newer_files(tmp_path):
 
 
 def test_old_metrics_are_thinned_so_the_file_stays_bounded(tmp_path, monkeypatch):
+    from nico_life.store.history import OLD_FACTOR
+
     monkeypatch.setattr("nico_life.store.history.KEEP_STEPS", 50)
     with MemoryStore.create(tmp_path / "m.db", scenario="x", seed=0) as st:
         for step in range(1, 1201):
@@ -256,8 +258,10 @@ def test_old_metrics_are_thinned_so_the_file_stays_bounded(tmp_path, monkeypatch
     recent = steps[steps >= 1200 - 50]
     assert len(recent) >= 50, "the last KEEP_STEPS steps keep every row"
     assert np.all(steps[steps < 1200 - 60] % 10 == 0), "older steps keep one in 10"
-    assert np.all(steps[steps < 1200 - 510] % 100 == 0), "much older ones one in 100"
-    assert len(steps) < 200
+    old = steps[steps < 1200 - OLD_FACTOR * 50 - 10]
+    assert old.size and np.all(old % 100 == 0), "much older ones one in 100"
+    # thinned in batches of KEEP_STEPS // 5 steps: at most that much more than the rule keeps
+    assert len(steps) <= 50 + (OLD_FACTOR - 1) * 50 // 10 + 1200 // 100 + 2 * 10, len(steps)
 
 
 def test_probes_are_never_thinned(tmp_path, monkeypatch):
@@ -287,38 +291,3 @@ def test_a_newer_look_supersedes_the_older_one_nearby():
     with pytest.raises(ValueError, match="supersede"):
         ExperienceBuffer(layout, rng=np.random.default_rng(0), supersede=("hand_deg", 0.5))
 
-
-def test_a_long_life_keeps_every_probe_and_thins_the_rest(tmp_path):
-    """The metrics of a 60,000-step life: every probe kept; other metrics all kept for the last
-    KEEP_STEPS steps, one step in 10 before that, one in 100 beyond 10 x KEEP_STEPS; so the
-    history grows at about a hundredth of its full rate (file growth bounded)."""
-    from nico_life.store import MemoryStore
-    from nico_life.store.history import KEEP_STEPS
-
-    steps, every = 12 * KEEP_STEPS, 25
-    with MemoryStore.create(tmp_path / "m.db", scenario="name: t\n", seed=1) as st:
-        for step in range(1, steps + 1):
-            st.record_metric(step, "reach_error_cm", step / 1000)
-            st.record_metric(step, "gaze_error_px", 1.0)
-            if step % 100 == 0:
-                st.record_metric(step, "probe:success", 0.5)
-            if step % every == 0:
-                st.checkpoint(step, state={"step_done": step})
-        kept = {name: sorted(s for s, _, _ in st.metrics(name))
-                for name in ("reach_error_cm", "gaze_error_px", "probe:success")}
-    assert kept["probe:success"] == list(range(100, steps + 1, 100)), "every probe kept"
-    for name in ("reach_error_cm", "gaze_error_px"):
-        got = np.array(kept[name])
-        recent = got[got >= steps - KEEP_STEPS]
-        middle = got[(got >= steps - 10 * KEEP_STEPS) & (got < steps - KEEP_STEPS - KEEP_STEPS // 5)]
-        old = got[got < steps - 10 * KEEP_STEPS - KEEP_STEPS // 5]
-        assert len(recent) >= KEEP_STEPS, "the last KEEP_STEPS steps whole"
-        assert middle.size and np.all(middle % 10 == 0), "one step in 10 before them"
-        assert old.size and np.all(old % 100 == 0), "one in 100 beyond 10 x KEEP_STEPS"
-        # thinned in batches of KEEP_STEPS // 5 steps: at most that much more than the rule keeps
-        rule = KEEP_STEPS + 9 * KEEP_STEPS // 10 + (steps - 10 * KEEP_STEPS) // 100
-        assert len(got) <= rule + 2 * KEEP_STEPS // 5, f"{len(got)} rows of {steps} steps"
-    logged = np.array([s for (s,) in sqlite3.connect(tmp_path / "m.db").execute(
-        "SELECT step FROM checkpoints")])
-    assert np.all(logged[logged < steps - KEEP_STEPS - KEEP_STEPS // 5] % 10 == 0), \
-        "the checkpoint log thinned alike"

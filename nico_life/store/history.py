@@ -11,11 +11,13 @@ from typing import Any
 from nico_life.store.codec import decode, encode
 from nico_life.store.rows import Rows
 
-__all__ = ["History", "KEEP_STEPS"]
+__all__ = ["History", "KEEP_STEPS", "OLD_FACTOR"]
 
-# metrics older than KEEP_STEPS keep one step in 10, older than 10 * KEEP_STEPS one in 100:
-# a lifelong run's history grows by a hundredth of its full rate (the probes are all kept)
+# metrics older than KEEP_STEPS keep one step in 10, older than OLD_FACTOR * KEEP_STEPS one in
+# 100: a lifelong run's history grows by a hundredth of its full rate (the probes are all kept).
+# At one in 10 the history grew ~0.13 MB per 1000 steps: from step 10,000 on it is ~0.01 MB
 KEEP_STEPS = 5000
+OLD_FACTOR = 2
 
 
 class History(Rows):
@@ -41,7 +43,7 @@ class History(Rows):
         """Thin old metrics and checkpoint rows (in batches); return the rows deleted."""
         c, keep_steps = self.conn, KEEP_STEPS
         done = 0
-        for level, (age, stride) in enumerate(((keep_steps, 10), (10 * keep_steps, 100))):
+        for level, (age, stride) in enumerate(((keep_steps, 10), (OLD_FACTOR * keep_steps, 100))):
             key = f"thinned_{level}"
             row = c.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
             lo, hi = int(row[0]) if row else 0, step - age
