@@ -43,6 +43,25 @@ def file_mb(store, db: Path) -> float:
     return db.stat().st_size / 1e6
 
 
+def tables_mb(store) -> str:
+    """Where the file's bytes are: each table with its indexes, and the free pages (SQLite
+    reuses them before it grows the file)."""
+    import sqlite3
+    conn = sqlite3.connect(f"file:{store.path}?mode=ro", uri=True)
+    try:
+        sizes = dict(conn.execute(
+            "SELECT coalesce(t.tbl_name, s.name), sum(s.pgsize) / 1e6 FROM dbstat s "
+            "LEFT JOIN sqlite_master t ON t.name = s.name GROUP BY 1"))
+        page = conn.execute("PRAGMA page_size").fetchone()[0]
+        free = conn.execute("PRAGMA freelist_count").fetchone()[0] * page / 1e6
+    except sqlite3.OperationalError:  # an SQLite built without the dbstat table
+        return ""
+    finally:
+        conn.close()
+    big = sorted(((v, k) for k, v in sizes.items() if v >= 0.05), reverse=True)
+    return " ".join(f"{k} {v:.2f}" for v, k in big) + f" free {free:.2f}"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=20_000)
@@ -83,7 +102,7 @@ def main() -> None:
                 rows.append((mark, done / (now - last_t), file_mb(store, db), rss_mb(),
                              done / (now_cpu - last_cpu)))
                 print(f"{mark:>7} {rows[-1][1]:>8.2f} {rows[-1][4]:>9.2f} {rows[-1][2]:>8.2f} "
-                      f"{rows[-1][3]:>7.0f}", flush=True)
+                      f"{rows[-1][3]:>7.0f}  {tables_mb(store)}", flush=True)
                 last_step, last_t, last_cpu = mark, now, now_cpu
             agent.checkpoint(final=True)
         finally:

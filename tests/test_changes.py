@@ -251,6 +251,31 @@ def test_a_turned_over_memory_fits_the_new_rows_and_replaces_the_old_first():
     assert buf.seen == 100, "the reservoir goes on over what came after the change"
 
 
+def test_the_stale_count_and_first_stale_slot_follow_every_kind_of_write():
+    """The count of stale rows and the first stale slot are kept as rows come (superseding,
+    filling, replacing): they match a pass over every row after each add."""
+    from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
+
+    rng = np.random.default_rng(3)
+    buf = ExperienceBuffer(ExperienceLayout(x=1, y=1), capacity=60,
+                           rng=np.random.default_rng(0), supersede=("x", 0.05))
+    buf.add(rng.uniform(0, 1, (40, 2)), step=1)
+    buf.turn_over(10)
+    for step in range(10, 25):
+        late = step % 5 == 0  # now and then a row stamped before the turnover: stale at once
+        buf.add(rng.uniform(0, 1, (int(rng.integers(1, 5)), 2)), step=5 if late else step)
+        mask = buf._steps[: len(buf)] < 10
+        assert buf.stale == int(mask.sum()) > 0
+        assert not mask[: buf._stale_cursor].any(), "no stale slot below the cursor"
+    # more rows than stale ones in one go: the last of them fill free slots
+    held = len(buf)
+    n = buf.stale + 10
+    far = np.column_stack([5 + 0.1 * np.arange(n), np.zeros(n)])  # none supersedes another
+    buf.add(far, step=30)
+    assert buf.trusted_from is None and buf.stale == 0, "every stale row replaced"
+    assert len(buf) == held + 10
+
+
 def test_a_surprise_is_a_jump_beyond_the_floor_once():
     from nico_life.skills.tools.surprise import BASELINE, WINDOW, Surprise
 

@@ -141,10 +141,15 @@ def test_a_blend_over_links_reads_the_means_it_needs_to_the_bit(trained):
     """The gaze's local readout computes a linked neuron's mean when a query needs it: the same
     answer, bit for bit, as the blend over every neuron's mean."""
     from nico_life.kernels.local_fit import blend
-    from nico_life.skills.tools.local_fits import Blend, _link_means
+    from nico_life.skills.tools.local_fits import Blend
 
     rng, M, S, sensory, motor, assoc = trained
-    ids, means = _link_means(assoc, forward=True)
+    # the reference: every linked sensory neuron's link-weighted motor mean, flattened at once
+    s_ids, m_ids, w = assoc.table()
+    ids, inverse = np.unique(s_ids, return_inverse=True)
+    total = np.zeros((len(ids), motor.dim))
+    np.add.at(total, inverse, w[:, None] * motor.weights_of(m_ids))
+    means = total / np.bincount(inverse, weights=w, minlength=len(ids))[:, None]
     X = S[rng.choice(len(S), 50)] + rng.normal(0, 0.1, (50, S.shape[1]))
     want = blend(sensory.weights_of(ids), means, X, 12)
     readout = Blend(assoc, k=12)

@@ -138,8 +138,8 @@ class ExperienceBuffer:
         self.seen = 0
         self.step = 0  # stamped on rows added without an explicit step
         self._dirty: dict[int, None] = {}
-        self.trusted_from: int | None = None  # a turnover's step: rows stamped before are stale
         self._view: np.ndarray | None = None  # the rows a turned-over memory offers
+        self._trust(None)  # sets trusted_from: a turnover's step, rows stamped before are stale
 
     def __len__(self) -> int:
         return self._n
@@ -164,15 +164,22 @@ class ExperienceBuffer:
     @property
     def stale(self) -> int:
         """Rows from before the last turnover still held (0: none, or no turnover)."""
-        return 0 if self.trusted_from is None else int(self._stale_mask().sum())
+        return 0 if self.trusted_from is None else self._stale
+
+    def _trust(self, step: int | None) -> None:
+        """Rows stamped before ``step`` are stale from now on (None: every row is trusted).
+        Their count and the first slot that may hold one are kept up to date by :meth:`add`, so
+        that a turnover's new rows find the stale slots without a pass over every row."""
+        self.trusted_from, self._view = (None if step is None else int(step)), None
+        self._stale = 0 if step is None else int(self._stale_mask().sum())
+        self._stale_cursor = 0  # no stale slot below it
 
     def turn_over(self, step: int) -> None:
         """Make every row stamped before ``step`` stale (the body or the world changed then)."""
-        self.trusted_from = int(step)
+        self._trust(step)
         self.seen = self._n - self.stale  # the reservoir restarts after the change
-        self._view = None
         if not self.stale:
-            self.trusted_from = None
+            self._trust(None)
 
     def field(self, name: str) -> np.ndarray:
         """One field of every remembered row, (N, width), by name."""
@@ -190,23 +197,34 @@ class ExperienceBuffer:
             slot = self._superseded(row)
             if slot is None:
                 slot = self._stale_slot() if self.trusted_from is not None else None
+            held = self._n  # slots below it hold a row; _free_slot may add one
             if slot is None:
                 slot = self._free_slot()
             self.seen += 1
             if slot is None:  # the reservoir keeps what it has
                 continue
+            if self.trusted_from is not None:
+                was = slot < held and self._steps[slot] < self.trusted_from
+                now = step < self.trusted_from
+                self._stale += int(now) - int(was)
+                if now:
+                    self._stale_cursor = min(self._stale_cursor, slot)
             self._rows[slot] = row
             self._steps[slot] = step
             self._dirty[slot] = None
             self._view = None
         if self.trusted_from is not None and not self.stale:
-            self.trusted_from = None  # every stale row replaced: the reservoir goes on
+            self._trust(None)  # every stale row replaced: the reservoir goes on
 
     def _stale_slot(self) -> int | None:
         """The first stale slot (a turned-over memory's new rows replace those first)."""
-        stale = self._stale_mask()
-        slot = int(np.argmax(stale)) if len(stale) else 0
-        return slot if len(stale) and stale[slot] else None
+        if not self._stale:
+            return None
+        steps, slot = self._steps, self._stale_cursor
+        while slot < self._n and steps[slot] >= self.trusted_from:
+            slot += 1
+        self._stale_cursor = slot
+        return slot if slot < self._n else None
 
     def _free_slot(self) -> int | None:
         """A new slot while there is room; once full, algorithm R's pick (None: not kept)."""
@@ -258,9 +276,9 @@ class ExperienceBuffer:
         self._n = n
         self.seen = int(seen)
         self._dirty.clear()
-        self.trusted_from, self._view = None, None
+        self._trust(None)
 
     def restore_turnover(self, step: int | None) -> None:
         """After :meth:`restore`: the turnover of ``step`` (None: none) in force again; the rows
         stamped before it that are still held are the stale ones, as they were."""
-        self.trusted_from, self._view = (None if step is None else int(step)), None
+        self._trust(step)

@@ -15,8 +15,10 @@ __all__ = ["History", "KEEP_STEPS", "OLD_FACTOR"]
 
 # metrics older than KEEP_STEPS keep one step in 10, older than OLD_FACTOR * KEEP_STEPS one in
 # 100: a lifelong run's history grows by a hundredth of its full rate (the probes are all kept).
-# At one in 10 the history grew ~0.13 MB per 1000 steps: from step 10,000 on it is ~0.01 MB
-KEEP_STEPS = 5000
+# Full rate is ~0.75 MB per 1000 steps (ten per-reach rows a step), one in 10 ~0.13 MB, one in
+# 100 ~0.03 (benchmarks/bench_history.py); at 5000 steps the history reached 3.8 MB and grew by
+# 0.23 MB per 1000 steps until step 10,000, at 2000 it stays near 2 MB from step 4000 on
+KEEP_STEPS = 2000
 OLD_FACTOR = 2
 
 

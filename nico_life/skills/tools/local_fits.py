@@ -24,16 +24,11 @@ RESTARTS = 4  # from up to this many remembered postures (those that put the han
 __all__ = ["Blend", "LocalInverse"]
 
 
-def _link_means(assoc: Association, *, forward: bool):
-    """Per linked neuron of one side, the link-weighted mean of the other side's weights.
-
-    forward=True: for each linked sensory neuron, the mean motor vector; False: for each linked
-    motor neuron, the mean sensory vector.
-    """
+def _motor_link_means(assoc: Association) -> tuple[np.ndarray, np.ndarray]:
+    """For each linked motor neuron: its id and the link-weighted mean of its sensory vectors."""
     s_ids, m_ids, w = assoc.table()
-    key, other, other_map = (s_ids, m_ids, assoc.motor) if forward else (m_ids, s_ids, assoc.sensory)
-    ids, inverse = np.unique(key, return_inverse=True)
-    vectors = other_map.weights_of(other)
+    ids, inverse = np.unique(m_ids, return_inverse=True)
+    vectors = assoc.sensory.weights_of(s_ids)
     total = np.zeros((len(ids), vectors.shape[1]))
     np.add.at(total, inverse, w[:, None] * vectors)
     norm = np.bincount(inverse, weights=w, minlength=len(ids))
@@ -44,7 +39,7 @@ class _LinkedNeurons:
     """The linked sensory neurons of an association as a one-to-one readout's points, each
     standing for the link-weighted mean of its motor vectors. A mean is computed when a query
     first needs it (a blend reads a dozen of them): flattening every link at each change of the
-    links, as :func:`_link_means` does, cost the gaze ~18 ms a step at 28,000 links (step 4000
+    links cost the gaze ~18 ms a step at 28,000 links (step 4000
     of a life), and the links grow with the life."""
 
     def __init__(self, assoc: Association):
@@ -72,35 +67,34 @@ class _LinkedNeurons:
         return self._means
 
 
-class _Source:
-    """Where a local readout takes its (sensory, motor) pairs from: the remembered samples when
-    there are some, otherwise the linked neurons of one side (``forward``: the sensory ones),
-    each paired with the link-weighted mean of the other side's vectors; rebuilt only when the
-    association changed."""
+def _remembered(samples) -> tuple[np.ndarray, np.ndarray] | None:
+    """The remembered (sensory, motor) samples of a ``samples`` callable, or None when it is
+    None or holds none."""
+    if samples is not None:
+        inputs, outputs = samples()
+        if len(inputs):
+            return inputs, outputs
+    return None
 
-    def __init__(self, assoc: Association, samples, *, forward: bool):
+
+class _MotorSource:
+    """The (hand, joints) pairs a local inverse fits: the remembered samples when there are some,
+    otherwise each linked motor neuron paired with the link-weighted mean of its sensory vectors
+    (rebuilt only when the association changed)."""
+
+    def __init__(self, assoc: Association, samples):
         self.assoc = assoc
         self.samples = samples  # callable -> (sensory, motor) rows of raw experience, or None
-        self.forward = forward
         self._version = None
         self._pairs = (np.zeros((0, 1)), np.zeros((0, 1)))
 
-    def remembered(self) -> tuple[np.ndarray, np.ndarray] | None:
-        """The remembered samples, or None when there are none."""
-        if self.samples is not None:
-            inputs, outputs = self.samples()
-            if len(inputs):
-                return inputs, outputs
-        return None
-
     def __call__(self) -> tuple[np.ndarray, np.ndarray]:
-        found = self.remembered()
+        found = _remembered(self.samples)
         if found is not None:
             return found
         if self._version != self.assoc.version:
-            ids, means = _link_means(self.assoc, forward=self.forward)
-            own = (self.assoc.sensory if self.forward else self.assoc.motor).weights_of(ids)
-            self._pairs = (own, means) if self.forward else (means, own)
+            ids, means = _motor_link_means(self.assoc)
+            self._pairs = (means, self.assoc.motor.weights_of(ids))
             self._version = self.assoc.version
         return self._pairs
 
@@ -114,13 +108,13 @@ class Blend:
     def __init__(self, assoc: Association, *, k: int | None = None, samples=None):
         self.assoc = assoc
         self.k = k
-        self._source = _Source(assoc, samples, forward=True)
+        self.samples = samples  # callable -> (sensory, motor) rows of raw experience, or None
         self._linked = _LinkedNeurons(assoc)
 
     def __call__(self, X) -> np.ndarray:
         X = np.atleast_2d(np.asarray(X, np.float64))
         k_wanted = self.k or 4 * (X.shape[1] + 1)
-        found = self._source.remembered()
+        found = _remembered(self.samples)
         if found is not None:
             points, means = found
             return blend(points, means, X, min(k_wanted, len(points)))
@@ -150,7 +144,7 @@ class LocalInverse:
         self.neighbours = neighbours
         self.iterations = iterations
         # the local fits are around joint vectors: the motor neurons stand in for samples
-        self._source = _Source(assoc, samples, forward=False)
+        self._source = _MotorSource(assoc, samples)
 
     def _refresh(self) -> None:
         self._hands, self._joints = self._source()
