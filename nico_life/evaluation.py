@@ -7,14 +7,17 @@ Test targets are drawn from their own generator stream, so they never coincide w
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Callable
 
 import numpy as np
 
 from nico_life.body import HEAD, RIGHT_ARM, NicoBody
 from nico_life.body.entity import EYE_FOVY_DEG
-from nico_life.skills.base import World
+from nico_life.readings import DEFAULT_READING, Reading, reading_named
+from nico_life.skills.arm import ARM_SAMPLES, REST_POSE
+from nico_life.skills.base import Collected, World
+from nico_life.skills.gaze import spread
 from nico_life.skills.catalog import ARM, EYE_HAND, GAZE, SKILLS
 from nico_life.skills.tools.readouts import PaperReadout, readout_named
 from nico_life.skills.curriculum import curriculum
@@ -23,6 +26,7 @@ from nico_life.skills.tools.perception import CENTRE_PX, Eye
 from nico_life.skills.nico import build_nico
 from nico_life.skills.repertoire import Repertoire
 from nico_life.streams import Streams
+from nico_life.skills.tools.reachability import ceiling
 from nico_life.skills.tools.trial import reach_trial, success_rate
 from nico_life.skills.tools.workspace import WORKSPACES, joint_bounds, sample_arm_configs
 from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH, pinhole_project
@@ -40,8 +44,18 @@ PAPER_TABLE = {
     GAZE.name: {"median_px": 2.2, "min_px": 0.0, "max_px": 51.4},
     ARM.name: {"median_cm": 1.10, "min_cm": 0.50, "max_cm": 25.96},
     EYE_HAND.name: {"median_cm": 2.44, "min_cm": 1.38, "max_cm": 16.63, "success_rate": 0.762},
-    "env_change": {"original": {"median_cm": 6.93, "success_rate": 0.2068},
-                   "adapted": {"median_cm": 5.08, "success_rate": 0.2308}},
+    "env_change": {"original": {"median_cm": 6.93, "min_cm": 1.93, "max_cm": 26.83,
+                                "success_rate": 0.2068},
+                   "adapted": {"median_cm": 5.08, "min_cm": 1.61, "max_cm": 26.70,
+                               "success_rate": 0.2308}},
+}
+# the paper's maps (section V): after each stage, (map, neurons, neurons linked by that stage's
+# association; None: not given). After the eye-hand stage the arm maps have had the transfer.
+PAPER_MAPS = {
+    GAZE.name: (("gaze_sensory", 3306, 3014), ("gaze_motor", 6000, 4633)),
+    ARM.name: (("arm_sensory", 6000, 6000 - 299), ("arm_motor", 6000, 6000 - 119)),
+    EYE_HAND.name: (("eye_hand_head", 1000, 950), ("arm_sensory", 5925, 791),
+                    ("arm_motor", 5937, None)),
 }
 
 
@@ -51,7 +65,8 @@ def _iterations(n: int) -> dict[str, int]:
 
 @dataclass(frozen=True)
 class Protocol:
-    """Sizes of one evaluation: babbling iterations by skill, GWR epochs, test trials, repeats."""
+    """Sizes of one evaluation: babbling iterations by skill, GWR epochs, test trials, repeats;
+    and the reading of the paper's open choices (a name in :data:`~nico_life.readings.READINGS`)."""
 
     iterations: dict[str, int] = field(default_factory=lambda: _iterations(1000))
     env_change_iterations: int = 500
@@ -59,6 +74,7 @@ class Protocol:
     trials: int = 1000
     env_change_trials: int = 500
     repeats: int = 5
+    reading: str = DEFAULT_READING.name
 
 
 PAPER_PROTOCOL = Protocol()
@@ -107,21 +123,68 @@ def gaze_trials(world: World, gaze, rng, trials, tick) -> dict:
     return _stats(np.array(errors), "px")
 
 
-def arm_trials(world: World, arm, rng, trials, tick) -> dict:
-    """Targets: hand positions of random held-out arm configurations."""
+def arm_trials(world: World, arm, rng, trials, tick, *, targets: str = "configurations",
+               rows: np.ndarray | None = None) -> dict:
+    """Reach from each test pose for where it put the hand.
+
+    Args:
+        targets: where the test poses come from (the reading's ``arm_targets``):
+            ``configurations``, random held-out joint configurations within the limits;
+            ``babbling``, the poses of a held-out babbling run of ``trials`` motions;
+            ``training``, the arm's training samples ``rows``.
+    """
     body = world.body
-    lo, hi = joint_bounds(RIGHT_ARM)
+    if targets == "configurations":
+        lo, hi = joint_bounds(RIGHT_ARM)
+        poses = rng.uniform(lo, hi, (trials, 4))
+    else:
+        if targets == "babbling":
+            rows = _held_out_babbling(world, arm, rng, trials)
+        poses = arm.fields(rows)["arm_deg"][_pick(rng, len(rows), trials)]
     errors = []
-    for q in rng.uniform(lo, hi, (trials, 4)):
+    for q in poses:
         body.move_to(dict(zip(RIGHT_ARM, q)))
         errors.append(arm.reach(body, body.hand_position_cm()))
         tick(1)
     return _stats(np.array(errors), "cm")
 
 
+def _interpolated_arm(arm, world: World, iterations: int, tick) -> Collected:
+    """The reading ``arm_samples: interpolated``: one recorded pose a babbled motion (its goal),
+    and between each two recorded rows (from the rest pose on) points interpolated linearly in
+    hand position and joints alike, the paper's 14,910 samples for 1000 motions in all."""
+    body = world.body
+    body.move_to(REST_POSE)  # where babbling starts from
+    rest = arm.layout.join(hand_cm=body.hand_position_cm(), arm_deg=body.angles_of(RIGHT_ARM))
+    recorded = arm.collect(world, iterations, samples=iterations, tick=tick).rows
+    points = np.vstack([rest, recorded])
+    rows = []
+    for k, a, b in zip(spread(round(ARM_SAMPLES * iterations / 1000), iterations),
+                       points[:-1], points[1:]):
+        t = (np.arange(1, k + 1) / k)[:, None]
+        rows.append(a + t * (b - a))
+    return Collected(np.vstack(rows))
+
+
+def _pick(rng, n: int, k: int) -> np.ndarray:
+    """``k`` of ``n`` rows, distinct while there are enough."""
+    return rng.choice(n, k, replace=k > n)
+
+
+def _held_out_babbling(world: World, arm, rng, iterations: int) -> np.ndarray:
+    """The rows of a babbling run of the arm drawn from ``rng`` (not the training's stream); the
+    joints' health, which babbling observes, is left as it was."""
+    health = arm.health.get_state()
+    rows = arm.collect(replace(world, rng=rng), iterations).rows
+    arm.health.set_state(health)
+    return rows
+
+
 def reach_trials(world: World, reacher, targets, tick) -> dict:
-    """Reach for each target; the hand's error, and the estimate's error along the line of sight
-    (``depth_*``: the median and 90th percentile of its size, and its median sign: the bias)."""
+    """Reach for each target; the hand's error, split into the estimate's (``estimate_median_cm``:
+    how far from the ball the eyes put it) and the arm's (``arm_median_cm``: how far from that
+    estimate the hand went), and the estimate's error along the line of sight (``depth_*``: the
+    median and 90th percentile of its size, and its median sign: the bias)."""
     trials = []
     for p in targets:
         trials.append(reach_trial(world, reacher, p))
@@ -130,7 +193,11 @@ def reach_trials(world: World, reacher, targets, tick) -> dict:
     out = _stats(errors, "cm")
     out["success_rate"] = success_rate(errors)
     out["seen_rate"] = sum(t.seen for t in trials) / len(trials)
-    depth = np.array([t.depth_error_cm for t in trials if t.seen])
+    seen = [t for t in trials if t.seen]
+    if seen:  # the error in two: where the eyes put the ball, and where the arm put the hand
+        out.update(estimate_median_cm=float(np.median([t.estimate_error_cm for t in seen])),
+                   arm_median_cm=float(np.median([t.arm_error_cm for t in seen])))
+    depth = np.array([t.depth_error_cm for t in seen])
     if len(depth):
         out.update(depth_median_cm=float(np.median(np.abs(depth))),
                    depth_p90_cm=float(np.percentile(np.abs(depth), 90)),
@@ -162,23 +229,31 @@ def run_repeat(seed: int, protocol: Protocol, *, stage: str = "all", workspace: 
     """
     test_rng = np.random.default_rng([seed, 1])  # test targets: a stream of their own
     p = protocol
-    out: dict = {"seed": seed, "seconds": {}}
+    reading = reading_named(p.reading)
+    out: dict = {"seed": seed, "seconds": {}, "maps_after": {}}
     with build_nico(seed=seed, workspace=workspace, method=method, epochs=p.epochs,
                     streams=Streams(seed)) as nico:
         world, skills = nico.world, nico.skills
         t = time.perf_counter()
+        collect = {}
+        if reading.arm_samples == "interpolated":
+            collect[ARM.name] = lambda world, n, tick: _interpolated_arm(skills.arm, world, n, tick)
         for skill, got in curriculum(
                 skills, world, {k: p.iterations[k] for k in _trained_in(stage)},
-                progress=lambda name, n: progress(f"{_label(name)}: babbling", n)):
+                progress=lambda name, n: progress(f"{_label(name)}: babbling", n),
+                collect=collect):
             if skill is skills.eye_hand:
                 out[f"{skill.name}_cancelled"] = got.cancelled
+            out["maps_after"][skill.name] = _stage_maps(skills, skill)
             if _tested_in(stage, skill.name):
-                out[skill.name] = _test_stage(world, skills, skill.name, p, workspace, test_rng,
-                                              progress)
+                tick = progress(f"{_label(skill.name)}: testing", p.trials)
+                out[skill.name] = _TESTS[skill.name](world, skills, p, workspace, test_rng, tick,
+                                                     reading, got.rows)
             out["seconds"][skill.name] = time.perf_counter() - t
             t = time.perf_counter()
         if stage in (ALL, ENV_CHANGE):
-            out["env_change"] = _env_change(world, skills, p, workspace, test_rng, progress)
+            out["env_change"] = _env_change(world, skills, p, workspace, test_rng, progress,
+                                            reading)
             out["seconds"]["env_change"] = time.perf_counter() - t
         out["maps"] = _map_info(skills)
         out["links"] = {link.name: {"links": link.assoc.n_links,
@@ -193,30 +268,35 @@ def _label(skill_name: str) -> str:
     return skill_name.replace("_", "-")
 
 
-def _test_stage(world, skills, name, p: Protocol, workspace, test_rng, progress) -> dict:
-    tick = progress(f"{_label(name)}: testing", p.trials)
-    return _TESTS[name](world, skills, p, workspace, test_rng, tick)
-
-
-def _test_reaches(world, skills, p: Protocol, workspace, test_rng, tick) -> dict:
-    _, targets, _ = sample_arm_configs(test_rng, p.trials, workspace)
+def _test_reaches(world, skills, p: Protocol, workspace, test_rng, tick, reading: Reading,
+                  rows: np.ndarray) -> dict:
+    """Reach for balls where held-out arm poses put the hand in the workspace, or (the reading's
+    ``eye_hand_targets``: ``training``) where the training triplets held it."""
+    if reading.eye_hand_targets == "training":
+        targets = skills.eye_hand.fields(rows)["hand_cm"][_pick(test_rng, len(rows), p.trials)]
+    else:
+        _, targets, _ = sample_arm_configs(test_rng, p.trials, workspace)
     return reach_trials(world, skills.reacher, targets, tick)
 
 
-# each skill's test (Table II's rows)
+# each skill's test (Table II's rows): (world, skills, protocol, workspace, test rng, tick,
+# reading, the stage's training rows) -> its figures
 _TESTS = {
-    GAZE.name: lambda world, skills, p, ws, rng, tick: gaze_trials(world, skills.gaze, rng,
-                                                                   p.trials, tick),
-    ARM.name: lambda world, skills, p, ws, rng, tick: arm_trials(world, skills.arm, rng,
-                                                                 p.trials, tick),
+    GAZE.name: lambda world, skills, p, ws, rng, tick, reading, rows: gaze_trials(
+        world, skills.gaze, rng, p.trials, tick),
+    ARM.name: lambda world, skills, p, ws, rng, tick, reading, rows: arm_trials(
+        world, skills.arm, rng, p.trials, tick, targets=reading.arm_targets, rows=rows),
     EYE_HAND.name: _test_reaches,
 }
 
 
-def _env_change(world, skills, p: Protocol, workspace, test_rng, progress) -> dict:
+def _env_change(world, skills, p: Protocol, workspace, test_rng, progress,
+                reading: Reading = DEFAULT_READING) -> dict:
     """The locked shoulder: the same targets before and after learning from the damaged body."""
-    # the same targets as before the damage: some are now out of reach (as in the paper)
-    _, targets, _ = sample_arm_configs(test_rng, p.env_change_trials, workspace)
+    # the free arm's targets: some are now out of reach (as in the paper); or, the reading's
+    # env_change_targets ``reachable``, only targets the locked arm can reach
+    locked = {LOCKED_JOINT: LOCK_DEG} if reading.env_change_targets == "reachable" else None
+    _, targets, _ = sample_arm_configs(test_rng, p.env_change_trials, workspace, locked=locked)
     world.body.lock_joint(LOCKED_JOINT, LOCK_DEG)
     original = reach_trials(world, skills.reacher, targets,
                             progress("locked shoulder: original model", len(targets)))
@@ -225,7 +305,23 @@ def _env_change(world, skills, p: Protocol, workspace, test_rng, progress) -> di
     skills.eye_hand.learn(got.rows)
     adapted = reach_trials(world, skills.reacher, targets,
                            progress("locked shoulder: adapted model", len(targets)))
-    return {"original": original, "adapted": adapted, "cancelled": got.cancelled}
+    # the share of these targets the locked arm can reach at all (3 cm): what either model's
+    # success is bounded by
+    bound = ceiling(targets, locked={LOCKED_JOINT: LOCK_DEG})
+    return {"original": original, "adapted": adapted, "cancelled": got.cancelled,
+            "ceiling": bound}
+
+
+def _stage_maps(skills: Repertoire, skill) -> dict:
+    """After ``skill`` has learnt: the neurons of every map grown so far, and how many of them
+    the skill's own associations link (None: not one of its maps), as the paper counts them in
+    section V: {map: {"neurons", "connected"}}."""
+    connected = {}
+    for link in skill.links():
+        connected[link.sensory] = link.assoc.connected("sensory")
+        connected[link.motor] = link.assoc.connected("motor")
+    return {name: {"neurons": gwr.n_neurons, "connected": connected.get(name)}
+            for name, gwr in skills.maps().items() if gwr.n_neurons}
 
 
 def _map_info(skills: Repertoire) -> dict:
@@ -242,6 +338,8 @@ def _map_info(skills: Repertoire) -> dict:
 def _aggregate(values: list) -> dict | float:
     """Mean and standard deviation over repeats, key by key."""
     first = values[0]
+    if first is None:
+        return None
     if isinstance(first, dict):
         return {k: _aggregate([v[k] for v in values]) for k in first}
     arr = np.asarray(values, np.float64)
@@ -265,6 +363,7 @@ def evaluate(*, stage: str = "all", workspace: str = "table", method: str = Pape
     if workspace not in WORKSPACES:
         raise ValueError(f"unknown workspace {workspace!r}; choose one of {', '.join(WORKSPACES)}")
     readout_named(method)  # a ValueError naming the readouts
+    reading_named(protocol.reading)  # a ValueError naming the readings
     t0 = time.perf_counter()
     repeats = [(seed + r, protocol, stage, workspace, method) for r in range(protocol.repeats)]
     if map_repeats is None:
@@ -279,8 +378,11 @@ def evaluate(*, stage: str = "all", workspace: str = "table", method: str = Pape
             result[key] = _aggregate([r[key] for r in runs])
     if "env_change" in runs[0]:
         result["env_change"] = {
-            side: _aggregate([r["env_change"][side] for r in runs]) for side in ("original", "adapted")}
+            side: _aggregate([r["env_change"][side] for r in runs])
+            for side in ("original", "adapted", "ceiling")}
+    result["reading"] = protocol.reading
     result["maps"] = _aggregate([r["maps"] for r in runs])
+    result["maps_after"] = _aggregate([r["maps_after"] for r in runs])
     result["links"] = _aggregate([r["links"] for r in runs])
     result["seconds"] = _aggregate([r["seconds"] for r in runs])
     result["seconds"]["total"] = time.perf_counter() - t0
@@ -294,16 +396,24 @@ def _fmt(v: dict | None, scale: float = 1.0, digits: int = 2) -> str:
     return f"{v['mean'] * scale:.{digits}f} (±{v['std'] * scale:.{digits}f})"
 
 
-def format_table(result: dict) -> str:
-    """Table II: ours beside the paper's, one row per stage."""
-    rows = [("stage", "median", "min", "max", "success", "paper median", "paper success")]
+def _paper(v: float | None, scale: float = 1.0, digits: int = 2) -> str:
+    return "-" if v is None else f"{v * scale:.{digits}f}"
 
-    def add(name, ours, paper, unit, success=None, paper_success=None):
+
+def format_table(result: dict) -> str:
+    """Table II: ours beside the paper's, one row per stage; then each map's neurons after each
+    stage beside the paper's counts."""
+    rows = [("stage", "median", "min", "max", "success", "paper: median", "min", "max",
+             "success")]
+
+    def add(name, ours, paper, unit):
+        success = "success_rate" in ours
         rows.append((name, _fmt(ours.get(f"median_{unit}")), _fmt(ours.get(f"min_{unit}")),
                      _fmt(ours.get(f"max_{unit}")),
-                     _fmt(ours.get("success_rate"), 100, 1) + " %" if "success_rate" in ours else "",
-                     f"{paper[f'median_{unit}']:.2f}",
-                     f"{100 * paper['success_rate']:.1f} %" if "success_rate" in paper else ""))
+                     _fmt(ours.get("success_rate"), 100, 1) + " %" if success else "",
+                     *(_paper(paper.get(f"{k}_{unit}")) for k in ("median", "min", "max")),
+                     _paper(paper.get("success_rate"), 100, 1) + " %"
+                     if "success_rate" in paper else ""))
 
     for s in SKILLS:
         if s.name in result:
@@ -314,16 +424,51 @@ def format_table(result: dict) -> str:
             add(f"locked shoulder, {side} (cm)", result["env_change"][side],
                 PAPER_TABLE["env_change"][side], "cm")
     eye_hand = result.get(EYE_HAND.name, {})
-    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
-    lines.insert(1, "  ".join("-" * w for w in widths))
-    head = (f"method {result['method']}, workspace {result['workspace']}, "
-            f"{len(result['seeds'])} repeat(s), seeds {result['seeds']}")
+    head = (f"method {result['method']}, workspace {result['workspace']}, reading "
+            f"{result.get('reading', DEFAULT_READING.name)}, {len(result['seeds'])} repeat(s), "
+            f"seeds {result['seeds']}")
     secs = result["seconds"]
     stage_times = ", ".join(f"{k} {v['mean']:.1f} s" for k, v in secs.items() if k != "total")
-    out = [head, *lines]
+    out = [head, *_columns(rows)]
+    if "env_change" in result:
+        out.append(f"locked shoulder: the locked arm can reach "
+                   f"{_fmt(result['env_change']['ceiling'], 100, 1)} % of its targets (3 cm)")
+    if "estimate_median_cm" in eye_hand:
+        out.append(f"eye-hand error in two (medians): the estimate "
+                   f"{_fmt(eye_hand['estimate_median_cm'])} cm from the ball, the hand "
+                   f"{_fmt(eye_hand['arm_median_cm'])} cm from the estimate")
     if "depth_median_cm" in eye_hand:
         out.append(f"eye-hand estimate, error along the line of sight (depth): median "
                    f"{_fmt(eye_hand['depth_median_cm'])} cm, 90th percentile "
                    f"{_fmt(eye_hand['depth_p90_cm'])} cm, bias {_fmt(eye_hand['depth_bias_cm'])} cm")
+    maps = _maps_rows(result.get("maps_after", {}))
+    if len(maps) > 1:
+        out += ["", *_columns(maps)]
     return "\n".join([*out, f"time per repeat: {stage_times}; total {secs['total']:.1f} s"])
+
+
+def _maps_rows(after: dict) -> list[tuple]:
+    """After each stage, each map's neurons and how many the stage's association links, ours
+    (mean over repeats) beside the paper's."""
+    rows = [("after stage", "map", "neurons", "linked", "paper: neurons", "linked")]
+    for s in SKILLS:
+        if s.name not in after:
+            continue  # a stage this evaluation did not run
+        ours = after[s.name]
+        paper = {m: (n, c) for m, n, c in PAPER_MAPS.get(s.name, ())}
+        mine_only = [m for m in ours if m not in paper and ours[m].get("connected") is not None]
+        for name in [*paper, *mine_only]:
+            mine = ours.get(name) or {}
+            n, c = paper.get(name, (None, None))
+            rows.append((s.stage, name,
+                         *(f"{mine[k]['mean']:.0f}" if mine.get(k) else "-"
+                           for k in ("neurons", "connected")),
+                         "-" if n is None else str(n), "-" if c is None else str(c)))
+    return rows
+
+
+def _columns(rows: list[tuple]) -> list[str]:
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return lines

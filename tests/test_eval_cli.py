@@ -12,7 +12,8 @@ def test_quick_eval_writes_every_key(tmp_path):
     out = tmp_path / "table2.json"
     run = cli("eval", "--quick", "--quiet", "--json", out)
     assert run.returncode == 0, run.stderr
-    assert "eye-hand (cm)" in run.stdout and "paper median" in run.stdout
+    assert "eye-hand (cm)" in run.stdout and "paper: median" in run.stdout
+    assert "reading best" in run.stdout
     res = json.loads(out.read_text())
     stat = {"mean", "std"}
     for key in ("median_px", "min_px", "max_px"):
@@ -32,6 +33,15 @@ def test_quick_eval_writes_every_key(tmp_path):
     assert set(links) == {"gaze", "arm", "eye_hand"}
     assert links["eye_hand"]["connected_motor"]["mean"] > 0  # hand positions the head links to
     assert res["seconds"]["total"] < 180  # --quick is for first contact
+    assert res["reading"] == res["protocol"]["reading"] == "best"
+    # the paper's counts of section V, stage by stage: each map's neurons and how many the
+    # stage's own association links, beside the paper's in the table
+    after = res["maps_after"]
+    assert set(after) == {"gaze", "arm", "eye_hand"}
+    for stage, name in (("gaze", "gaze_sensory"), ("arm", "arm_motor"), ("eye_hand", "eye_hand_head")):
+        assert after[stage][name]["neurons"]["mean"] >= after[stage][name]["connected"]["mean"] > 0
+    assert after["eye_hand"]["arm_motor"]["connected"] is None, "not a map the eye-hand links"
+    assert "linked" in run.stdout and "5937" in run.stdout  # the arm motor map after transfer
 
 
 @pytest.mark.slow
@@ -61,10 +71,61 @@ def test_eval_stereo_from_the_command_line(tmp_path):
         assert set(res["eye_hand"][key]) == {"mean", "std"}
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("reading,stage,key", [
+    ("arm-babbling", "arm", "arm"),
+    ("arm-training", "arm", "arm"),
+    ("arm-interpolated", "arm", "arm"),
+    ("eye-hand-training", "eye-hand", "eye_hand"),
+    ("locked-reachable", "env-change", "env_change"),
+])
+def test_every_reading_runs_from_the_command_line(tmp_path, reading, stage, key):
+    out = tmp_path / "r.json"
+    run = cli("eval", "--quick", "--quiet", "--stage", stage, "--reading", reading,
+              "--trials", "20", "--json", out)
+    assert run.returncode == 0, run.stderr
+    assert f"reading {reading}" in run.stdout
+    res = json.loads(out.read_text())
+    assert res["reading"] == reading and key in res
+
+
+def test_the_readings_are_listed_with_the_papers_words():
+    run = cli("eval", "--readings")
+    assert run.returncode == 0, run.stderr
+    from nico_life.readings import CHOICES, READINGS
+
+    for name in READINGS:
+        assert name in run.stdout
+    for options in CHOICES.values():
+        for option, words in options.items():
+            assert f"{option}: {words}" in run.stdout
+
+
+def test_a_reading_changes_what_it_says_and_nothing_else():
+    """The arm tested on its training samples: the same training, other targets."""
+    from dataclasses import replace
+
+    from nico_life.evaluation import QUICK_PROTOCOL, run_repeat
+
+    small = replace(QUICK_PROTOCOL, trials=20)
+    base = run_repeat(5, small, stage="arm")
+    other = run_repeat(5, replace(small, reading="arm-training"), stage="arm")
+    assert base["maps_after"] == other["maps_after"], "the same maps are learnt"
+    assert base["arm"] != other["arm"], "tested on other targets"
+
+
+def test_a_reading_with_an_unknown_option_names_the_options():
+    from nico_life.readings import Reading
+
+    with pytest.raises(ValueError, match="arm_targets must be one of configurations, babbling"):
+        Reading("x", "y", arm_targets="moon")
+
+
 @pytest.mark.parametrize("args,needle", [
     (("--stage", "legs"), "--stage"),
     (("--workspace", "moon"), "--workspace"),
     (("--method", "magic"), "--method"),
+    (("--reading", "loose"), "--reading"),
 ])
 def test_bad_options_exit_2(args, needle):
     run = cli("eval", "--quick", *args)

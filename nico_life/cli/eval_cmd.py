@@ -13,6 +13,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from nico_life.cli.errors import fail
 from nico_life.cli.sweep_cmd import RAY_OPTION, open_pool_or_fail
+from nico_life.readings import DEFAULT_READING, READINGS
 from nico_life.skills.tools.readouts import PaperReadout
 
 err = Console(stderr=True)
@@ -61,6 +62,20 @@ def _evaluate_on_pool(jobs: int, ray: str | None, quiet: bool, **kw) -> dict:
         pool.close()
 
 
+def _protocol(*, quick: bool, trials: int | None, repeats: int | None, reading: str):
+    """The paper's protocol (or the quick one) with the sizes and the reading asked for."""
+    from dataclasses import replace
+
+    from nico_life.evaluation import PAPER_PROTOCOL, QUICK_PROTOCOL
+
+    protocol = replace(QUICK_PROTOCOL if quick else PAPER_PROTOCOL, reading=reading)
+    if trials is not None:
+        protocol = replace(protocol, trials=trials, env_change_trials=max(1, trials // 2))
+    if repeats is not None:
+        protocol = replace(protocol, repeats=repeats)
+    return protocol
+
+
 def eval_command(
     stage: str = typer.Option("all", help="all | gaze | arm | eye-hand | env-change"),
     workspace: str = typer.Option("table", help="Where targets lie: table | free."),
@@ -74,26 +89,29 @@ def eval_command(
                                "stage, 10 epochs, 200 trials, 1 repeat) for first contact."),
     json_path: Optional[Path] = typer.Option(None, "--json", help="Write the results as JSON."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress bars."),
+    reading: str = typer.Option(DEFAULT_READING.name, "--reading", help="How the paper's open "
+                                "choices are read: " + " | ".join(READINGS) + f" ({DEFAULT_READING.name}: "
+                                "the best supported, the default); --readings lists what each "
+                                "changes."),
+    readings: bool = typer.Option(False, "--readings", help="List the readings and the paper's "
+                                  "words each choice rests on, and exit."),
     jobs: int = typer.Option(1, "--jobs", min=1, help="Repeats at once, in worker processes "
                              "(the results are those of a sequential run)."),
     ray: Optional[str] = RAY_OPTION,
 ) -> None:
     """Train the curriculum and test every stage as the paper does; print Table II."""
-    from dataclasses import replace
-
-    from nico_life.evaluation import (PAPER_PROTOCOL, QUICK_PROTOCOL, STAGES, evaluate,
-                                      format_table)
+    from nico_life.evaluation import STAGES, evaluate, format_table
+    from nico_life.readings import describe_readings
     from nico_life.skills.tools.options import METHODS, WORKSPACES
 
+    if readings:
+        typer.echo(describe_readings())
+        return
     for name, value, allowed in (("--stage", stage, STAGES), ("--workspace", workspace, WORKSPACES),
-                                 ("--method", method, METHODS)):
+                                 ("--method", method, METHODS), ("--reading", reading, READINGS)):
         if value not in allowed:
             fail(f"{name}: {value!r} is not one of {', '.join(allowed)}")
-    protocol = QUICK_PROTOCOL if quick else PAPER_PROTOCOL
-    if trials is not None:
-        protocol = replace(protocol, trials=trials, env_change_trials=max(1, trials // 2))
-    if repeats is not None:
-        protocol = replace(protocol, repeats=repeats)
+    protocol = _protocol(quick=quick, trials=trials, repeats=repeats, reading=reading)
     if jobs == 1 and ray is None:
         with progress_bars(not quiet) as task:
             result = evaluate(stage=stage, workspace=workspace, method=method, protocol=protocol,

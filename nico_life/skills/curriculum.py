@@ -14,8 +14,12 @@ __all__ = ["curriculum"]
 Progress = Callable[[str, int], Callable[[int], None]]
 
 
+Collect = Callable[[World, int, Callable[[int], None] | None], Collected]
+
+
 def curriculum(skills: Repertoire, world: World, iterations: Mapping[str, int], *,
-               progress: Progress | None = None) -> Iterator[tuple[Skill, Collected]]:
+               progress: Progress | None = None,
+               collect: Mapping[str, Collect] | None = None) -> Iterator[tuple[Skill, Collected]]:
     """Teach the skills in order; yield each skill and what it collected once it has learnt.
 
     Args:
@@ -23,11 +27,15 @@ def curriculum(skills: Repertoire, world: World, iterations: Mapping[str, int], 
         world: where they babble.
         iterations: babbling iterations per skill name; a skill given none is skipped.
         progress: ``progress(skill name, iterations)`` returns a tick for a progress bar.
+        collect: by skill name, ``collect(world, iterations, tick)`` gathering that skill's
+            rows instead of its own babbling (an evaluation's reading of the paper).
     """
     for skill in skills:
         n = iterations.get(skill.name, 0)
         if n <= 0:
             continue
-        got = skill.collect(world, n, tick=progress(skill.name, n) if progress else None)
+        tick = progress(skill.name, n) if progress else None
+        own = (collect or {}).get(skill.name)
+        got = own(world, n, tick) if own else skill.collect(world, n, tick=tick)
         skill.learn(got.rows)
         yield skill, got
