@@ -80,8 +80,9 @@ class Memory:
         return memory_report(self.path)
 
     def probe(self) -> "pd.DataFrame":
-        """One row per probe: ``step`` and a column per figure (``success_rate``, ``median_cm``,
-        ``estimate_cm``, ``arm_cm``, ``seen_rate``, ``ceiling``); empty when none ran."""
+        """One row per probe: ``step`` and a column per figure (``success_rate``,
+        ``success_1cm_rate``, ``median_cm``, ``estimate_cm``, ``arm_cm``, ``seen_rate``,
+        ``ceiling``); empty when none ran."""
         with self._store() as st:
             rows = probe_curve(st.metrics(prefix="probe:"))
         return _pandas().DataFrame(rows, columns=["step", *PROBE_FIELDS])

@@ -27,7 +27,7 @@ from nico_life.skills.nico import build_nico
 from nico_life.skills.repertoire import Repertoire
 from nico_life.streams import Streams
 from nico_life.skills.tools.reachability import ceiling
-from nico_life.skills.tools.trial import reach_trial, success_rate
+from nico_life.skills.tools.trial import CLOSE_CM, reach_trial, success_rate
 from nico_life.skills.tools.workspace import WORKSPACES, joint_bounds, sample_arm_configs
 from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH, pinhole_project
 
@@ -192,6 +192,7 @@ def reach_trials(world: World, reacher, targets, tick) -> dict:
     errors = np.array([t.error_cm for t in trials])
     out = _stats(errors, "cm")
     out["success_rate"] = success_rate(errors)
+    out["success_1cm_rate"] = success_rate(errors, within_cm=CLOSE_CM)
     out["seen_rate"] = sum(t.seen for t in trials) / len(trials)
     seen = [t for t in trials if t.seen]
     if seen:  # the error in two: where the eyes put the ball, and where the arm put the hand
@@ -396,6 +397,12 @@ def _fmt(v: dict | None, scale: float = 1.0, digits: int = 2) -> str:
     return f"{v['mean'] * scale:.{digits}f} (±{v['std'] * scale:.{digits}f})"
 
 
+def _close(ours: dict) -> str:
+    """The success within 1 cm, beside the paper's 3 cm (results written before it: none)."""
+    v = ours.get("success_1cm_rate")
+    return "" if v is None else f"; 1 cm {100 * v['mean']:.1f} %"
+
+
 def _paper(v: float | None, scale: float = 1.0, digits: int = 2) -> str:
     return "-" if v is None else f"{v * scale:.{digits}f}"
 
@@ -403,14 +410,15 @@ def _paper(v: float | None, scale: float = 1.0, digits: int = 2) -> str:
 def format_table(result: dict) -> str:
     """Table II: ours beside the paper's, one row per stage; then each map's neurons after each
     stage beside the paper's counts."""
-    rows = [("stage", "median", "min", "max", "success", "paper: median", "min", "max",
-             "success")]
+    rows = [("stage", "median", "min", "max", "success (3 cm; 1 cm)", "paper: median", "min",
+             "max", "success")]
 
     def add(name, ours, paper, unit):
         success = "success_rate" in ours
         rows.append((name, _fmt(ours.get(f"median_{unit}")), _fmt(ours.get(f"min_{unit}")),
                      _fmt(ours.get(f"max_{unit}")),
-                     _fmt(ours.get("success_rate"), 100, 1) + " %" if success else "",
+                     _fmt(ours.get("success_rate"), 100, 1) + " %" + _close(ours) if success
+                     else "",
                      *(_paper(paper.get(f"{k}_{unit}")) for k in ("median", "min", "max")),
                      _paper(paper.get("success_rate"), 100, 1) + " %"
                      if "success_rate" in paper else ""))

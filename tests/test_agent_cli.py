@@ -26,6 +26,10 @@ def test_run_stats_and_report(tiny, tmp_path):
     for window in ("before", "after", "plateau"):
         assert 0 <= entry[window]["success_rate"] <= 1 and entry[window]["median_cm"] > 0
     assert [p["step"] for p in s["probe"]] == [0, 4, 8, 12, 16]
+    for p in s["probe"]:  # within 1 cm beside the paper's 3 cm: never more
+        assert 0 <= p["success_1cm_rate"] <= p["success_rate"] <= 1
+    for window in ("before", "after", "plateau"):
+        assert entry[window]["success_1cm_rate"] <= entry[window]["success_rate"]
     assert [p["ceiling"] for p in s["probe"]][:3] == [1.0, 1.0, 1.0], "the whole arm, then..."
     assert all(p["ceiling"] < 1.0 for p in s["probe"][3:]), "... the locked one"
     (probed,) = s["probe_adaptation"]
@@ -35,7 +39,7 @@ def test_run_stats_and_report(tiny, tmp_path):
         probed["plateau"]["success_rate"] / probed["ceiling"])
     human = cli("stats", db)
     assert human.returncode == 0 and "arm_sensory" in human.stdout and "adaptation" in human.stdout
-    assert "adaptation on the probe" in human.stdout
+    assert "adaptation on the probe" in human.stdout and "within 1 cm" in human.stdout
     rep = cli("report", db, "--out", tmp_path / "plots")
     assert rep.returncode == 0, rep.stderr
     assert rep.stdout.splitlines()[0].endswith("scene.png"), "a report starts with the robot"

@@ -22,6 +22,11 @@ def test_quick_eval_writes_every_key(tmp_path):
         assert set(res["arm"][key]) == stat
         assert set(res["eye_hand"][key]) == stat
     assert 0 <= res["eye_hand"]["success_rate"]["mean"] <= 1
+    assert 0 <= res["eye_hand"]["success_1cm_rate"]["mean"] <= res["eye_hand"]["success_rate"]["mean"]
+    assert "1 cm" in run.stdout
+    assert 0 < res["env_change"]["ceiling"]["mean"] <= 1, "what the locked arm can reach"
+    for key in ("estimate_median_cm", "arm_median_cm"):  # the eye-hand error in two
+        assert res["eye_hand"][key]["mean"] > 0
     for side in ("original", "adapted"):
         assert set(res["env_change"][side]["median_cm"]) == stat
         assert 0 <= res["env_change"][side]["success_rate"]["mean"] <= 1

@@ -100,5 +100,5 @@ def test_a_probe_that_saw_nothing_has_no_estimate_error():
     (point,) = probe_curve([(0, "probe:success_rate", 0.0), (0, "probe:median_cm", 12.5),
                             (0, "probe:seen_rate", 0.0), (0, "probe:ceiling", 1.0),
                             (0, "reach_error_cm", 3.0)])
-    assert point == {"step": 0, "success_rate": 0.0, "median_cm": 12.5, "estimate_cm": None,
-                     "arm_cm": None, "seen_rate": 0.0, "ceiling": 1.0}
+    assert point == {"step": 0, "success_rate": 0.0, "success_1cm_rate": None, "median_cm": 12.5,
+                     "estimate_cm": None, "arm_cm": None, "seen_rate": 0.0, "ceiling": 1.0}

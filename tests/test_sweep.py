@@ -85,14 +85,16 @@ def test_the_summary_matches_a_hand_computation(swept):
                                                        "schedule.reach_attempts=4"]
     point = summary["points"][1]
     assert point["seeds"] == [1, 2] and point["runs"] == RUNS[2:]
-    finals = []
+    finals, close = [], []
     for run_id in point["runs"]:  # the last window: steps 1..6 (6 steps, window max(5, 6 // 10))
         conn = sqlite3.connect(d / "out" / f"{run_id}.sqlite")
         errors = [v for (v,) in conn.execute("SELECT value FROM metrics WHERE "
                                              "name = 'reach_error_cm' AND step >= 1")]
         conn.close()
         finals.append(np.mean(np.array(errors) <= 3.0))
+        close.append(np.mean(np.array(errors) <= 1.0))
     got = point["final_success_rate"]
+    assert point["final_success_1cm_rate"]["values"] == pytest.approx(close), "beside 3 cm"
     assert got["values"] == pytest.approx(finals) and got["mean"] == pytest.approx(np.mean(finals))
     half = 12.706 * np.std(finals, ddof=1) / np.sqrt(2)
     assert got["ci95"] == pytest.approx([max(0, np.mean(finals) - half), min(1, np.mean(finals) + half)])
@@ -108,6 +110,8 @@ def test_the_summary_matches_a_hand_computation(swept):
         [s["probe_adaptation"][0]["before"]["success_rate"] for s in per_run])
     assert point["final_probe_success_rate"]["values"] == pytest.approx(
         [s["probe"][-1]["success_rate"] for s in per_run])
+    assert point["final_probe_success_1cm_rate"]["values"] == pytest.approx(
+        [s["probe"][-1]["success_1cm_rate"] for s in per_run])
     plots = cli("report", d / "out", "--out", d / "plots")
     assert plots.returncode == 0, plots.stderr
     assert {p.name for p in (d / "plots").iterdir()} == {"success.png", "error.png"}

@@ -331,9 +331,10 @@ class Agent:
         for name, value in result.metrics().items():
             if np.isfinite(value):  # no target seen leaves the estimate's error undefined
                 self.store.record_metric(self.step, name, value)
-        log.info("probe at step %d: success %.1f %% (ceiling %.1f %%), median %.2f cm (estimate "
-                 "%.2f cm, arm %.2f cm)", self.step, 100 * result.success_rate,
-                 100 * result.ceiling, result.median_cm, result.estimate_cm, result.arm_cm)
+        log.info("probe at step %d: success %.1f %% (ceiling %.1f %%; within 1 cm %.1f %%), "
+                 "median %.2f cm (estimate %.2f cm, arm %.2f cm)", self.step,
+                 100 * result.success_rate, 100 * result.ceiling, 100 * result.success_1cm_rate,
+                 result.median_cm, result.estimate_cm, result.arm_cm)
         return result
 
     def live(self, stop_at: int | None, *, should_stop: Callable[[], bool] = lambda: False,

@@ -23,7 +23,7 @@ import numpy as np
 from nico_life.skills.nico import make_world
 from nico_life.skills.tools.perception import Eye
 from nico_life.skills.tools.reachability import ceiling
-from nico_life.skills.tools.trial import SUCCESS_CM, reach_trial, success_rate
+from nico_life.skills.tools.trial import CLOSE_CM, SUCCESS_CM, reach_trial, success_rate
 from nico_life.skills.tools.workspace import sample_arm_configs
 from nico_life.streams import SingleStream
 
@@ -39,6 +39,8 @@ class ProbeResult:
     Attributes:
         step: the steps of practice done when it ran.
         success_rate: share of targets reached within 3 cm.
+        success_1cm_rate: share of targets reached within 1 cm (memories written before it
+            have none).
         median_cm: median distance from the hand to the ball.
         estimate_cm: median distance from the eye-hand estimate to the ball (targets seen).
         arm_cm: median distance from the hand to the estimate (targets seen).
@@ -48,6 +50,7 @@ class ProbeResult:
 
     step: int
     success_rate: float
+    success_1cm_rate: float
     median_cm: float
     estimate_cm: float
     arm_cm: float
@@ -127,6 +130,7 @@ class Probe:
         err, est, arm = reaches["error_cm"], reaches["estimate_cm"], reaches["arm_cm"]
         seen = ~np.isnan(est)
         med = lambda v: float(np.median(v)) if len(v) else float("nan")
-        return ProbeResult(int(step), success_rate(err), med(err), med(est[seen]),
+        return ProbeResult(int(step), success_rate(err), success_rate(err, within_cm=CLOSE_CM),
+                           med(err), med(est[seen]),
                            med(arm[seen]), float(seen.mean()),
                            self.ceiling(locked, tool_cm=tool_cm, strength=strength))

@@ -9,7 +9,7 @@ import numpy as np
 from nico_life.agent.probe_report import probe_adaptation, probe_curve
 from nico_life.scenario import Event
 from nico_life.skills.catalog import ARM
-from nico_life.skills.tools.trial import succeeded, success_rate
+from nico_life.skills.tools.trial import CLOSE_CM, succeeded, success_rate
 from nico_life.store import MemoryStore, stats
 
 __all__ = ["adaptation", "memory_report", "rolling", "success_percent", "write_plots", "write_report"]
@@ -20,10 +20,12 @@ RECOVERY_MARGIN = 0.05  # "within 5 points of the plateau"
 def _window_stats(steps: np.ndarray, errors: np.ndarray, lo: int, hi: int) -> dict:
     sel = (steps >= lo) & (steps < hi)
     if not sel.any():
-        return {"success_rate": None, "median_cm": None, "attempts": 0, "steps": [int(lo), int(hi)]}
+        return {"success_rate": None, "success_1cm_rate": None, "median_cm": None, "attempts": 0,
+                "steps": [int(lo), int(hi)]}
     e = errors[sel]
-    return {"success_rate": success_rate(e), "median_cm": float(np.median(e)),
-            "attempts": int(sel.sum()), "steps": [int(lo), int(hi)]}
+    return {"success_rate": success_rate(e),
+            "success_1cm_rate": success_rate(e, within_cm=CLOSE_CM),
+            "median_cm": float(np.median(e)), "attempts": int(sel.sum()), "steps": [int(lo), int(hi)]}
 
 
 def adaptation(events: list[tuple[int, str, dict]], attempts: list[tuple[int, float]],

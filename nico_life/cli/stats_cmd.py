@@ -98,11 +98,13 @@ def _print_probes(console, report: dict, rows: int = 12) -> None:
     if probes:
         shown = probes[:: max(1, -(-len(probes) // rows))]
         shown += [] if shown[-1] is probes[-1] else [probes[-1]]
-        t = _table("step", "success", "median", "estimate error", "arm error", "ceiling",
+        t = _table("step", "success (3 cm)", "within 1 cm", "median", "estimate error",
+                   "arm error", "ceiling",
                    title=f"probe: held-out targets, no learning ({len(probes)} probes)")
         cm = lambda v: "-" if v is None else f"{v:.2f} cm"
         for p in shown:
-            t.add_row(str(p["step"]), _pct(p["success_rate"]), cm(p["median_cm"]),
+            t.add_row(str(p["step"]), _pct(p["success_rate"]), _pct(p.get("success_1cm_rate")),
+                      cm(p["median_cm"]),
                       cm(p["estimate_cm"]), cm(p["arm_cm"]), _pct(p["ceiling"]))
         console.print(t)
     events = [e for e in report.get("probe_adaptation") or [] if e["before"] or e["after"]]

@@ -10,7 +10,7 @@ import numpy as np
 
 from nico_life.agent.probe_report import probe_adaptation, probe_curve
 from nico_life.agent.report import adaptation
-from nico_life.skills.tools.trial import success_rate
+from nico_life.skills.tools.trial import CLOSE_CM, success_rate
 from nico_life.store import MemoryStore
 from nico_life.sweep.spec import Sweep, point_label
 from nico_life.sweep.stats import mean_ci
@@ -31,6 +31,8 @@ def run_figures(path: Path) -> dict:
     errors = np.array([v for s, v in attempts if s >= step - window])
     return {"step": step, "final_window": [step - window, step],
             "final_success_rate": success_rate(errors) if errors.size else None,
+            "final_success_1cm_rate": success_rate(errors, within_cm=CLOSE_CM) if errors.size
+            else None,
             "final_median_cm": float(np.median(errors)) if errors.size else None,
             "final_probe": probes[-1] if probes else None,
             "adaptation": adaptation(events, attempts, max(step - 1, 0)),
@@ -57,9 +59,14 @@ def summarize(sweep: Sweep, out_dir: Path) -> dict:
         entry = {"point": dict(point), "label": point_label(point),
                  "runs": [r.run_id for r in runs], "seeds": [r.seed for r in runs],
                  "final_success_rate": mean_ci((f["final_success_rate"] for f in figs), bounds=RATE),
+                 "final_success_1cm_rate": mean_ci((f.get("final_success_1cm_rate") for f in figs),
+                                                   bounds=RATE),
                  "final_median_cm": mean_ci(f["final_median_cm"] for f in figs),
                  "final_probe_success_rate": mean_ci(
                      (f["final_probe"]["success_rate"] for f in figs if f["final_probe"]), bounds=RATE),
+                 "final_probe_success_1cm_rate": mean_ci(
+                     (f["final_probe"].get("success_1cm_rate") for f in figs if f["final_probe"]),
+                     bounds=RATE),
                  "final_probe_median_cm": mean_ci(
                      f["final_probe"]["median_cm"] for f in figs if f["final_probe"]),
                  "events": []}
@@ -94,16 +101,18 @@ def summary_rows(summary: dict) -> tuple[list[str], list[list[str]]]:
     point has the same events; :func:`event_rows` has them all)."""
     lists = {tuple(e["event"] for e in p["events"]) for p in summary["points"]}
     events = list(lists.pop()) if len(lists) == 1 else []
-    head = ["grid point", "seeds", "final success % [95 % CI]", "final median cm",
-            "last probe %", "last probe median cm"]
+    head = ["grid point", "seeds", "final success % [95 % CI]", "within 1 cm %",
+            "final median cm", "last probe %", "within 1 cm %", "last probe median cm"]
     for e in events:
         head += [f"{e}: before / after / plateau %", "recovery steps",
                  "probe: before / after / plateau %", "probe plateau / ceiling %"]
     rows = []
     means = lambda e: " / ".join(_fmt(e[w], 100).split(" [")[0] for w in ("before", "after", "plateau"))
     for p in summary["points"]:
+        close = lambda key: _fmt(p.get(key) or {"mean": None}, 100).split(" [")[0]
         row = [p["label"], str(len(p["seeds"])), _fmt(p["final_success_rate"], 100),
-               _fmt(p["final_median_cm"]), _fmt(p["final_probe_success_rate"], 100),
+               close("final_success_1cm_rate"), _fmt(p["final_median_cm"]),
+               _fmt(p["final_probe_success_rate"], 100), close("final_probe_success_1cm_rate"),
                _fmt(p["final_probe_median_cm"])]
         for e in p["events"] if events else ():
             row += [means({w: e[w]["success_rate"] for w in ("before", "after", "plateau")}),

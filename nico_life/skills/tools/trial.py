@@ -25,21 +25,23 @@ if TYPE_CHECKING:
     from nico_life.skills.base import World
     from nico_life.skills.reaching import Reach, ReachController
 
-__all__ = ["SUCCESS_CM", "Trial", "reach_trial", "succeeded", "success_rate"]
+__all__ = ["SUCCESS_CM", "CLOSE_CM", "Trial", "reach_trial", "succeeded", "success_rate"]
 
 SUCCESS_CM = 3.0  # graspable: the hand within 3 cm of the ball (the paper's criterion)
+CLOSE_CM = 1.0  # reported beside it (``success_1cm_rate``): 3 cm is loose for a 5 cm ball
 
 
-def succeeded(error_cm):
+def succeeded(error_cm, *, within_cm: float = SUCCESS_CM):
     """Whether a reach that ended ``error_cm`` from the ball succeeded (a bool, or an array of
-    them for an array of errors)."""
-    return np.asarray(error_cm) <= SUCCESS_CM
+    them for an array of errors): within ``within_cm`` (default the paper's 3 cm)."""
+    return np.asarray(error_cm) <= within_cm
 
 
-def success_rate(errors_cm) -> float:
-    """The share of successful reaches among ``errors_cm`` (NaN for none)."""
+def success_rate(errors_cm, *, within_cm: float = SUCCESS_CM) -> float:
+    """The share of successful reaches among ``errors_cm`` (NaN for none), within ``within_cm``
+    (default the paper's 3 cm; :data:`CLOSE_CM` for the strict rate)."""
     errors = np.asarray(errors_cm, np.float64)
-    return float(np.mean(succeeded(errors))) if errors.size else float("nan")
+    return float(np.mean(succeeded(errors, within_cm=within_cm))) if errors.size else float("nan")
 
 
 @dataclass(frozen=True)
