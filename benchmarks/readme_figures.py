@@ -76,10 +76,14 @@ def table_ii(evals: dict[str, dict]) -> list[str]:
              PAPER_TABLE["eye_hand"]["median_cm"], 1, 2, " cm"),
             ("eye-hand success (3 cm)", lambda r: r["eye_hand"]["success_rate"],
              PAPER_TABLE["eye_hand"]["success_rate"], 100, 1, " %"),
+            ("eye-hand within 1 cm", lambda r: r["eye_hand"]["success_1cm_rate"], None, 100, 1,
+             " %"),
             ("locked shoulder, original", lambda r: r["env_change"]["original"]["success_rate"],
              PAPER_TABLE["env_change"]["original"]["success_rate"], 100, 1, " %"),
             ("locked shoulder, adapted", lambda r: r["env_change"]["adapted"]["success_rate"],
-             PAPER_TABLE["env_change"]["adapted"]["success_rate"], 100, 1, " %")]
+             PAPER_TABLE["env_change"]["adapted"]["success_rate"], 100, 1, " %"),
+            ("... the locked arm's ceiling", lambda r: r["env_change"]["ceiling"], None, 100, 1,
+             " %")]
     first = next(iter(evals.values()))
     repeats, trials = len(first["seeds"]), first["protocol"]["trials"]
     lines = [f"| Table II (table workspace; {repeats} repeat{'s' * (repeats > 1)}, {trials} "
@@ -87,7 +91,8 @@ def table_ii(evals: dict[str, dict]) -> list[str]:
              "|---" * (2 + len(evals)) + "|"]
     for name, get, paper, scale, digits, unit in rows:
         cells = [_cell(get(r), scale=scale, digits=digits, unit=unit) for r in evals.values()]
-        lines.append(f"| {name} | {paper * scale:.{digits}f}{unit} | " + " | ".join(cells) + " |")
+        given = "" if paper is None else f"{paper * scale:.{digits}f}{unit}"
+        lines.append(f"| {name} | {given} | " + " | ".join(cells) + " |")
     return lines
 
 

@@ -1,6 +1,7 @@
 """The paper's open choices, and the readings of them that ``nico-life eval --reading`` runs.
 
-The paper (Kerzel et al.'s NICO reaching with GWR networks) leaves parts of its protocol open.
+The paper (Rahrakhshan et al., "Learning to Autonomously Reach Objects with NICO and
+Grow-When-Required Networks") leaves parts of its protocol open.
 Each faithful reading of such a choice is an option here, with the words it rests on; a
 :class:`Reading` fixes every choice. ``best`` is the reading best supported by the text (the
 protocol ``nico-life eval`` runs by default); each other reading changes one choice, so that
