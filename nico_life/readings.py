@@ -53,10 +53,11 @@ class Reading:
 
     name: str
     summary: str
-    arm_targets: str = "configurations"
-    arm_samples: str = "recorded"
-    eye_hand_targets: str = "workspace"
-    env_change_targets: str = "all"
+    # each choice's first option, the best supported
+    arm_targets: str = next(iter(CHOICES["arm_targets"]))
+    arm_samples: str = next(iter(CHOICES["arm_samples"]))
+    eye_hand_targets: str = next(iter(CHOICES["eye_hand_targets"]))
+    env_change_targets: str = next(iter(CHOICES["env_change_targets"]))
 
     def __post_init__(self):
         for f in fields(self):

@@ -119,6 +119,15 @@ def test_a_reading_changes_what_it_says_and_nothing_else():
     assert base["arm"] != other["arm"], "tested on other targets"
 
 
+def test_each_other_reading_changes_one_choice_of_the_default():
+    from nico_life.readings import DEFAULT_READING, READINGS
+
+    best = DEFAULT_READING.choices()
+    for name, reading in READINGS.items():
+        changed = {c for c, o in reading.choices().items() if o != best[c]}
+        assert len(changed) == (0 if reading is DEFAULT_READING else 1), (name, changed)
+
+
 def test_a_reading_with_an_unknown_option_names_the_options():
     from nico_life.readings import Reading
 
