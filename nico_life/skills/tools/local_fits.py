@@ -39,8 +39,8 @@ class _LinkedNeurons:
     """The linked sensory neurons of an association as a one-to-one readout's points, each
     standing for the link-weighted mean of its motor vectors. A mean is computed when a query
     first needs it (a blend reads a dozen of them): flattening every link at each change of the
-    links cost the gaze ~18 ms a step at 28,000 links (step 4000
-    of a life), and the links grow with the life."""
+    links cost the gaze ~18 ms a step at 28,000 links (step 4000 of a life), and the links grow
+    with the life."""
 
     def __init__(self, assoc: Association):
         self.assoc = assoc
