@@ -25,16 +25,15 @@ PROBES = ("arm_cm", "ceiling", "estimate_cm", "median_cm", "seen_rate", "success
 
 def sizes(db: Path) -> tuple[float, float, int]:
     """(the metrics table and its indexes MB, free pages MB, metric rows)."""
+    from nico_life.store import file_breakdown
+
+    breakdown = file_breakdown(db) or {}
     conn = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
     try:
-        metrics = conn.execute("SELECT sum(s.pgsize) / 1e6 FROM dbstat s JOIN sqlite_master t "
-                               "ON t.name = s.name WHERE t.tbl_name = 'metrics'").fetchone()[0]
-        page = conn.execute("PRAGMA page_size").fetchone()[0]
-        free = conn.execute("PRAGMA freelist_count").fetchone()[0] * page / 1e6
         rows = conn.execute("SELECT count(*) FROM metrics").fetchone()[0]
     finally:
         conn.close()
-    return metrics, free, rows
+    return breakdown.get("metrics", float("nan")), breakdown.get("free", float("nan")), rows
 
 
 def main() -> None:

@@ -44,20 +44,14 @@ def file_mb(store, db: Path) -> float:
 
 
 def tables_mb(store) -> str:
-    """Where the file's bytes are: each table with its indexes, and the free pages (SQLite
-    reuses them before it grows the file)."""
-    import sqlite3
-    conn = sqlite3.connect(f"file:{store.path}?mode=ro", uri=True)
-    try:
-        sizes = dict(conn.execute(
-            "SELECT coalesce(t.tbl_name, s.name), sum(s.pgsize) / 1e6 FROM dbstat s "
-            "LEFT JOIN sqlite_master t ON t.name = s.name GROUP BY 1"))
-        page = conn.execute("PRAGMA page_size").fetchone()[0]
-        free = conn.execute("PRAGMA freelist_count").fetchone()[0] * page / 1e6
-    except sqlite3.OperationalError:  # an SQLite built without the dbstat table
+    """Where the file's bytes are: the tables of 0.05 MB or more, largest first, and the free
+    pages."""
+    from nico_life.store import file_breakdown
+
+    sizes = file_breakdown(store.path)
+    if sizes is None:  # an SQLite built without the dbstat table
         return ""
-    finally:
-        conn.close()
+    free = sizes.pop("free")
     big = sorted(((v, k) for k, v in sizes.items() if v >= 0.05), reverse=True)
     return " ".join(f"{k} {v:.2f}" for v, k in big) + f" free {free:.2f}"
 

@@ -264,6 +264,23 @@ def test_old_metrics_are_thinned_so_the_file_stays_bounded(tmp_path, monkeypatch
     assert len(steps) <= 50 + (OLD_FACTOR - 1) * 50 // 10 + 1200 // 100 + 2 * 10, len(steps)
 
 
+def test_the_file_breakdown_accounts_for_every_page(tmp_path):
+    from nico_life.store import file_breakdown
+
+    with MemoryStore.create(tmp_path / "m.db", scenario="x", seed=0) as st:
+        for step in range(1, 2001):
+            st.record_metric(step, "reach_error_cm", float(step))
+        st.checkpoint(2000, state={})
+        st.compact_wal()
+        sizes = file_breakdown(tmp_path / "m.db")
+    if sizes is None:
+        pytest.skip("this SQLite has no dbstat table")
+    assert {"metrics", "links", "neurons", "experience", "free"} <= set(sizes)
+    assert sizes["metrics"] == max(v for k, v in sizes.items() if k != "free"), "the biggest"
+    # every page is in a table (with its indexes) or free: together they are the file
+    assert sum(sizes.values()) == pytest.approx((tmp_path / "m.db").stat().st_size / 1e6)
+
+
 def test_probes_are_never_thinned(tmp_path, monkeypatch):
     monkeypatch.setattr("nico_life.store.history.KEEP_STEPS", 50)
     with MemoryStore.create(tmp_path / "m.db", scenario="x", seed=0) as st:

@@ -14,7 +14,27 @@ from nico_life.store.map_rows import MapRows
 from nico_life.store.schema import check_memory
 from nico_life.store.snapshots import SnapshotFolder, damaged
 
-__all__ = ["peek_step", "stats"]
+__all__ = ["file_breakdown", "peek_step", "stats"]
+
+
+def file_breakdown(path) -> dict[str, float] | None:
+    """Where the memory file's bytes are, MB: each table with its indexes, and ``free`` (pages
+    SQLite reuses before it grows the file). Reads the file as written back (run after
+    :meth:`MemoryStore.compact_wal` to count what the WAL holds). None where this SQLite was
+    built without its ``dbstat`` table.
+    """
+    conn = sqlite3.connect(f"file:{Path(path)}?mode=ro", uri=True)
+    try:
+        sizes = dict(conn.execute(
+            "SELECT coalesce(t.tbl_name, s.name), sum(s.pgsize) / 1e6 FROM dbstat s "
+            "LEFT JOIN sqlite_master t ON t.name = s.name GROUP BY 1"))
+        page = conn.execute("PRAGMA page_size").fetchone()[0]
+        sizes["free"] = conn.execute("PRAGMA freelist_count").fetchone()[0] * page / 1e6
+    except sqlite3.OperationalError:
+        return None
+    finally:
+        conn.close()
+    return sizes
 
 
 def stats(path) -> dict:
