@@ -131,8 +131,9 @@ FIELDS: tuple[Field, ...] = (
     Field("schedule.replay_epochs", "integer", 1, minimum=0,
           doc="passes over replayed experience per step (0: none)"),
     Field("schedule.reach_attempts", "integer", 5, minimum=1, doc="reach attempts per step"),
-    Field("experience_capacity", "integer", 20000, minimum=1,
-          doc="samples each skill remembers (reservoir sampling)"),
+    Field("experience_capacity", "integer", 20000, minimum=0,
+          doc="samples each skill remembers (reservoir sampling; 0: none, replay is skipped and "
+              "the readout answers from the maps: method maps or maps-stereo)"),
     Field("learning", "boolean", True,
           doc="false: after its bootstrap the agent reaches and probes but learns nothing (the "
               "paper's original model, a frozen baseline)"),

@@ -128,7 +128,7 @@ class Agent:
 
     def digest(self) -> str:
         """The digest of what the agent has learnt (equals ``stats``' after a checkpoint)."""
-        return digest_of(self.skills.maps(), self.skills.associations())
+        return digest_of(self.skills.maps(), self.skills.associations(), self.skills.models())
 
     def _track(self) -> None:
         for name, gwr in self.skills.maps().items():
@@ -138,6 +138,8 @@ class Agent:
                                          motor=link.motor)
         for skill in self.skills:
             self.store.track_experience(skill.name, skill.memory)
+        for name, models in self.skills.models().items():
+            self.store.track_models(name, models)
 
     def _restore(self, state: AgentState) -> None:
         st = self.store
@@ -146,6 +148,8 @@ class Agent:
             st.load_map(name, into=gwr)
         for link in self.skills.links():
             st.load_association(link.name, into=link.assoc)
+        for name, models in self.skills.models().items():
+            st.load_models(name, into=models)
         for skill in self.skills:
             st.load_experience(skill.name, into=skill.memory)
             skill.set_state(state.skills.get(skill.name, {}))
@@ -275,14 +279,17 @@ class Agent:
 
     def _notice(self, skill: Skill, new: np.ndarray) -> None:
         """Test the skill's predictions on the new rows; after a surprise its memory turns over
-        (the rows from before now stale), its links from before weaken (new co-activations
-        outweigh them) and ``turnover:<skill>`` records how many rows went stale."""
+        (the rows from before now stale), its links and neuron models from before weaken (new
+        co-activations and samples outweigh them) and ``turnover:<skill>`` records how many rows
+        went stale."""
         surprise = self.surprises[skill.name]
         surprise.observe(skill.prediction_errors(new))
         if surprise.surprised():
             skill.memory.turn_over(self.step)
             for link in skill.links():
                 link.assoc.weaken(STALE_LINKS)
+            for models in skill.models().values():
+                models.weaken(STALE_LINKS)
             self.store.record_metric(self.step, f"turnover:{skill.name}", skill.memory.stale)
             log.info("step %d: %s's predictions failed; its memory turns over (%d rows stale)",
                      self.step, skill.name, skill.memory.stale)

@@ -56,6 +56,7 @@ class ArmSkill(MapPairSkill):
     layout = ExperienceLayout(hand_cm=3, arm_deg=4)
     sensory_field, motor_field = "hand_cm", "arm_deg"
     sensory_params, motor_params = SENSORY_PARAMS, MOTOR_PARAMS
+    modelled = "motor"  # each motor neuron: where the hand is for joints near it
     surprise_floor = 0.5  # cm: the remembered rows predict a new hand within ~0.1 cm
 
     def __init__(self, **kwargs):
@@ -66,7 +67,7 @@ class ArmSkill(MapPairSkill):
     def _bind(self, readout: Readout) -> None:
         # a local readout corrects from the remembered samples nearest the plan
         self._inverse = readout.inverse(self.assoc, *joint_bounds(RIGHT_ARM), neighbours=12,
-                                        iterations=5,
+                                        iterations=5, models=self.model,
                                         samples=lambda: self.remembered("hand_cm", "arm_deg"))
 
     def get_state(self) -> dict:
@@ -104,15 +105,20 @@ class ArmSkill(MapPairSkill):
 
     def prediction_errors(self, rows: np.ndarray) -> np.ndarray:
         """How far from each new row's hand the remembered rows put it (a local linear fit over
-        the 12 nearest in joint space), cm, for up to :data:`PREDICTED_ROWS` rows spread over
+        the 12 nearest in joint space; with the ``maps`` readouts, the motor neurons' forward
+        models), cm, for up to :data:`PREDICTED_ROWS` rows spread over
         the new ones: a changed body puts the hand elsewhere for the same joints."""
         hands, joints = self.remembered("hand_cm", "arm_deg")
         out = np.full(len(rows), np.nan)
-        if len(hands) < 64 or not len(rows):
+        by_models = self.readout.uses_models and self.model.n_models >= 64
+        if (len(hands) < 64 and not by_models) or not len(rows):
             return out
         pick = np.unique(np.linspace(0, len(rows) - 1, min(PREDICTED_ROWS, len(rows))).astype(int))
         f = self.fields(rows[pick])
-        out[pick] = np.linalg.norm(blend(joints, hands, f["arm_deg"], 12) - f["hand_cm"], axis=1)
+        # the maps' forward models when the readout reads them, else the remembered rows
+        predicted = self.model.predict(f["arm_deg"]) if by_models else \
+            blend(joints, hands, f["arm_deg"], 12)
+        out[pick] = np.linalg.norm(predicted - f["hand_cm"], axis=1)
         return out
 
     # -------------------------------------------------------------------------------- control

@@ -20,6 +20,7 @@ import numpy as np
 
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
+from nico_life.neuron_models import NeuronModels
 from nico_life.skills.tools.readouts import PaperReadout, Readout
 from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
 from nico_life.streams import Streams, as_streams
@@ -101,6 +102,16 @@ class Skill(ABC):
     def links(self) -> tuple[Link, ...]:
         """The associations this skill owns (their maps may belong to another skill)."""
 
+    def models(self) -> dict[str, NeuronModels]:
+        """The neuron models this skill's maps carry, by their map's name (taught only when the
+        readout :attr:`~nico_life.skills.tools.readouts.Readout.uses_models`)."""
+        return {}
+
+    def teach_models(self, models: NeuronModels, X: np.ndarray, Y: np.ndarray) -> None:
+        """Fold samples into ``models`` when the readout reads them."""
+        if self.readout.uses_models and len(X):
+            models.learn(X, Y)
+
     @abstractmethod
     def collect(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
         """Babble ``iterations`` times in ``world``; zero iterations collect nothing."""
@@ -158,7 +169,9 @@ class MapPairSkill(Skill):
     arm skills): maps ``<name>_sensory`` and ``<name>_motor``, association ``<name>``.
 
     Subclasses set ``sensory_field`` and ``motor_field`` (the layout's fields each map learns)
-    and ``sensory_params`` and ``motor_params`` (their GWR parameters).
+    and ``sensory_params`` and ``motor_params`` (their GWR parameters), and ``modelled``: which
+    map's neurons model the other side (``sensory``: sensory -> motor, a one-to-one mapping;
+    ``motor``: motor -> sensory, a forward model of a redundant skill).
 
     Args:
         rng: the random streams (:class:`~nico_life.streams.Streams`; each map and the memory
@@ -172,6 +185,7 @@ class MapPairSkill(Skill):
     motor_field: ClassVar[str]
     sensory_params: ClassVar[GWRParams]
     motor_params: ClassVar[GWRParams]
+    modelled: ClassVar[str] = "sensory"
 
     def __init__(self, *, rng: "Streams | np.random.Generator", epochs: int = 40,
                  readout: Readout = PaperReadout(), experience_capacity: int | None = 50_000):
@@ -182,6 +196,9 @@ class MapPairSkill(Skill):
         self.motor = GWR(width[self.motor_field], replace(self.motor_params, epochs=epochs),
                          rng=streams(f"map:{self.name}_motor"))
         self.assoc = Association(self.sensory, self.motor)
+        modelled, other = (self.sensory, self.motor_field) if self.modelled == "sensory" else \
+            (self.motor, self.sensory_field)
+        self.model = NeuronModels(modelled, width[other])
         self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity,
                                        rng=streams(f"experience:{self.name}"))
         self.readout = readout
@@ -192,6 +209,9 @@ class MapPairSkill(Skill):
     def links(self) -> tuple[Link, ...]:
         return (Link(self.name, self.assoc, f"{self.name}_sensory", f"{self.name}_motor"),)
 
+    def models(self) -> dict[str, NeuronModels]:
+        return {f"{self.name}_{self.modelled}": self.model}
+
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
         """Train both maps on the rows (continuing them), link the pairs, remember the rows."""
         if len(rows):
@@ -199,6 +219,7 @@ class MapPairSkill(Skill):
             self.sensory.fit(S, epochs)
             self.motor.fit(M, epochs)
             self.assoc.learn(S, M)
+            self.teach_models(self.model, *((S, M) if self.modelled == "sensory" else (M, S)))
             self.memory.add(rows)
 
     def replay(self, rows: np.ndarray, *, epochs: int) -> None:

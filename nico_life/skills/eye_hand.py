@@ -45,6 +45,7 @@ import numpy as np
 from nico_life.body import HEAD
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
+from nico_life.neuron_models import NeuronModels
 from nico_life.skills.arm import ArmSkill, arm_angles
 from nico_life.skills.base import Collected, Link, Skill, Tick, World
 from nico_life.skills.catalog import EYE_HAND
@@ -138,6 +139,7 @@ class EyeHandSkill(Skill):
         self.arm, self.gaze = arm, gaze
         self.head = GWR(2, replace(HEAD_PARAMS, epochs=epochs), rng=streams("map:eye_hand_head"))
         self.assoc = Association(self.head, arm.sensory)
+        self.head_model = NeuronModels(self.head, 3)  # each head neuron: the hand it looks at
         self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity,
                                        rng=streams(f"experience:{self.name}"),
                                        supersede=self.supersede)
@@ -145,11 +147,14 @@ class EyeHandSkill(Skill):
 
     def _bind(self, readout: Readout) -> None:
         # a local readout regresses on the remembered samples
-        self._estimate = readout.mapping(self.assoc, k=12,
+        self._estimate = readout.mapping(self.assoc, k=12, models=self.head_model,
                                          samples=lambda: self.remembered("head_deg", "hand_cm"))
 
     def maps(self) -> dict[str, GWR]:
         return {"eye_hand_head": self.head}
+
+    def models(self) -> dict[str, NeuronModels]:
+        return {"eye_hand_head": self.head_model}
 
     def links(self) -> tuple[Link, ...]:
         return (Link(self.name, self.assoc, "eye_hand_head", "arm_sensory"),)
@@ -201,6 +206,7 @@ class EyeHandSkill(Skill):
                            epochs=epochs)
             self.head.fit(f["head_deg"], epochs)
             self.assoc.learn(f["head_deg"], f["hand_cm"])
+            self.teach_models(self.head_model, f["head_deg"], f["hand_cm"])
             self.memory.add(rows)
 
     def replay(self, rows: np.ndarray, *, epochs: int) -> None:

@@ -62,7 +62,7 @@ class GazeSkill(MapPairSkill):
     # change only what it replays), and its errors vary with the ball's offset by tens of times
 
     def _bind(self, readout: Readout) -> None:
-        self._command = readout.mapping(self.assoc)
+        self._command = readout.mapping(self.assoc, models=self.model)
 
     # ------------------------------------------------------------------------------- babbling
     def collect(self, world: World, iterations: int, *, samples: int | None = None,

@@ -8,6 +8,7 @@ import numpy as np
 
 from nico_life.gwr import GWR
 from nico_life.hebbian import Association
+from nico_life.neuron_models import NeuronModels
 from nico_life.skills.arm import ArmSkill
 from nico_life.skills.base import Collected, Link, Skill
 from nico_life.skills.eye_hand import EyeHandSkill
@@ -73,6 +74,10 @@ class Repertoire:
 
     def associations(self) -> dict[str, Association]:
         return {link.name: link.assoc for link in self.links()}
+
+    def models(self) -> dict[str, NeuronModels]:
+        """Every map's neuron models, by the map's name."""
+        return {name: m for s in self._skills for name, m in s.models().items()}
 
     def describe(self) -> str:
         """``gaze_sensory 812, gaze_motor 640, ...``: neurons per map."""

@@ -32,6 +32,7 @@ import numpy as np
 
 from nico_life.gwr import GWR
 from nico_life.hebbian import Association
+from nico_life.neuron_models import NeuronModels
 from nico_life.skills.base import Link, World
 from nico_life.skills.eye_hand import EyeHandSkill, View
 from nico_life.skills.tools import perception
@@ -63,16 +64,21 @@ class StereoEyeHandSkill(EyeHandSkill):
                          experience_capacity=experience_capacity)
         self.stereo = GWR(3, self.head.params, rng=as_streams(rng)("map:eye_hand_stereo"))
         self.stereo_assoc = Association(self.stereo, arm.sensory)
+        self.stereo_model = NeuronModels(self.stereo, 3)
         self._bind(readout)
 
     def _bind(self, readout: Readout) -> None:
         super()._bind(readout)
         if "stereo_assoc" in vars(self):  # the monocular skill binds before the stereo map exists
             self._stereo_estimate = readout.mapping(self.stereo_assoc, k=12,
+                                                    models=self.stereo_model,
                                                     samples=self._stereo_samples)
 
     def maps(self) -> dict[str, GWR]:
         return {**super().maps(), "eye_hand_stereo": self.stereo}
+
+    def models(self) -> dict[str, NeuronModels]:
+        return {**super().models(), "eye_hand_stereo": self.stereo_model}
 
     def links(self) -> tuple[Link, ...]:
         return (*super().links(),
@@ -117,6 +123,7 @@ class StereoEyeHandSkill(EyeHandSkill):
             x = self.stereo_input(f["head_deg"], f["disparity_px"])
             self.stereo.fit(x, epochs)
             self.stereo_assoc.learn(x, f["hand_cm"])
+            self.teach_models(self.stereo_model, x, f["hand_cm"])
 
     def replay(self, rows: np.ndarray, *, epochs: int) -> None:
         super().replay(rows, epochs=epochs)

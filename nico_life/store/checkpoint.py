@@ -17,6 +17,7 @@ from typing import Any, NamedTuple
 
 from nico_life.gwr import GWR
 from nico_life.hebbian import Association
+from nico_life.neuron_models import NeuronModels
 from nico_life.store.digest import digest_of
 from nico_life.store.experience import ExperienceBuffer
 from nico_life.store.experience_rows import ExperienceRows
@@ -25,6 +26,7 @@ from nico_life.store.faults import diagnose, read_only
 from nico_life.store.history import History
 from nico_life.store.link_rows import LinkRows
 from nico_life.store.map_rows import MapRows
+from nico_life.store.model_rows import ModelRows
 
 __all__ = ["CheckpointInfo", "Checkpointer"]
 
@@ -47,6 +49,7 @@ class Checkpointer:
         self.maps: dict[str, GWR] = {}
         self.links: dict[str, tuple[Association, str, str]] = {}  # name -> (it, sensory, motor)
         self.experience: dict[str, ExperienceBuffer] = {}
+        self.models: dict[str, NeuronModels] = {}  # by the name of the map that carries them
         self._metrics: list[tuple[int, str, float]] = []
         self._events: list[tuple[int, str, str]] = []
         self._whole: set[str] = set()  # maps / associations whose journal was lost
@@ -75,12 +78,15 @@ class Checkpointer:
                 for n, g in self.maps.items()}
         links = {n: (a.snapshot() if n in self._whole else a.drain_changes(), n in self._whole)
                  for n, (a, _, _) in self.links.items()}
+        models = {n: (m.snapshot() if ("models", n) in self._whole else m.drain_changes(),
+                      ("models", n) in self._whole) for n, m in self.models.items()}
         exp = {n: b.drain_changes() for n, b in self.experience.items()}
         try:
-            rows = self._transaction(step, state, maps, links, exp, t0)
+            rows = self._transaction(step, state, maps, links, exp, t0, models)
         except BaseException as exc:  # also e.g. KeyboardInterrupt mid-write: recover, re-raise
             self._rollback()
             self._whole.update(self.maps, self.links)
+            self._whole.update(("models", n) for n in self.models)
             for name, ch in exp.items():
                 self.experience[name].requeue(ch)
             if isinstance(exc, (sqlite3.Error, OSError)):
@@ -92,9 +98,10 @@ class Checkpointer:
         self._events.clear()
         return CheckpointInfo(int(step), rows, time.perf_counter() - t0)
 
-    def _transaction(self, step, state, maps, links, exp, t0) -> int:
+    def _transaction(self, step, state, maps, links, exp, t0, models) -> int:
         c = self.conn
         map_rows, link_rows, exp_rows, history = MapRows(c), LinkRows(c), ExperienceRows(c), History(c)
+        model_rows = ModelRows(c)
         c.execute("BEGIN IMMEDIATE")
         for name, gwr in self.maps.items():  # registration is part of the first checkpoint
             map_rows.register(name, gwr)
@@ -107,13 +114,18 @@ class Checkpointer:
             rows += map_rows.write(name, ch, whole=whole, next_id_written=self._next_ids.get(name))
         for name, (ch, whole) in links.items():
             rows += link_rows.write(name, ch, whole=whole)
+        for name, (ch, whole) in models.items():
+            if ch.is_empty and not whole:
+                continue
+            model_rows.register(name, self.models[name])  # a map's models, once they exist
+            rows += model_rows.write(name, ch, whole=whole, width=self.models[name].row_width)
         for name, ch in exp.items():
             rows += exp_rows.write(name, ch, seen=self.experience[name].seen)
         rows += history.thin(int(step))
         rows += history.write(self._metrics, self._events, state, step) + 1
         # what the rows must give when recomputed (`nico-life verify`): written with them
         c.execute("INSERT OR REPLACE INTO meta VALUES ('digest', ?)", (digest_of(
-            self.maps, {n: a for n, (a, _, _) in self.links.items()}),))
+            self.maps, {n: a for n, (a, _, _) in self.links.items()}, self.models),))
         history.log_checkpoint(step, rows, time.perf_counter() - t0)
         c.execute("COMMIT")
         return rows

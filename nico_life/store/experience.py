@@ -111,7 +111,8 @@ class ExperienceBuffer:
 
     Args:
         layout: the row's named fields.
-        capacity: the most rows kept (None: unbounded).
+        capacity: the most rows kept (None: unbounded; 0: none, for a readout that answers from
+            its maps alone).
         rng: decides which old row a new one replaces once full, and what :meth:`sample` draws.
         supersede: (field name, radius in that field's units): a new row replaces the nearest
             remembered row within the radius, if any (None: never).
@@ -122,8 +123,8 @@ class ExperienceBuffer:
         if not isinstance(layout, ExperienceLayout):
             raise ValueError("ExperienceBuffer.layout must be an ExperienceLayout, e.g. "
                              "ExperienceLayout(hand_cm=3, arm_deg=4)")
-        if capacity is not None and capacity < 1:
-            raise ValueError(f"ExperienceBuffer.capacity must be positive or None, got {capacity}")
+        if capacity is not None and capacity < 0:
+            raise ValueError(f"ExperienceBuffer.capacity must be >= 0 or None, got {capacity}")
         if supersede is not None and (supersede[0] not in layout.names or not supersede[1] > 0):
             raise ValueError(f"ExperienceBuffer.supersede must be (a field of {layout}, a positive "
                              f"radius), got {supersede!r}")
@@ -232,6 +233,8 @@ class ExperienceBuffer:
             self._grow(self._n + 1)
             self._n += 1
             return self._n - 1
+        if self.capacity == 0:  # nothing is kept (and nothing drawn)
+            return None
         slot = int(self.rng.integers(0, self.seen + 1))
         return slot if slot < self.capacity else None
 

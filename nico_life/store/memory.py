@@ -23,6 +23,7 @@ import numpy as np
 from nico_life import __version__
 from nico_life.gwr import GWR
 from nico_life.hebbian import Association
+from nico_life.neuron_models import NeuronModels
 from nico_life.store.checkpoint import CheckpointInfo, Checkpointer
 from nico_life.store.connection import (WalFolder, WriterLock, check_file, check_writable,
                                         connect_reader, connect_writer)
@@ -32,6 +33,7 @@ from nico_life.store.experience_rows import ExperienceRows
 from nico_life.store.history import History
 from nico_life.store.link_rows import LinkRows
 from nico_life.store.map_rows import MapRows
+from nico_life.store.model_rows import ModelRows
 from nico_life.store.migrations import upgrade, upgraded_copy
 from nico_life.store.schema import DDL, SCHEMA_VERSION, check_memory
 from nico_life.store.snapshots import Snapshot, SnapshotFolder
@@ -172,6 +174,11 @@ class MemoryStore:
     def track_experience(self, skill: str, buffer: ExperienceBuffer) -> None:
         self._cp.experience[skill] = buffer
 
+    def track_models(self, map_name: str, models: NeuronModels) -> None:
+        if self._cp.maps.get(map_name) is not models.gwr:
+            raise ValueError(f"track_models({map_name!r}): track the map {map_name!r} first")
+        self._cp.models[map_name] = models
+
     def record_metric(self, step: int, name: str, value: float) -> None:
         self._cp.record_metric(step, name, value)
 
@@ -240,6 +247,20 @@ class MemoryStore:
     def load_association(self, name: str, into: Association) -> Association:
         """Fill the empty association ``into`` with the stored links ``name`` and track it."""
         return self._fill_links(name, self._read(LinkRows, name, "association"), into)
+
+    def load_models(self, map_name: str, into: NeuronModels) -> NeuronModels:
+        """Fill the empty models ``into`` with those stored for ``map_name`` (none stored: they
+        stay empty) and track them; load the map first."""
+        stored = ModelRows(self._conn).read(map_name, width=into.row_width)
+        if stored is not None:
+            if stored.outputs != into.outputs or stored.params != into.params:
+                raise StoreError(f"{self.path}: the models of {map_name!r} were stored with "
+                                 f"{stored.outputs} outputs and {stored.params}, not "
+                                 f"{into.outputs} and {into.params}")
+            into.apply_changes(stored.changes)
+            into.drain_changes()
+        self.track_models(map_name, into)
+        return into
 
     def load_experience(self, skill: str, into: ExperienceBuffer) -> ExperienceBuffer:
         """Fill the empty buffer ``into`` with the stored experience of ``skill`` and track it."""

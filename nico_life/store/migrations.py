@@ -75,6 +75,16 @@ def _typed_agent_state(conn: sqlite3.Connection) -> None:
                      [(k, encode(v)) for k, v in {**rows, **new}.items()])
 
 
+@migration(3)
+def _neuron_models(conn: sqlite3.Connection) -> None:
+    """Schema 4 keeps the maps' neuron models; a memory from before has none (its readout did
+    not read them), so the tables start empty."""
+    conn.execute("CREATE TABLE model_sets (map TEXT PRIMARY KEY, outputs INTEGER NOT NULL, "
+                 "params TEXT NOT NULL)")
+    conn.execute("CREATE TABLE neuron_models (map TEXT NOT NULL, id INTEGER NOT NULL, "
+                 "stats BLOB NOT NULL, PRIMARY KEY (map, id)) WITHOUT ROWID")
+
+
 def upgrade(conn: sqlite3.Connection, path: Path, version: int) -> int:
     """Bring ``conn`` from schema ``version`` to :data:`SCHEMA_VERSION` in one transaction.
 

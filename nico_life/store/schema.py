@@ -2,9 +2,11 @@
 
 Older files are brought up to :data:`SCHEMA_VERSION` by :mod:`nico_life.store.migrations`.
 
-Version 2 (this one): ``experience_sets.layout`` names the fields of each skill's experience
-rows (JSON ``[[name, width], ...]``); the agent state keeps each skill's own state under
-``skills`` (schema 1 had the arm's joint health under ``health``).
+Version 2: ``experience_sets.layout`` names the fields of each skill's experience rows (JSON
+``[[name, width], ...]``); the agent state keeps each skill's own state under ``skills`` (schema
+1 had the arm's joint health under ``health``). Version 3: the agent state is a typed record.
+Version 4 (this one): ``model_sets`` and ``neuron_models`` hold the maps' neuron models
+(:mod:`nico_life.neuron_models`; empty unless the readout reads them).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from nico_life.store.snapshots import damaged
 
 __all__ = ["SCHEMA_VERSION", "DDL", "check_memory"]
 
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 
 DDL = """
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -38,6 +40,11 @@ CREATE TABLE associations (
 CREATE TABLE links (
     association TEXT NOT NULL, s INTEGER NOT NULL, m INTEGER NOT NULL, weight REAL NOT NULL,
     PRIMARY KEY (association, s, m)) WITHOUT ROWID;
+CREATE TABLE model_sets (
+    map TEXT PRIMARY KEY, outputs INTEGER NOT NULL, params TEXT NOT NULL);
+CREATE TABLE neuron_models (
+    map TEXT NOT NULL, id INTEGER NOT NULL, stats BLOB NOT NULL,
+    PRIMARY KEY (map, id)) WITHOUT ROWID;
 CREATE TABLE experience_sets (
     skill TEXT PRIMARY KEY, width INTEGER NOT NULL, capacity INTEGER, seen INTEGER NOT NULL,
     layout TEXT NOT NULL);

@@ -11,6 +11,7 @@ from nico_life.store.experience_rows import ExperienceRows
 from nico_life.store.history import History
 from nico_life.store.link_rows import LinkRows
 from nico_life.store.map_rows import MapRows
+from nico_life.store.model_rows import ModelRows
 from nico_life.store.schema import check_memory
 from nico_life.store.snapshots import SnapshotFolder, damaged
 
@@ -70,6 +71,9 @@ def _read(conn: sqlite3.Connection) -> dict:
         out_maps[name] = {"neurons": len(ids), "edges": len(edges),
                           "connected": link_rows.connected(name)}
     links_raw = {name: link_rows.links(name) for name in link_rows.names()}
+    models_raw = _models(conn, {n: m[1].shape[1] for n, m in maps_raw.items()})
+    for name, (ids, _) in models_raw.items():
+        out_maps[name]["models"] = len(ids)
     count, last = History(conn).checkpoints()
     meta = dict(conn.execute("SELECT key, value FROM meta WHERE key IN "
                              "('digest', 'fork_parent', 'fork_step')").fetchall())
@@ -79,8 +83,24 @@ def _read(conn: sqlite3.Connection) -> dict:
             "associations": {n: {"links": len(w)} for n, (_, w) in links_raw.items()},
             "experience": ExperienceRows(conn).counts(),
             "checkpoints": {"count": count, "last": last},
-            "digest": digest(maps_raw, links_raw), "stored_digest": meta.get("digest"),
+            "digest": digest(maps_raw, links_raw, models_raw), "stored_digest": meta.get("digest"),
             "fork": fork}
+
+
+def _models(conn: sqlite3.Connection, dims: dict[str, int]) -> dict[str, tuple]:
+    """Each modelled map's (ids, statistics rows); none in a file from before schema 4 (a reader
+    does not upgrade it)."""
+    if conn.execute("SELECT 1 FROM sqlite_master WHERE name = 'model_sets'").fetchone() is None:
+        return {}
+    rows = ModelRows(conn)
+    out = {}
+    for name, outputs in conn.execute("SELECT map, outputs FROM model_sets ORDER BY map"):
+        d = dims.get(name)
+        if d is None:
+            continue
+        stored = rows.read(name, width=d + 1 + (d + 1) * (d + 2) // 2 + outputs * (d + 1))
+        out[name] = (stored.changes.ids, stored.changes.rows)
+    return out
 
 
 def peek_step(path) -> int | None:

@@ -14,6 +14,11 @@ answer the skills need:
 | ``paper`` | the paper's: the sensory BMU's most strongly linked motor neuron | one |
 | ``local`` | interpolated: a blend of the nearest samples; the arm's, a local forward model around the paper's answer (:mod:`~nico_life.skills.tools.local_fits`) | one |
 | ``stereo`` | ``local``, and the eye-hand skill adds the disparity between the two eyes (:mod:`~nico_life.skills.stereo`) | two |
+| ``maps`` | from the maps alone: the blended affine models of the neurons nearest the query (:mod:`~nico_life.neuron_models`); the arm's, Gauss-Newton on its motor neurons' forward models | one |
+| ``maps-stereo`` | ``maps``, with the two eyes of ``stereo`` | two |
+
+A readout that ``uses_models`` has every skill teach its maps' neuron models from each sample
+(the others leave them empty, so their memories and figures are what they were).
 
 Adding a readout is one class here and one line in :data:`READOUTS`. This module is cheap to
 import (no compiler): the fits are imported when a skill first asks for one.
@@ -25,7 +30,8 @@ from typing import Callable, ClassVar
 
 import numpy as np
 
-__all__ = ["LocalReadout", "PaperReadout", "READOUTS", "Readout", "StereoReadout", "readout_named"]
+__all__ = ["LocalReadout", "MapsReadout", "MapsStereoReadout", "PaperReadout", "READOUTS", "Readout",
+           "StereoReadout", "readout_named"]
 
 Mapping = Callable[[np.ndarray], np.ndarray]
 Samples = Callable[[], tuple[np.ndarray, np.ndarray]] | None
@@ -40,30 +46,35 @@ class Readout:
             for what is left of the ball's offset from the image centre (an interpolating gaze
             can say it; the paper's snaps to a neuron).
         eyes: how many eyes the eye-hand skill looks with.
+        uses_models: the skills teach their maps' neuron models (:mod:`nico_life.neuron_models`).
     """
 
     name: ClassVar[str] = "paper"
     refines_look: ClassVar[bool] = False
     eyes: ClassVar[int] = 1
+    uses_models: ClassVar[bool] = False
 
-    def mapping(self, assoc, *, samples: Samples = None, k: int | None = None) -> Mapping:
+    def mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
+                models=None) -> Mapping:
         """A one-to-one mapping read from ``assoc`` (sensory -> motor).
 
         Args:
             assoc: the association (its sensory map takes the input).
             samples: the remembered (input, output) rows an interpolating readout may fit.
             k: how many neighbours an interpolating readout blends.
+            models: the sensory map's neuron models (input -> output), for a readout that uses them.
         """
         return lambda X: assoc.predict(np.atleast_2d(np.asarray(X, np.float64)))
 
     def inverse(self, assoc, lower, upper, *, samples: Samples = None, neighbours: int = 16,
-                iterations: int = 3) -> Callable[..., np.ndarray]:
+                iterations: int = 3, models=None) -> Callable[..., np.ndarray]:
         """The arm's inverse read from ``assoc`` (hand -> joints).
 
         Args:
             lower, upper: joint limits, degrees.
             samples: remembered (hand, joints) rows a local fit may use.
             neighbours, iterations: the local fit's size and Gauss-Newton steps.
+            models: the motor map's neuron models (joints -> hand), for a readout that uses them.
         """
         return lambda targets, *, fixed=None: assoc.predict(np.atleast_2d(targets))
 
@@ -80,13 +91,14 @@ class LocalReadout(Readout):
     name = "local"
     refines_look = True
 
-    def mapping(self, assoc, *, samples: Samples = None, k: int | None = None) -> Mapping:
+    def mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
+                models=None) -> Mapping:
         from nico_life.skills.tools.local_fits import Blend
 
         return Blend(assoc, k=k, samples=samples)
 
     def inverse(self, assoc, lower, upper, *, samples: Samples = None, neighbours: int = 16,
-                iterations: int = 3) -> Callable[..., np.ndarray]:
+                iterations: int = 3, models=None) -> Callable[..., np.ndarray]:
         from nico_life.skills.tools.local_fits import LocalInverse
 
         return LocalInverse(assoc, lower, upper, neighbours=neighbours, iterations=iterations,
@@ -100,7 +112,35 @@ class StereoReadout(LocalReadout):
     eyes = 2
 
 
-READOUTS: dict[str, type[Readout]] = {r.name: r for r in (PaperReadout, LocalReadout, StereoReadout)}
+class MapsReadout(Readout):
+    """From the maps alone (see :mod:`nico_life.skills.tools.model_fits`): no remembered rows."""
+
+    name = "maps"
+    refines_look = True
+    uses_models = True
+
+    def mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
+                models=None) -> Mapping:
+        from nico_life.skills.tools.model_fits import ModelMapping
+
+        return ModelMapping(assoc, models)
+
+    def inverse(self, assoc, lower, upper, *, samples: Samples = None, neighbours: int = 16,
+                iterations: int = 3, models=None) -> Callable[..., np.ndarray]:
+        from nico_life.skills.tools.model_fits import ModelInverse
+
+        return ModelInverse(assoc, models, lower, upper)
+
+
+class MapsStereoReadout(MapsReadout):
+    """``maps``, with two eyes."""
+
+    name = "maps-stereo"
+    eyes = 2
+
+
+READOUTS: dict[str, type[Readout]] = {r.name: r for r in (PaperReadout, LocalReadout, StereoReadout,
+                                                          MapsReadout, MapsStereoReadout)}
 
 
 def readout_named(name: str) -> Readout:

@@ -1,0 +1,286 @@
+"""Compiled per-neuron local models (numba) for :mod:`nico_life.neuron_models`.
+
+Each neuron of a map holds the sufficient statistics of a weighted affine least-squares fit
+``y ~ a + B (x - c)`` around its anchor ``c`` (where the neuron was when it first learnt), with
+exponential forgetting: ``zz`` = sum of g z z^T and ``yz`` = sum of g y z^T over the samples it
+learnt from, ``z = [1, x - c]``, each sample weighted by ``g`` (its Gaussian nearness among the
+sample's nearest neurons) and every earlier one by ``forgetting`` once more. The readout blends
+the affine predictions of the few neurons nearest a query. The ``*_reference`` functions are the
+numpy versions the tests check these against.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from nico_life.kernels.nearest import _k_nearest
+
+DAMPING = 1e-3  # Levenberg-Marquardt damping, relative to the mean squared singular value
+MAX_STEP = 10.0  # the longest step a descent takes, input units (degrees for the arm)
+
+__all__ = ["learn", "learn_reference", "solve", "solve_reference", "predict", "predict_reference",
+           "inverse", "inverse_reference"]
+
+
+@nb.njit(cache=True, nogil=True)
+def _weights(d2):
+    """Gaussian nearness, the width set by the median squared distance (all 1 for one)."""
+    med = np.median(d2)
+    return np.exp(-d2 / (2.0 * max(med, 1e-9)))
+
+
+@nb.njit(cache=True, nogil=True)
+def _learn(points, ids, X, Y, k, forgetting, anchor, mass, zz, yz, touched):
+    dim = X.shape[1]
+    idx = np.empty((1, k), np.int64)
+    d2 = np.empty((1, k))
+    z = np.empty(dim + 1)
+    for i in range(X.shape[0]):
+        _k_nearest(points, X[i:i + 1], k, idx, d2)
+        g = _weights(d2[0])
+        for j in range(k):
+            slot = idx[0, j]
+            n = ids[slot]
+            if mass[n] == 0.0:
+                anchor[n] = points[slot]
+            z[0] = 1.0
+            z[1:] = X[i] - anchor[n]
+            zz[n] *= forgetting
+            yz[n] *= forgetting
+            mass[n] = forgetting * mass[n] + g[j]
+            for a in range(dim + 1):
+                for b in range(dim + 1):
+                    zz[n, a, b] += g[j] * z[a] * z[b]
+                for o in range(Y.shape[1]):
+                    yz[n, o, a] += g[j] * Y[i, o] * z[a]
+            touched[n] = True
+
+
+def learn(points, ids, X, Y, *, k, forgetting, anchor, mass, zz, yz, touched) -> None:
+    """Fold the samples (X, Y) into the statistics of each one's ``k`` nearest neurons.
+
+    Args:
+        points, ids: the map's live neurons (weights and ids); the statistics arrays are indexed
+            by id and updated in place, ``touched[id]`` set for every neuron that learnt.
+    """
+    _learn(np.ascontiguousarray(points, np.float64), np.asarray(ids, np.int64),
+           np.ascontiguousarray(X, np.float64), np.ascontiguousarray(Y, np.float64),
+           min(k, len(points)), float(forgetting), anchor, mass, zz, yz, touched)
+
+
+def learn_reference(points, ids, X, Y, *, k, forgetting, anchor, mass, zz, yz, touched) -> None:
+    """:func:`learn` in numpy."""
+    k = min(k, len(points))
+    for x, y in zip(np.asarray(X, np.float64), np.asarray(Y, np.float64)):
+        d2 = ((points - x) ** 2).sum(1)
+        near = np.argsort(d2, kind="stable")[:k]
+        g = np.exp(-d2[near] / (2 * max(np.median(d2[near]), 1e-9)))
+        for slot, gj in zip(near, g):
+            n = ids[slot]
+            if mass[n] == 0.0:
+                anchor[n] = points[slot]
+            z = np.concatenate([[1.0], x - anchor[n]])
+            zz[n] = forgetting * zz[n] + gj * np.outer(z, z)
+            yz[n] = forgetting * yz[n] + gj * np.outer(y, z)
+            mass[n] = forgetting * mass[n] + gj
+            touched[n] = True
+
+
+@nb.njit(cache=True, nogil=True)
+def _solve(which, ridge, mass, zz, yz, coef):
+    dim1 = zz.shape[1]
+    for n in which:
+        M = zz[n].copy()
+        for c in range(1, dim1):  # shrink the slopes towards zero, not the value
+            M[c, c] += ridge * mass[n]
+        for c in range(dim1):
+            M[c, c] += 1e-12
+        coef[n] = np.linalg.solve(M, yz[n].T.copy()).T
+
+
+def solve(which, *, ridge, mass, zz, yz, coef) -> None:
+    """Each named neuron's affine model (``coef[id]``: the value at the anchor, then the slopes)
+    from its statistics, in place."""
+    _solve(np.asarray(which, np.int64), float(ridge), mass, zz, yz, coef)
+
+
+def solve_reference(which, *, ridge, mass, zz, yz, coef) -> None:
+    """:func:`solve` in numpy."""
+    for n in which:
+        M = zz[n] + np.diag(np.r_[1e-12, np.full(zz.shape[1] - 1, ridge * mass[n] + 1e-12)])
+        coef[n] = np.linalg.solve(M, yz[n].T).T
+
+
+@nb.njit(cache=True, nogil=True)
+def _predict_one(points, coef, anchor, x, m, idx, d2, out, jac):
+    _k_nearest(points, x.reshape(1, -1), m, idx, d2)
+    g = _weights(d2[0])
+    g /= g.sum()
+    out[:] = 0.0
+    jac[:] = 0.0
+    for j in range(m):
+        s = idx[0, j]
+        for o in range(coef.shape[1]):
+            v = coef[s, o, 0]
+            for c in range(x.shape[0]):
+                v += coef[s, o, c + 1] * (x[c] - anchor[s, c])
+                jac[o, c] += g[j] * coef[s, o, c + 1]
+            out[o] += g[j] * v
+
+
+@nb.njit(cache=True, nogil=True)
+def _predict(points, coef, anchor, X, m, out):
+    idx = np.empty((1, m), np.int64)
+    d2 = np.empty((1, m))
+    jac = np.empty((coef.shape[1], X.shape[1]))
+    for i in range(X.shape[0]):
+        _predict_one(points, coef, anchor, X[i], m, idx, d2, out[i], jac)
+
+
+def predict(points, coef, anchor, X, *, m) -> np.ndarray:
+    """The blend of the affine predictions of the ``m`` modelled neurons nearest each query.
+
+    Args:
+        points, coef, anchor: the modelled neurons (weights, models, anchors), row for row.
+        X: (Q, dim) queries.
+
+    Returns:
+        (Q, out) predictions, each neuron's weighted by its Gaussian nearness.
+    """
+    X = np.ascontiguousarray(np.atleast_2d(X), np.float64)
+    out = np.empty((len(X), coef.shape[1]))
+    _predict(points, coef, anchor, X, min(m, len(points)), out)
+    return out
+
+
+def predict_reference(points, coef, anchor, X, *, m) -> np.ndarray:
+    """:func:`predict` in numpy."""
+    out = []
+    m = min(m, len(points))
+    for x in np.atleast_2d(np.asarray(X, np.float64)):
+        d2 = ((points - x) ** 2).sum(1)
+        near = np.argsort(d2, kind="stable")[:m]
+        g = np.exp(-d2[near] / (2 * max(np.median(d2[near]), 1e-9)))
+        g /= g.sum()
+        out.append(sum(gj * (coef[s, :, 0] + coef[s, :, 1:] @ (x - anchor[s]))
+                       for s, gj in zip(near, g)))
+    return np.array(out)
+
+
+@nb.njit(cache=True, nogil=True)
+def _damped_step(J, r):
+    """A Levenberg-Marquardt step J^T (J J^T + mu I)^-1 r, at most MAX_STEP long: a model read
+    far from the neurons it was learnt at extrapolates, so a descent moves by small steps."""
+    JJ = J @ J.T
+    mu = DAMPING * np.trace(JJ) / JJ.shape[0] + 1e-12
+    for c in range(JJ.shape[0]):
+        JJ[c, c] += mu
+    step = J.T @ np.linalg.solve(JJ, r)
+    norm = np.sqrt((step ** 2).sum())
+    if norm > MAX_STEP:
+        step *= MAX_STEP / norm
+    return step
+
+
+@nb.njit(cache=True, nogil=True)
+def _descend(points, coef, anchor, p, q, free, m, iterations, lower, upper):
+    """Gauss-Newton on the blended forward model from ``q`` (in place); returns the miss it
+    predicts at the end."""
+    dim = q.shape[0]
+    idx = np.empty((1, m), np.int64)
+    d2 = np.empty((1, m))
+    h = np.empty(coef.shape[1])
+    jac = np.empty((coef.shape[1], dim))
+    for _ in range(iterations):
+        _predict_one(points, coef, anchor, q, m, idx, d2, h, jac)
+        J = jac * free  # stuck joints do not move
+        step = _damped_step(J, p - h)
+        for c in range(dim):
+            q[c] = min(max(q[c] + step[c] * free[c], lower[c]), upper[c])
+    _predict_one(points, coef, anchor, q, m, idx, d2, h, jac)
+    return np.sqrt(((h - p) ** 2).sum())
+
+
+@nb.njit(cache=True, nogil=True)
+def _inverse(points, coef, anchor, outputs, starts_from, P, fixed, free, starts, m, iterations,
+             lower, upper, out):
+    idx = np.empty((1, starts), np.int64)
+    d2 = np.empty((1, starts))
+    for i in range(P.shape[0]):
+        _k_nearest(outputs, P[i:i + 1], starts, idx, d2)
+        best = np.inf
+        for j in range(starts):
+            q = points[starts_from[idx[0, j]]].copy()
+            for c in range(q.shape[0]):
+                if free[c] == 0.0:
+                    q[c] = fixed[c]
+            miss = _descend(points, coef, anchor, P[i], q, free, m, iterations, lower, upper)
+            if miss < best:
+                best = miss
+                out[i] = q
+
+
+def inverse(points, coef, anchor, outputs, P, *, starts_from=None, fixed, free, starts, m,
+            iterations, lower, upper) -> np.ndarray:
+    """Inputs (e.g. joints) whose blended forward model gives each target output (e.g. a hand).
+
+    Args:
+        points, coef, anchor: the modelled neurons of the input map.
+        outputs: each neuron's predicted output at its own weights: the ``starts`` nearest a
+            target (among the rows ``starts_from``, default all) are the starting points of
+            Gauss-Newton descents; the one whose end the model says lands nearest wins.
+        P: (Q, out) targets.
+        fixed, free: per input dimension, the value a stuck one keeps, and 1 (free) or 0 (stuck).
+        m: neurons blended; iterations: Gauss-Newton steps; lower, upper: input limits.
+
+    Returns:
+        (Q, dim) the inputs.
+    """
+    P = np.ascontiguousarray(np.atleast_2d(P), np.float64)
+    starts_from = np.arange(len(points)) if starts_from is None else np.asarray(starts_from, np.int64)
+    out = np.empty((len(P), points.shape[1]))
+    _inverse(points, coef, anchor, np.ascontiguousarray(outputs[starts_from]), starts_from, P,
+             np.asarray(fixed, np.float64), np.asarray(free, np.float64),
+             min(starts, len(starts_from)), min(m, len(points)), int(iterations),
+             np.asarray(lower, np.float64), np.asarray(upper, np.float64), out)
+    return out
+
+
+def inverse_reference(points, coef, anchor, outputs, P, *, starts_from=None, fixed, free, starts,
+                      m, iterations, lower, upper) -> np.ndarray:
+    """:func:`inverse` in numpy."""
+    starts_from = np.arange(len(points)) if starts_from is None else np.asarray(starts_from)
+    out = []
+    for p in np.atleast_2d(np.asarray(P, np.float64)):
+        d2 = ((outputs[starts_from] - p) ** 2).sum(1)
+        best, best_miss = None, np.inf
+        for s in starts_from[np.argsort(d2, kind="stable")[:min(starts, len(starts_from))]]:
+            q = np.where(free == 0.0, fixed, points[s])
+            for _ in range(iterations):
+                h, J = _blend_reference(points, coef, anchor, q, m)
+                q = np.clip(q + _damped_step_reference(J * free, p - h) * free, lower, upper)
+            miss = np.linalg.norm(_blend_reference(points, coef, anchor, q, m)[0] - p)
+            if miss < best_miss:
+                best, best_miss = q, miss
+        out.append(best)
+    return np.array(out)
+
+
+def _blend_reference(points, coef, anchor, x, m):
+    m = min(m, len(points))
+    d2 = ((points - x) ** 2).sum(1)
+    near = np.argsort(d2, kind="stable")[:m]
+    g = np.exp(-d2[near] / (2 * max(np.median(d2[near]), 1e-9)))
+    g /= g.sum()
+    h = sum(gj * (coef[s, :, 0] + coef[s, :, 1:] @ (x - anchor[s])) for s, gj in zip(near, g))
+    J = sum(gj * coef[s, :, 1:] for s, gj in zip(near, g))
+    return h, J
+
+
+def _damped_step_reference(J, r):
+    JJ = J @ J.T
+    JJ = JJ + (DAMPING * np.trace(JJ) / len(JJ) + 1e-12) * np.eye(len(JJ))
+    step = J.T @ np.linalg.solve(JJ, r)
+    norm = np.linalg.norm(step)
+    return step * (MAX_STEP / norm) if norm > MAX_STEP else step

@@ -1,0 +1,268 @@
+"""Neurons that carry what a readout needs: a local affine model on every neuron of a GWR map.
+
+The paper's readout snaps to a neuron; an interpolating one needs more than a neuron's position.
+Here each neuron of a map also models the skill's other side around itself (Ritter, Martinetz
+& Schulten's visuomotor map kept joint angles and a local Jacobian per neuron): for the arm's
+motor map, where the hand is for joints near the neuron (joints -> hand, a forward Jacobian);
+for the gaze's sensory map, the head change for pixels near it; for the eye-hand head map, the
+hand for head angles near it. Every sample the skill learns from (babbling, practice, a reach's
+outcome) updates the models of the few neurons nearest it, so the maps carry the accuracy and
+need no raw rows to answer.
+
+Each model is a weighted least-squares fit held as its sufficient statistics (exact, whatever
+order the samples come in) around the neuron's anchor (where it was when it first learnt), with
+exponential forgetting: a neuron's older samples count less each time it learns, so a changed
+body overwrites what it knew near where the body now moves. The statistics are kept by neuron id
+(a map grows, moves and prunes neurons between calls; models of neurons that left are dropped)
+and journaled, so a checkpoint writes the neurons that learnt since the last.
+
+| statistic | shape (``d`` inputs, ``m`` outputs) | what |
+|---|---|---|
+| ``anchor`` | d | where the model is expanded |
+| ``mass`` | 1 | the forgotten-down sum of sample weights |
+| ``zz`` | (d+1) x (d+1) | sum of g z z^T, z = [1, x - anchor] |
+| ``yz`` | m x (d+1) | sum of g y z^T |
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nico_life.gwr import GWR
+from nico_life.kernels import neuron_models as K
+
+__all__ = ["ModelChanges", "ModelParams", "NeuronModels"]
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """How a map's neuron models learn and answer.
+
+    Args:
+        neighbours: the neurons nearest a sample that learn from it.
+        forgetting: each time a neuron learns, its earlier samples' weight is multiplied by this.
+        ridge: the slopes' shrinkage towards zero, per unit of a neuron's mass (input units^2).
+        blend: the neurons nearest a query whose predictions are blended.
+    """
+
+    neighbours: int = 5
+    forgetting: float = 0.97
+    ridge: float = 1e-3
+    blend: int = 4
+
+    def __post_init__(self):
+        if not (isinstance(self.neighbours, int) and self.neighbours >= 1):
+            raise ValueError(f"ModelParams.neighbours must be a positive integer; got {self.neighbours!r}")
+        if not (isinstance(self.blend, int) and self.blend >= 1):
+            raise ValueError(f"ModelParams.blend must be a positive integer; got {self.blend!r}")
+        if not 0.0 < self.forgetting <= 1.0:
+            raise ValueError(f"ModelParams.forgetting must lie in (0, 1]; got {self.forgetting!r}")
+        if not self.ridge >= 0.0:
+            raise ValueError(f"ModelParams.ridge must be >= 0; got {self.ridge!r}")
+
+
+@dataclass(frozen=True)
+class ModelChanges:
+    """Models changed since the last :meth:`NeuronModels.drain_changes`: ``ids`` with their
+    statistics ``rows`` (one flat row a neuron: anchor, mass, the upper triangle of zz, yz) were
+    learnt or weakened; ``removed_ids`` no longer have one."""
+
+    ids: np.ndarray
+    rows: np.ndarray
+    removed_ids: np.ndarray
+
+    @property
+    def is_empty(self) -> bool:
+        return self.ids.size == 0 and self.removed_ids.size == 0
+
+
+class NeuronModels:
+    """The affine models of one map's neurons (inputs: the map's space; ``outputs`` values).
+
+    Args:
+        gwr: the map whose neurons carry the models.
+        outputs: how many values a model predicts.
+        params: how they learn and answer.
+    """
+
+    def __init__(self, gwr: GWR, outputs: int, params: ModelParams = ModelParams()):
+        if not isinstance(gwr, GWR):
+            raise ValueError("NeuronModels: gwr must be a GWR map")
+        self.gwr, self.outputs, self.params = gwr, int(outputs), params
+        d = gwr.dim
+        self._anchor = np.zeros((0, d))
+        self._mass = np.zeros(0)
+        self._zz = np.zeros((0, d + 1, d + 1))
+        self._yz = np.zeros((0, self.outputs, d + 1))
+        self._coef = np.zeros((0, self.outputs, d + 1))
+        self._unsolved: set[int] = set()
+        self._changed: set[int] = set()
+        self._removed: set[int] = set()
+        self._seen_removals = gwr.removed_total
+        self._version = 0
+        self._cache_key = None
+
+    # --------------------------------------------------------------------------------- learning
+    def learn(self, X, Y) -> None:
+        """Fold samples (X in the map's space, Y the outputs) into the nearest neurons' models."""
+        X = np.atleast_2d(np.asarray(X, np.float64))
+        Y = np.atleast_2d(np.asarray(Y, np.float64))
+        if not len(X) or self.gwr.n_neurons == 0:
+            return
+        self._prune()
+        self._ensure(self.gwr.next_id)
+        touched = np.zeros(len(self._mass), bool)
+        p = self.params
+        K.learn(self.gwr.weights, self.gwr.ids, X, Y, k=p.neighbours, forgetting=p.forgetting,
+                anchor=self._anchor, mass=self._mass, zz=self._zz, yz=self._yz, touched=touched)
+        ids = np.flatnonzero(touched).tolist()
+        self._unsolved.update(ids)
+        self._changed.update(ids)
+        self._version += 1
+
+    def weaken(self, factor: float) -> None:
+        """Scale every model's statistics by ``factor`` (after a surprise: what comes next
+        outweighs what came before, and the models keep their answers until it does)."""
+        live = np.flatnonzero(self._mass > 0)
+        self._mass[live] *= factor
+        self._zz[live] *= factor
+        self._yz[live] *= factor
+        self._unsolved.update(live.tolist())
+        self._changed.update(live.tolist())
+        self._version += 1
+
+    def _ensure(self, size: int) -> None:
+        old = len(self._mass)
+        if size <= old:
+            return
+        grow = max(size, 2 * old) - old
+        d, m = self.gwr.dim, self.outputs
+        self._anchor = np.concatenate([self._anchor, np.zeros((grow, d))])
+        self._mass = np.concatenate([self._mass, np.zeros(grow)])
+        self._zz = np.concatenate([self._zz, np.zeros((grow, d + 1, d + 1))])
+        self._yz = np.concatenate([self._yz, np.zeros((grow, m, d + 1))])
+        self._coef = np.concatenate([self._coef, np.zeros((grow, m, d + 1))])
+
+    def _prune(self) -> None:
+        """Drop the models of neurons that left the map."""
+        if self.gwr.removed_total == self._seen_removals:
+            return
+        self._seen_removals = self.gwr.removed_total
+        held = self.ids
+        gone = held[~self.gwr.contains(held)]
+        self._clear(gone)
+
+    def _clear(self, ids: np.ndarray) -> None:
+        self._mass[ids] = 0.0
+        self._zz[ids] = 0.0
+        self._yz[ids] = 0.0
+        self._coef[ids] = 0.0
+        self._anchor[ids] = 0.0
+        gone = set(ids.tolist())
+        self._unsolved -= gone
+        self._changed -= gone
+        self._removed |= gone
+        self._version += 1
+
+    # -------------------------------------------------------------------------------- answering
+    @property
+    def ids(self) -> np.ndarray:
+        """The ids of the neurons that hold a model, ascending."""
+        return np.flatnonzero(self._mass > 0)
+
+    @property
+    def n_models(self) -> int:
+        return int(np.count_nonzero(self._mass > 0))
+
+    @property
+    def version(self) -> tuple[int, int]:
+        return (self._version, self.gwr.version)
+
+    def table(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The live modelled neurons as the kernels read them: their current weights, their
+        models (value at the anchor, then slopes) and their anchors, row for row."""
+        self._prune()
+        if self._cache_key != self.version:
+            if self._unsolved:
+                K.solve(sorted(self._unsolved), ridge=self.params.ridge, mass=self._mass,
+                        zz=self._zz, yz=self._yz, coef=self._coef)
+                self._unsolved.clear()
+            ids = self.ids
+            ids = ids[self.gwr.contains(ids)]
+            self._table = (self.gwr.weights_of(ids), self._coef[ids], self._anchor[ids])
+            self._cache_key = self.version
+        return self._table
+
+    def predict(self, X) -> np.ndarray:
+        """The blended models' outputs at each row of ``X`` (N, d) -> (N, outputs).
+
+        Raises:
+            ValueError: no neuron holds a model yet (call :meth:`learn` first).
+        """
+        points, coef, anchor = self.table()
+        if not len(points):
+            raise ValueError("NeuronModels: no neuron has learnt yet; call learn() with samples first")
+        return K.predict(points, coef, anchor, X, m=self.params.blend)
+
+    def outputs_at_neurons(self) -> np.ndarray:
+        """Each modelled neuron's output at its own weights (the rows of :meth:`table`)."""
+        points, coef, anchor = self.table()
+        return coef[:, :, 0] + np.einsum("nij,nj->ni", coef[:, :, 1:], points - anchor)
+
+    # --------------------------------------------------------------------------------- journal
+    def _rows(self, ids: np.ndarray) -> np.ndarray:
+        d1 = self.gwr.dim + 1
+        upper = np.triu_indices(d1)
+        return np.hstack([self._anchor[ids], self._mass[ids, None],
+                          self._zz[ids][:, upper[0], upper[1]],
+                          self._yz[ids].reshape(len(ids), -1)])
+
+    @property
+    def row_width(self) -> int:
+        d1 = self.gwr.dim + 1
+        return self.gwr.dim + 1 + d1 * (d1 + 1) // 2 + self.outputs * d1
+
+    def drain_changes(self) -> ModelChanges:
+        """What changed since the last drain (and forget it)."""
+        self._prune()
+        ids = np.array(sorted(self._changed), np.int64)
+        out = ModelChanges(ids, self._rows(ids), np.array(sorted(self._removed), np.int64))
+        self._changed.clear()
+        self._removed.clear()
+        return out
+
+    def snapshot(self) -> ModelChanges:
+        """Every model, as changes that build them from empty."""
+        self._prune()
+        ids = self.ids
+        return ModelChanges(ids, self._rows(ids), np.zeros(0, np.int64))
+
+    def apply_changes(self, ch: ModelChanges) -> None:
+        """Take back what :meth:`drain_changes` or :meth:`snapshot` gave (a restore)."""
+        d, d1 = self.gwr.dim, self.gwr.dim + 1
+        if ch.removed_ids.size:
+            self._clear(ch.removed_ids)
+            self._removed -= set(ch.removed_ids.tolist())
+        if not ch.ids.size:
+            return
+        self._ensure(int(ch.ids.max()) + 1)
+        rows = np.asarray(ch.rows, np.float64).reshape(len(ch.ids), self.row_width)
+        ids = ch.ids
+        upper = np.triu_indices(d1)
+        n_upper = len(upper[0])
+        self._anchor[ids] = rows[:, :d]
+        self._mass[ids] = rows[:, d]
+        zz = np.zeros((len(ids), d1, d1))
+        zz[:, upper[0], upper[1]] = rows[:, d + 1:d + 1 + n_upper]
+        zz[:, upper[1], upper[0]] = rows[:, d + 1:d + 1 + n_upper]
+        self._zz[ids] = zz
+        self._yz[ids] = rows[:, d + 1 + n_upper:].reshape(len(ids), self.outputs, d1)
+        self._unsolved.update(ids.tolist())
+        self._version += 1
+        self._seen_removals = self.gwr.removed_total
+
+    @property
+    def nbytes(self) -> int:
+        return self.n_models * self.row_width * 8

@@ -1,0 +1,72 @@
+"""The answers of the ``maps`` readouts, read from the neurons' models (:mod:`nico_life.neuron_models`).
+
+- :class:`ModelMapping`, a one-to-one mapping (gaze, eye-hand): the blend of the affine models of
+  the few sensory neurons nearest the input.
+- :class:`ModelInverse`, the redundant arm: Gauss-Newton on the blended forward models of the
+  motor neurons (joints -> hand), started from the motor neurons whose own hand lies nearest the
+  target; the descent the models say lands nearest wins. A stuck joint keeps its angle and the
+  others make up for it, started from the neurons whose hand is nearest among those with that
+  joint near where it is stuck.
+
+Before a map's neurons have learnt a model (a memory of another readout, or the first samples)
+both answer as the paper does, from the Hebbian links.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nico_life.kernels import neuron_models as K
+from nico_life.neuron_models import NeuronModels
+
+__all__ = ["ModelInverse", "ModelMapping", "STARTS", "ITERATIONS"]
+
+STARTS = 4  # descents per target, from the motor neurons whose hand is nearest it
+ITERATIONS = 12  # Gauss-Newton steps a descent
+STUCK_NEAR_DEG = 2.0  # with a stuck joint, start from neurons with it this near its angle
+
+
+class ModelMapping:
+    """Input -> output from the sensory map's neuron models (the links when there are none)."""
+
+    def __init__(self, assoc, models: NeuronModels | None):
+        self.assoc, self.models = assoc, models
+
+    def __call__(self, X) -> np.ndarray:
+        X = np.atleast_2d(np.asarray(X, np.float64))
+        if self.models is None or self.models.n_models == 0:
+            return self.assoc.predict(X)
+        return self.models.predict(X)
+
+
+class ModelInverse:
+    """Hand -> joints from the motor map's forward models.
+
+    Args:
+        assoc: the hand -> joints association (the answer before any model).
+        models: the motor map's neuron models (joints -> hand).
+        lower, upper: joint limits, degrees.
+    """
+
+    def __init__(self, assoc, models: NeuronModels | None, lower, upper):
+        self.assoc, self.models = assoc, models
+        self.lower = np.asarray(lower, np.float64)
+        self.upper = np.asarray(upper, np.float64)
+
+    def __call__(self, targets, *, fixed: dict[int, float] | None = None) -> np.ndarray:
+        """Joint vectors for the target hand positions (``fixed``: stuck joints by index)."""
+        targets = np.atleast_2d(np.asarray(targets, np.float64))
+        if self.models is None or self.models.n_models < 2:
+            return self.assoc.predict(targets)
+        points, coef, anchor = self.models.table()
+        value = np.zeros(points.shape[1])
+        free = np.ones(points.shape[1])
+        near = np.ones(len(points), bool)
+        for j, angle in (fixed or {}).items():
+            value[j], free[j] = angle, 0.0
+            near &= np.abs(points[:, j] - angle) < STUCK_NEAR_DEG
+        starts_from = np.flatnonzero(near) if near.any() else None
+        return K.inverse(points, coef, anchor, self.models.outputs_at_neurons(), targets,
+                         starts_from=starts_from, fixed=value, free=free, starts=STARTS,
+                         m=self.models.params.blend, iterations=ITERATIONS, lower=self.lower,
+                         upper=self.upper)
