@@ -75,6 +75,7 @@ class Protocol:
     env_change_trials: int = 500
     repeats: int = 5
     reading: str = DEFAULT_READING.name
+    corrective: bool = False  # also reach with a corrective sub-movement (reported beside)
 
 
 PAPER_PROTOCOL = Protocol()
@@ -124,8 +125,9 @@ def gaze_trials(world: World, gaze, rng, trials, tick) -> dict:
 
 
 def arm_trials(world: World, arm, rng, trials, tick, *, targets: str = "configurations",
-               rows: np.ndarray | None = None) -> dict:
-    """Reach from each test pose for where it put the hand.
+               rows: np.ndarray | None = None, corrective: bool = False) -> dict:
+    """Reach from each test pose for where it put the hand (one-shot; with ``corrective`` the
+    errors after a corrective sub-movement too, under ``corrected``).
 
     Args:
         targets: where the test poses come from (the reading's ``arm_targets``):
@@ -141,12 +143,19 @@ def arm_trials(world: World, arm, rng, trials, tick, *, targets: str = "configur
         if targets == "babbling":
             rows = _held_out_babbling(world, arm, rng, trials)
         poses = arm.fields(rows)["arm_deg"][_pick(rng, len(rows), trials)]
-    errors = []
+    errors, corrected = [], []
     for q in poses:
         body.move_to(dict(zip(RIGHT_ARM, q)))
-        errors.append(arm.reach(body, body.hand_position_cm()))
+        target = body.hand_position_cm()
+        errors.append(arm.reach(body, target))
+        if corrective:
+            arm.correct(body, target)
+            corrected.append(float(np.linalg.norm(body.hand_position_cm() - target)))
         tick(1)
-    return _stats(np.array(errors), "cm")
+    out = _stats(np.array(errors), "cm")
+    if corrective:
+        out["corrected"] = _stats(np.array(corrected), "cm")
+    return out
 
 
 def _interpolated_arm(arm, world: World, iterations: int, tick) -> Collected:
@@ -189,10 +198,10 @@ def reach_trials(world: World, reacher, targets, tick) -> dict:
     for p in targets:
         trials.append(reach_trial(world, reacher, p))
         tick(1)
-    errors = np.array([t.error_cm for t in trials])
-    out = _stats(errors, "cm")
-    out["success_rate"] = success_rate(errors)
-    out["success_1cm_rate"] = success_rate(errors, within_cm=CLOSE_CM)
+    errors = np.array([t.reach.one_shot_error_cm for t in trials])
+    out = _rates(errors)
+    if reacher.corrective:
+        out["corrected"] = _rates(np.array([t.error_cm for t in trials]))
     out["seen_rate"] = sum(t.seen for t in trials) / len(trials)
     seen = [t for t in trials if t.seen]
     if seen:  # the error in two: where the eyes put the ball, and where the arm put the hand
@@ -204,6 +213,12 @@ def reach_trials(world: World, reacher, targets, tick) -> dict:
                    depth_p90_cm=float(np.percentile(np.abs(depth), 90)),
                    depth_bias_cm=float(np.median(depth)))
     return out
+
+
+def _rates(errors: np.ndarray) -> dict:
+    """Median, minimum, maximum and the success within 3 cm and 1 cm of reach errors."""
+    return {**_stats(errors, "cm"), "success_rate": success_rate(errors),
+            "success_1cm_rate": success_rate(errors, within_cm=CLOSE_CM)}
 
 
 def _trained_in(stage: str) -> tuple[str, ...]:
@@ -235,6 +250,7 @@ def run_repeat(seed: int, protocol: Protocol, *, stage: str = "all", workspace: 
     with build_nico(seed=seed, workspace=workspace, method=method, epochs=p.epochs,
                     streams=Streams(seed)) as nico:
         world, skills = nico.world, nico.skills
+        skills.reacher.corrective = p.corrective
         t = time.perf_counter()
         collect = {}
         if reading.arm_samples == "interpolated":
@@ -286,7 +302,8 @@ _TESTS = {
     GAZE.name: lambda world, skills, p, ws, rng, tick, reading, rows: gaze_trials(
         world, skills.gaze, rng, p.trials, tick),
     ARM.name: lambda world, skills, p, ws, rng, tick, reading, rows: arm_trials(
-        world, skills.arm, rng, p.trials, tick, targets=reading.arm_targets, rows=rows),
+        world, skills.arm, rng, p.trials, tick, targets=reading.arm_targets, rows=rows,
+        corrective=p.corrective),
     EYE_HAND.name: _test_reaches,
 }
 
@@ -449,10 +466,27 @@ def format_table(result: dict) -> str:
         out.append(f"eye-hand estimate, error along the line of sight (depth): median "
                    f"{_fmt(eye_hand['depth_median_cm'])} cm, 90th percentile "
                    f"{_fmt(eye_hand['depth_p90_cm'])} cm, bias {_fmt(eye_hand['depth_bias_cm'])} cm")
+    out += _corrected_lines(result)
     maps = _maps_rows(result.get("maps_after", {}))
     if len(maps) > 1:
         out += ["", *_columns(maps)]
     return "\n".join([*out, f"time per repeat: {stage_times}; total {secs['total']:.1f} s"])
+
+
+def _corrected_lines(result: dict) -> list[str]:
+    """The figures after a corrective sub-movement, where the protocol made one."""
+    parts = []
+    for key, name in ((ARM.name, "arm"), (EYE_HAND.name, "eye-hand")):
+        c = result.get(key, {}).get("corrected")
+        if c:
+            rate = f", success {_fmt(c['success_rate'], 100, 1)} %{_close(c)}" \
+                if "success_rate" in c else ""
+            parts.append(f"{name} median {_fmt(c['median_cm'])} cm{rate}")
+    for side in ("original", "adapted"):
+        c = result.get("env_change", {}).get(side, {}).get("corrected")
+        if c:
+            parts.append(f"locked {side} success {_fmt(c['success_rate'], 100, 1)} %{_close(c)}")
+    return ["with a corrective sub-movement: " + "; ".join(parts)] if parts else []
 
 
 def _maps_rows(after: dict) -> list[tuple]:

@@ -217,7 +217,7 @@ class NeuronModels:
         upper = np.triu_indices(d1)
         return np.hstack([self._anchor[ids], self._mass[ids, None],
                           self._zz[ids][:, upper[0], upper[1]],
-                          self._yz[ids].reshape(len(ids), -1)])
+                          self._yz[ids].reshape(len(ids), self.outputs * d1)])
 
     @property
     def row_width(self) -> int:

@@ -6,13 +6,14 @@ seed: 7
 steps: 3000            # agent steps; null runs until stopped
 checkpoint_every: 25   # steps
 workspace: table       # where targets lie: table | free
-method: local          # readout: paper | local | stereo (two eyes)
+method: local          # readout: paper | local | stereo (two eyes) | maps | maps-stereo
 bootstrap: {gaze_iterations: 1000, arm_iterations: 1000, eye_hand_iterations: 1000, epochs: 40}
 schedule:
   babble: {gaze: 2, arm: 5, eye_hand: 2}   # babbling iterations per step (0 skips one)
   replay_epochs: 1                         # passes over replayed experience per step (0: none)
   reach_attempts: 5                        # per step
-experience_capacity: 20000                 # samples kept per skill (reservoir sampling)
+  corrective: false                        # a corrective sub-movement after each reach
+experience_capacity: 20000                 # samples kept per skill (reservoir sampling; 0: none)
 learning: true                             # false: a frozen baseline (reaches, learns nothing)
 probe: {every: 100, targets: 100}          # held-out targets reached without learning (every: 0: none)
 events:
@@ -131,6 +132,9 @@ FIELDS: tuple[Field, ...] = (
     Field("schedule.replay_epochs", "integer", 1, minimum=0,
           doc="passes over replayed experience per step (0: none)"),
     Field("schedule.reach_attempts", "integer", 5, minimum=1, doc="reach attempts per step"),
+    Field("schedule.corrective", "boolean", False,
+          doc="each reach (and probe reach) makes a corrective sub-movement from the seen error "
+              "after the first (false: the paper's one-shot reach)"),
     Field("experience_capacity", "integer", 20000, minimum=0,
           doc="samples each skill remembers (reservoir sampling; 0: none, replay is skipped and "
               "the readout answers from the maps: method maps or maps-stereo)"),
@@ -164,6 +168,7 @@ class Schedule:
     babble: dict[str, int]
     replay_epochs: int
     reach_attempts: int
+    corrective: bool = False
 
 
 @dataclass(frozen=True)
@@ -214,7 +219,8 @@ def _assemble(values: dict[str, Any], **rest) -> Scenario:
         bootstrap=Bootstrap({s.name: v[f"bootstrap.{s.name}_iterations"] for s in SKILLS},
                             v["bootstrap.epochs"]),
         schedule=Schedule({s.name: v[f"schedule.babble.{s.name}"] for s in SKILLS},
-                          v["schedule.replay_epochs"], v["schedule.reach_attempts"]),
+                          v["schedule.replay_epochs"], v["schedule.reach_attempts"],
+                          v["schedule.corrective"]),
         probe=ProbeSchedule(v["probe.every"], v["probe.targets"]),
         snapshots=SnapshotSchedule(v["snapshots.every"], v["snapshots.keep"]), **rest)
 

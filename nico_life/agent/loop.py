@@ -96,6 +96,7 @@ class Agent:
         self.skills = nico.skills
         self.surprises = {s.name: Surprise(floor=s.surprise_floor) for s in self.skills}
         self.skills.arm.corrects = sc.learning  # the frozen model reaches as it was made
+        self.skills.reacher.corrective = sc.schedule.corrective
         # reach targets: anywhere the whole arm reaches (a locked joint does not move them)
         self.target_poses = nico.target_poses
         self.probe = Probe(seed=sc.seed, workspace=sc.workspace, targets=sc.probe.targets) \

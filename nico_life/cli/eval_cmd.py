@@ -62,13 +62,15 @@ def _evaluate_on_pool(jobs: int, ray: str | None, quiet: bool, **kw) -> dict:
         pool.close()
 
 
-def _protocol(*, quick: bool, trials: int | None, repeats: int | None, reading: str):
+def _protocol(*, quick: bool, trials: int | None, repeats: int | None, reading: str,
+              corrective: bool = False):
     """The paper's protocol (or the quick one) with the sizes and the reading asked for."""
     from dataclasses import replace
 
     from nico_life.evaluation import PAPER_PROTOCOL, QUICK_PROTOCOL
 
-    protocol = replace(QUICK_PROTOCOL if quick else PAPER_PROTOCOL, reading=reading)
+    protocol = replace(QUICK_PROTOCOL if quick else PAPER_PROTOCOL, reading=reading,
+                       corrective=corrective)
     if trials is not None:
         protocol = replace(protocol, trials=trials, env_change_trials=max(1, trials // 2))
     if repeats is not None:
@@ -80,7 +82,11 @@ def eval_command(
     stage: str = typer.Option("all", help="all | gaze | arm | eye-hand | env-change"),
     workspace: str = typer.Option("table", help="Where targets lie: table | free."),
     method: str = typer.Option(PaperReadout.name, help="Readout: paper (the reference) | local | "
-                               "stereo (local, and depth from two eyes)."),
+                               "stereo (local, and depth from two eyes) | maps (the neurons' "
+                               "models alone) | maps-stereo (maps, two eyes)."),
+    corrective: bool = typer.Option(False, "--corrective", help="Also reach with a corrective "
+                                    "sub-movement from the seen error, reported beside the "
+                                    "paper's one-shot reach."),
     trials: Optional[int] = typer.Option(None, min=1, help="Test trials per stage (paper: 1000; "
                                          "env-change gets half)."),
     repeats: Optional[int] = typer.Option(None, min=1, help="Repeats, each from scratch (paper: 5)."),
@@ -111,7 +117,8 @@ def eval_command(
                                  ("--method", method, METHODS), ("--reading", reading, READINGS)):
         if value not in allowed:
             fail(f"{name}: {value!r} is not one of {', '.join(allowed)}")
-    protocol = _protocol(quick=quick, trials=trials, repeats=repeats, reading=reading)
+    protocol = _protocol(quick=quick, trials=trials, repeats=repeats, reading=reading,
+                         corrective=corrective)
     if jobs == 1 and ray is None:
         with progress_bars(not quiet) as task:
             result = evaluate(stage=stage, workspace=workspace, method=method, protocol=protocol,

@@ -19,7 +19,7 @@ from nico_life.kernels.nearest import _k_nearest
 DAMPING = 1e-3  # Levenberg-Marquardt damping, relative to the mean squared singular value
 MAX_STEP = 10.0  # the longest step a descent takes, input units (degrees for the arm)
 
-__all__ = ["learn", "learn_reference", "solve", "solve_reference", "predict", "predict_reference",
+__all__ = ["descend", "learn", "learn_reference", "solve", "solve_reference", "predict", "predict_reference",
            "inverse", "inverse_reference"]
 
 
@@ -219,6 +219,16 @@ def _inverse(points, coef, anchor, outputs, starts_from, P, fixed, free, starts,
             if miss < best:
                 best = miss
                 out[i] = q
+
+
+def descend(points, coef, anchor, p, q, *, free, m, iterations, lower, upper) -> tuple[np.ndarray, float]:
+    """One Gauss-Newton descent of :func:`inverse` from ``q``; returns the input it ends at and
+    the miss the blended model predicts there."""
+    q = np.array(q, np.float64)
+    miss = _descend(points, coef, anchor, np.asarray(p, np.float64), q,
+                    np.asarray(free, np.float64), min(m, len(points)), int(iterations),
+                    np.asarray(lower, np.float64), np.asarray(upper, np.float64))
+    return q, float(miss)
 
 
 def inverse(points, coef, anchor, outputs, P, *, starts_from=None, fixed, free, starts, m,

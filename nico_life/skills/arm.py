@@ -148,7 +148,32 @@ class ArmSkill(MapPairSkill):
         target = np.asarray(target_cm, np.float64)[None]
         return self._inverse(target, fixed=self.health.stuck())[0]
 
-    def reach(self, body, target_cm: np.ndarray) -> float:
-        """Move the hand to the target; return the remaining distance, cm."""
+    def reach(self, body, target_cm: np.ndarray, *, corrective: bool = False) -> float:
+        """Move the hand to the target; return the remaining distance, cm.
+
+        Args:
+            corrective: after the move, a second sub-movement aimed as far beyond the target as
+                the hand landed short of it (:meth:`correct`).
+        """
         self.move(body, self.command(target_cm))
+        if corrective:
+            self.correct(body, target_cm)
         return float(np.linalg.norm(body.hand_position_cm() - target_cm))
+
+    def correct(self, body, target_cm: np.ndarray, *, aim_cm: np.ndarray | None = None) -> np.ndarray:
+        """A corrective sub-movement from the seen error: the hand landed ``e`` from where it was
+        aimed, so aim again at ``target + (aim - landed)`` (a readout whose error is locally a
+        shift cancels it); a readout that can (``maps``) plans it from the joints reached. The hand's landing point is where a camera locates the grasp point
+        (the simulator's, exactly). Returns the joints reached.
+
+        Args:
+            target_cm: where the hand should be.
+            aim_cm: where the first sub-movement was aimed (default: the target).
+        """
+        target = np.asarray(target_cm, np.float64)
+        aim = target if aim_cm is None else np.asarray(aim_cm, np.float64)
+        again = target + (aim - body.hand_position_cm())
+        near = getattr(self._inverse, "near", None)  # a readout that can stay in the posture
+        command = near(again, arm_angles(body), fixed=self.health.stuck()) if near else \
+            self.command(again)
+        return self.move(body, command)

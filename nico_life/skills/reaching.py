@@ -9,6 +9,7 @@ joints for a hand position) together; the arm starts from its rest pose. A reach
 | ``error_cm`` | cm | the hand's distance from the ball after the reach |
 | ``gaze_error_px`` | px of the 80 x 60 image | how far from the centre the ball was after gazing (NaN: not seen) |
 | ``look`` | | what the reach saw and did, or None when the eye did not find and centre the ball |
+| ``one_shot_error_cm`` | cm | the hand's distance from the ball after the first sub-movement (equals ``error_cm`` without a corrective one) |
 
 and its look (:class:`ReachLook`):
 
@@ -19,6 +20,9 @@ and its look (:class:`ReachLook`):
 | ``estimate_cm`` | cm, torso frame | where the estimate put the ball |
 | ``before_deg``, ``command_deg``, ``reached_deg`` | degrees, the arm's joints | the arm before, as commanded, as reached |
 | ``hand_cm`` | cm, torso frame | where the hand ended |
+
+With :attr:`ReachController.corrective` a reach makes a second, corrective sub-movement from the
+seen error (:meth:`~nico_life.skills.arm.ArmSkill.correct`); the look records where it ended.
 """
 
 from __future__ import annotations
@@ -56,6 +60,11 @@ class Reach:
     error_cm: float
     gaze_error_px: float
     look: ReachLook | None = None
+    one_shot_error_cm: float | None = None
+
+    def __post_init__(self):
+        if self.one_shot_error_cm is None:
+            object.__setattr__(self, "one_shot_error_cm", self.error_cm)
 
     @property
     def seen(self) -> bool:
@@ -71,10 +80,13 @@ class ReachController:
 
     Args:
         eye_hand: the eye-hand skill (its gaze and arm skills centre and move).
+        corrective: each reach makes a corrective sub-movement after the first (the paper's
+            reach is one-shot).
     """
 
-    def __init__(self, eye_hand: EyeHandSkill):
+    def __init__(self, eye_hand: EyeHandSkill, *, corrective: bool = False):
         self.eye_hand = eye_hand
+        self.corrective = corrective
 
     def reach(self, world: World) -> Reach:
         """Look for the ball, centre it, reach for it (the arm starts from its rest pose)."""
@@ -91,6 +103,10 @@ class ReachController:
         estimate = eh.estimate(view)
         command = eh.arm.command(estimate)
         reached = eh.arm.move(body, command)
+        one_shot = float(np.linalg.norm(body.hand_position_cm() - ball))
+        if self.corrective:
+            reached = eh.arm.correct(body, estimate)
         hand = body.hand_position_cm()
         look = ReachLook(view, complete, estimate, before, command, reached, hand)
-        return Reach(float(np.linalg.norm(hand - ball)), float(np.linalg.norm(s - CENTRE_PX)), look)
+        return Reach(float(np.linalg.norm(hand - ball)), float(np.linalg.norm(s - CENTRE_PX)), look,
+                     one_shot)

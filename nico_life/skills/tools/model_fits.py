@@ -59,14 +59,32 @@ class ModelInverse:
         if self.models is None or self.models.n_models < 2:
             return self.assoc.predict(targets)
         points, coef, anchor = self.models.table()
-        value = np.zeros(points.shape[1])
-        free = np.ones(points.shape[1])
+        value, free = self._stuck(points.shape[1], fixed)
         near = np.ones(len(points), bool)
         for j, angle in (fixed or {}).items():
-            value[j], free[j] = angle, 0.0
             near &= np.abs(points[:, j] - angle) < STUCK_NEAR_DEG
         starts_from = np.flatnonzero(near) if near.any() else None
         return K.inverse(points, coef, anchor, self.models.outputs_at_neurons(), targets,
                          starts_from=starts_from, fixed=value, free=free, starts=STARTS,
                          m=self.models.params.blend, iterations=ITERATIONS, lower=self.lower,
                          upper=self.upper)
+
+    def near(self, target, start, *, fixed: dict[int, float] | None = None) -> np.ndarray:
+        """Joints for one target, descending from ``start`` (a corrective sub-movement stays in
+        the posture of the movement it corrects)."""
+        if self.models is None or self.models.n_models < 2:
+            return self(target, fixed=fixed)[0]
+        points, coef, anchor = self.models.table()
+        value, free = self._stuck(points.shape[1], fixed)
+        q = np.where(free == 0.0, value, np.asarray(start, np.float64))
+        return K.descend(points, coef, anchor, np.asarray(target, np.float64), q, free=free,
+                         m=self.models.params.blend, iterations=ITERATIONS, lower=self.lower,
+                         upper=self.upper)[0]
+
+    @staticmethod
+    def _stuck(dim: int, fixed: dict[int, float] | None) -> tuple[np.ndarray, np.ndarray]:
+        """Per joint, the angle a stuck one keeps and whether it is free (1) or stuck (0)."""
+        value, free = np.zeros(dim), np.ones(dim)
+        for j, angle in (fixed or {}).items():
+            value[j], free[j] = angle, 0.0
+        return value, free
