@@ -103,6 +103,7 @@ class Agent:
             if sc.probe.every else None
         self.target_region: dict | None = None
         self.step = 0  # the next step to run
+        self.moves = 0  # physical moves made learning and reaching (the probe's not counted)
         self.bootstrapped = False
         self.failed_checkpoints = 0  # in a row
         if state is not None:
@@ -165,6 +166,7 @@ class Agent:
             self.world.poses.set_state(state.poses["babble"])
             self.target_poses.set_state(state.poses["targets"])
         self.step = int(state.next_step)
+        self.moves = int(state.moves or 0)
         self.bootstrapped = True
 
     def _state(self) -> AgentState:
@@ -175,6 +177,7 @@ class Agent:
             target_region=self.target_region,
             poses={"babble": self.world.poses.get_state(), "targets": self.target_poses.get_state()},
             skills={s.name: s.get_state() for s in self.skills}, body_changes=body["changes"],
+            moves=self.moves,
             adaptation={s.name: {"trusted_from": s.memory.trusted_from,
                                  "surprise": self.surprises[s.name].get_state()}
                         for s in self.skills})
@@ -240,8 +243,11 @@ class Agent:
         t = time.perf_counter()
         label = None if progress is None else \
             (lambda name, n: progress(f"bootstrap: {name.replace('_', '-')} babbling", n))
+        before = self.body.moves
         cancelled = sum(got.cancelled for _, got in curriculum(
             self.skills, self.world, self.scenario.bootstrap.iterations, progress=label))
+        self.moves += self.body.moves - before
+        self.store.record_metric(0, "bootstrap_moves", self.moves)
         self.bootstrapped = True
         log.info("bootstrap done in %.1f s (%d eye-hand iterations cancelled); maps: %s",
                  time.perf_counter() - t, cancelled, self.skills.describe())
@@ -310,6 +316,7 @@ class Agent:
         """Events due now, babbling, reach attempts, learning; a checkpoint when due."""
         t0 = time.perf_counter()
         sc = self.scenario
+        before = self.body.moves
         for skill in self.skills:
             skill.memory.step = self.step  # rows added from here on are stamped with this step
         events = tuple(sc.events_at(self.step))
@@ -322,6 +329,8 @@ class Agent:
         for skill in self.skills if sc.learning else ():
             self._learn(skill, np.vstack([babbled[skill.name], *reached.get(skill.name, [])]))
         step = self.step
+        self.moves += self.body.moves - before
+        self.store.record_metric(step, "moves", self.moves)
         self.step += 1
         self.run_probe()
         summary = StepSummary(step, success_rate(errors), float(np.median(errors)),

@@ -32,9 +32,17 @@ def stats_command(
                       else TABLE_COLUMNS)
     console.print(f"[bold]{path}[/bold]: step {report['step']}, {report['file_bytes'] / 1e6:.2f} MB, "
                   f"schema {report['schema_version']}, digest {report['digest'][:16]}")
-    maps = _table("map", "neurons", "edges", "connected", title="maps")
+    moves = report.get("moves") or {}
+    if moves.get("total") is not None or moves.get("bootstrap") is not None:
+        total = moves["total"] if moves.get("total") is not None else moves["bootstrap"]
+        console.print(f"physical moves: {total} in all, {moves.get('bootstrap') or 0} of them in "
+                      "the bootstrap (babbling, practice and reaches; the probe's not counted)")
+    modelled = any("models" in m for m in report["maps"].values())
+    maps = _table("map", "neurons", "edges", "connected", *(("models",) if modelled else ()),
+                  title="maps")
     for name, m in report["maps"].items():
-        maps.add_row(name, str(m["neurons"]), str(m["edges"]), str(m["connected"]))
+        maps.add_row(name, str(m["neurons"]), str(m["edges"]), str(m["connected"]),
+                     *((str(m.get("models", "-")),) if modelled else ()))
     console.print(maps)
     links = _table("association", "links", "experience", "rows", title="links and experience")
     names = list(report["associations"].items())

@@ -20,7 +20,7 @@ import numpy as np
 
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
-from nico_life.neuron_models import NeuronModels
+from nico_life.neuron_models import ModelParams, NeuronModels
 from nico_life.skills.tools.readouts import PaperReadout, Readout
 from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
 from nico_life.streams import Streams, as_streams
@@ -171,7 +171,8 @@ class MapPairSkill(Skill):
     Subclasses set ``sensory_field`` and ``motor_field`` (the layout's fields each map learns)
     and ``sensory_params`` and ``motor_params`` (their GWR parameters), and ``modelled``: which
     map's neurons model the other side (``sensory``: sensory -> motor, a one-to-one mapping;
-    ``motor``: motor -> sensory, a forward model of a redundant skill).
+    ``motor``: motor -> sensory, a forward model of a redundant skill) and ``model_params``
+    (how those models learn and answer).
 
     Args:
         rng: the random streams (:class:`~nico_life.streams.Streams`; each map and the memory
@@ -186,6 +187,7 @@ class MapPairSkill(Skill):
     sensory_params: ClassVar[GWRParams]
     motor_params: ClassVar[GWRParams]
     modelled: ClassVar[str] = "sensory"
+    model_params: ClassVar[ModelParams] = ModelParams()
 
     def __init__(self, *, rng: "Streams | np.random.Generator", epochs: int = 40,
                  readout: Readout = PaperReadout(), experience_capacity: int | None = 50_000):
@@ -198,7 +200,7 @@ class MapPairSkill(Skill):
         self.assoc = Association(self.sensory, self.motor)
         modelled, other = (self.sensory, self.motor_field) if self.modelled == "sensory" else \
             (self.motor, self.sensory_field)
-        self.model = NeuronModels(modelled, width[other])
+        self.model = NeuronModels(modelled, width[other], self.model_params)
         self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity,
                                        rng=streams(f"experience:{self.name}"))
         self.readout = readout

@@ -45,7 +45,7 @@ import numpy as np
 from nico_life.body import HEAD
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
-from nico_life.neuron_models import NeuronModels
+from nico_life.neuron_models import MAPPING_PARAMS, NeuronModels
 from nico_life.skills.arm import ArmSkill, arm_angles
 from nico_life.skills.base import Collected, Link, Skill, Tick, World
 from nico_life.skills.catalog import EYE_HAND
@@ -139,7 +139,7 @@ class EyeHandSkill(Skill):
         self.arm, self.gaze = arm, gaze
         self.head = GWR(2, replace(HEAD_PARAMS, epochs=epochs), rng=streams("map:eye_hand_head"))
         self.assoc = Association(self.head, arm.sensory)
-        self.head_model = NeuronModels(self.head, 3)  # each head neuron: the hand it looks at
+        self.head_model = NeuronModels(self.head, 3, MAPPING_PARAMS)  # the hand each looks at
         self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity,
                                        rng=streams(f"experience:{self.name}"),
                                        supersede=self.supersede)

@@ -24,6 +24,7 @@ import numpy as np
 
 from nico_life.body import HEAD
 from nico_life.gwr import GWRParams
+from nico_life.neuron_models import MAPPING_PARAMS
 from nico_life.skills.base import Collected, MapPairSkill, Tick, World
 from nico_life.skills.catalog import GAZE
 from nico_life.skills.tools.perception import CENTRE_PX
@@ -58,6 +59,7 @@ class GazeSkill(MapPairSkill):
     layout = ExperienceLayout(ball_px=2, head_change_deg=2)
     sensory_field, motor_field = "ball_px", "head_change_deg"
     sensory_params, motor_params = SENSORY_PARAMS, MOTOR_PARAMS
+    model_params = MAPPING_PARAMS  # each sensory neuron: the head change for pixels near it
     # no surprise test: the gaze reads its maps and links, not remembered rows (a turnover would
     # change only what it replays), and its errors vary with the ball's offset by tens of times
 

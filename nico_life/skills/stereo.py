@@ -32,7 +32,7 @@ import numpy as np
 
 from nico_life.gwr import GWR
 from nico_life.hebbian import Association
-from nico_life.neuron_models import NeuronModels
+from nico_life.neuron_models import MAPPING_PARAMS, NeuronModels
 from nico_life.skills.base import Link, World
 from nico_life.skills.eye_hand import EyeHandSkill, View
 from nico_life.skills.tools import perception
@@ -64,7 +64,7 @@ class StereoEyeHandSkill(EyeHandSkill):
                          experience_capacity=experience_capacity)
         self.stereo = GWR(3, self.head.params, rng=as_streams(rng)("map:eye_hand_stereo"))
         self.stereo_assoc = Association(self.stereo, arm.sensory)
-        self.stereo_model = NeuronModels(self.stereo, 3)
+        self.stereo_model = NeuronModels(self.stereo, 3, MAPPING_PARAMS)
         self._bind(readout)
 
     def _bind(self, readout: Readout) -> None:

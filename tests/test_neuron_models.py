@@ -1,0 +1,163 @@
+"""The maps' neuron models: the kernels against their numpy references, the journal and a
+restore, what they learn, the ``maps`` readout from the command line without raw rows, and the
+corrective sub-movement."""
+
+import numpy as np
+import pytest
+
+from conftest import TINY, cli, stats_json
+from nico_life.gwr import GWR, GWRParams
+from nico_life.kernels import neuron_models as K
+from nico_life.neuron_models import ModelParams, NeuronModels
+
+
+def _map(dim: int, n: int, seed: int = 0) -> GWR:
+    rng = np.random.default_rng(seed)
+    g = GWR(dim, GWRParams(0.3, 0.5, epochs=3, max_neurons=n), rng=rng)
+    g.fit(rng.uniform(-10, 10, (400, dim)))
+    return g
+
+
+def _stats(n_ids: int, d: int, m: int):
+    return dict(anchor=np.zeros((n_ids, d)), mass=np.zeros(n_ids), zz=np.zeros((n_ids, d + 1, d + 1)),
+                yz=np.zeros((n_ids, m, d + 1)), touched=np.zeros(n_ids, bool))
+
+
+def test_the_kernels_match_their_numpy_references():
+    g = _map(4, 80)
+    rng = np.random.default_rng(1)
+    X = rng.uniform(-10, 10, (60, 4))
+    Y = np.column_stack([np.sin(X[:, 0] / 5), X[:, 1] * X[:, 2] / 50, X.sum(1)])
+    fast, ref = _stats(g.next_id, 4, 3), _stats(g.next_id, 4, 3)
+    K.learn(g.weights, g.ids, X, Y, k=5, forgetting=0.9, **fast)
+    K.learn_reference(g.weights, g.ids, X, Y, k=5, forgetting=0.9, **ref)
+    for key in fast:
+        np.testing.assert_allclose(fast[key], ref[key], rtol=1e-12, atol=1e-12)
+    which = np.flatnonzero(fast["mass"] > 0)
+    coef_fast, coef_ref = np.zeros((g.next_id, 3, 5)), np.zeros((g.next_id, 3, 5))
+    K.solve(which, ridge=1e-3, mass=fast["mass"], zz=fast["zz"], yz=fast["yz"], coef=coef_fast)
+    K.solve_reference(which, ridge=1e-3, mass=ref["mass"], zz=ref["zz"], yz=ref["yz"], coef=coef_ref)
+    np.testing.assert_allclose(coef_fast, coef_ref, rtol=1e-9, atol=1e-9)
+    points, coef, anchor = g.weights_of(which), coef_fast[which], fast["anchor"][which]
+    Q = rng.uniform(-8, 8, (20, 4))
+    np.testing.assert_allclose(K.predict(points, coef, anchor, Q, m=4),
+                               K.predict_reference(points, coef, anchor, Q, m=4), rtol=1e-9, atol=1e-9)
+    outputs = coef[:, :, 0] + np.einsum("nij,nj->ni", coef[:, :, 1:], points - anchor)
+    targets = Y[:5] + 0.1
+    kw = dict(fixed=np.zeros(4), free=np.array([1.0, 1.0, 0.0, 1.0]), starts=3, m=4, iterations=6,
+              lower=np.full(4, -10.0), upper=np.full(4, 10.0))
+    np.testing.assert_allclose(K.inverse(points, coef, anchor, outputs, targets, **kw),
+                               K.inverse_reference(points, coef, anchor, outputs, targets, **kw),
+                               rtol=1e-7, atol=1e-7)
+
+
+def test_models_learn_an_affine_mapping_exactly_and_a_changed_one_by_forgetting():
+    g = _map(2, 60)
+    models = NeuronModels(g, 2, ModelParams(forgetting=0.8, ridge=0.0))
+    rng = np.random.default_rng(2)
+    A, b = np.array([[1.5, -0.5], [0.25, 2.0]]), np.array([3.0, -1.0])
+    X = rng.uniform(-9, 9, (3000, 2))
+    models.learn(X, X @ A.T + b)
+    Q = rng.uniform(-7, 7, (50, 2))
+    np.testing.assert_allclose(models.predict(Q), Q @ A.T + b, atol=1e-6)
+    models.learn(X, X @ A.T + b + 5.0)  # the world shifted: forgetting follows it
+    np.testing.assert_allclose(models.predict(Q), Q @ A.T + b + 5.0, atol=1e-2)
+
+
+def test_the_journal_rebuilds_the_models_and_they_answer_the_same():
+    g = _map(3, 50)
+    models = NeuronModels(g, 2)
+    rng = np.random.default_rng(3)
+    X = rng.uniform(-9, 9, (500, 3))
+    models.learn(X, np.column_stack([X[:, 0] * X[:, 1], X[:, 2]]))
+    first = models.drain_changes()
+    assert set(first.ids.tolist()) == set(models.ids.tolist()) and len(first.ids) > 10
+    assert models.drain_changes().is_empty
+    models.learn(X[:3], np.zeros((3, 2)))
+    second = models.drain_changes()
+    assert 0 < len(second.ids) <= 15  # three samples teach at most 5 neurons each
+    restored = NeuronModels(g, 2)
+    restored.apply_changes(first)
+    restored.apply_changes(second)
+    Q = rng.uniform(-9, 9, (40, 3))
+    np.testing.assert_array_equal(restored.predict(Q), models.predict(Q))
+    np.testing.assert_array_equal(restored.snapshot().rows, models.snapshot().rows)
+
+
+def test_the_models_of_neurons_that_leave_the_map_go():
+    g = _map(2, 40)
+    models = NeuronModels(g, 1)
+    X = np.random.default_rng(4).uniform(-9, 9, (300, 2))
+    models.learn(X, X[:, :1])
+    models.drain_changes()
+    gone = g.ids[:3]
+    ch = g.snapshot()
+    g.apply_changes(type(ch)(ch.ids[:0], ch.ids[:0], ch.weights[:0], ch.habituation[:0], gone,
+                             ch.edges[:0], ch.edge_ages[:0], ch.next_id))
+    dropped = models.drain_changes()
+    assert set(gone.tolist()) <= set(dropped.removed_ids.tolist())
+    assert not np.isin(gone, models.ids).any()
+
+
+def test_model_params_are_checked():
+    with pytest.raises(ValueError, match="forgetting"):
+        ModelParams(forgetting=0.0)
+    with pytest.raises(ValueError, match="neighbours"):
+        ModelParams(neighbours=0)
+
+
+@pytest.fixture(scope="module")
+def taught_arm():
+    """An arm taught by 300 babbling motions with the maps readout."""
+    from nico_life.skills.nico import build_nico
+    from nico_life.streams import Streams
+
+    with build_nico(seed=3, workspace="table", method="maps", epochs=10, streams=Streams(3),
+                    experience_capacity=0) as nico:
+        arm = nico.skills.arm
+        arm.learn(arm.collect(nico.world, 300).rows)
+        yield nico, arm
+
+
+def test_the_maps_readout_reaches_from_the_motor_neurons_alone(taught_arm):
+    from nico_life.body import RIGHT_ARM
+    from nico_life.skills.tools.workspace import joint_bounds
+
+    nico, arm = taught_arm
+    assert len(arm.memory) == 0 and arm.model.n_models > 0.9 * arm.motor.n_neurons
+    body = nico.world.body
+    rng = np.random.default_rng(5)
+    lo, hi = joint_bounds(RIGHT_ARM)
+    one_shot, corrected = [], []
+    for q in rng.uniform(lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo), (25, 4)):
+        body.move_to(dict(zip(RIGHT_ARM, q)))
+        target = body.hand_position_cm()
+        one_shot.append(arm.reach(body, target))
+        arm.correct(body, target)
+        corrected.append(np.linalg.norm(body.hand_position_cm() - target))
+    assert np.median(one_shot) < 1.5
+    # the correction from the seen error lowers the error at that target
+    assert np.median(corrected) < 0.6 * np.median(one_shot)
+
+
+def test_maps_without_raw_rows_run_resume_and_show_from_the_cli(tmp_path):
+    text = TINY.replace("method: local", "method: maps").replace(
+        "experience_capacity: 2000", "experience_capacity: 0").replace(
+        "reach_attempts: 3", "reach_attempts: 3\n  corrective: true")
+    scenario = tmp_path / "maps.yaml"
+    scenario.write_text(text)
+    ref = cli("run", scenario, "--db", tmp_path / "ref.db", "--quiet")
+    assert ref.returncode == 0, ref.stderr
+    ref = stats_json(tmp_path / "ref.db")
+    assert set(ref["experience"].values()) == {0}
+    assert ref["maps"]["arm_motor"]["models"] > 0 and ref["maps"]["gaze_sensory"]["models"] > 0
+    assert "models" not in ref["maps"]["arm_sensory"]
+    assert ref["digest"] == ref["stored_digest"]
+    (tmp_path / "part.yaml").write_text(text.replace("steps: 16", "steps: 6"))
+    part = cli("run", tmp_path / "part.yaml", "--db", tmp_path / "part.db", "--quiet")
+    assert part.returncode == 0, part.stderr
+    # restored from the checkpoint of step 6: the models learn on as if never stopped
+    assert cli("resume", tmp_path / "part.db", "--steps", 10, "--quiet").returncode == 0
+    assert stats_json(tmp_path / "part.db")["digest"] == ref["digest"]
+    verify = cli("verify", tmp_path / "ref.db")
+    assert verify.returncode == 0, verify.stdout + verify.stderr
