@@ -11,7 +11,8 @@ need no raw rows to answer.
 
 Each model is a weighted least-squares fit held as its sufficient statistics (exact, whatever
 order the samples come in) around the neuron's anchor (where it was when it first learnt), with
-exponential forgetting: a neuron's older samples count less each time it learns, so a changed
+exponential forgetting; the statistics are rounded to float32 after each update (half the file;
+the memory holds exactly what the file does, so a resumed run goes on bit for bit): a neuron's older samples count less each time it learns, so a changed
 body overwrites what it knew near where the body now moves. The statistics are kept by neuron id
 (a map grows, moves and prunes neurons between calls; models of neurons that left are dropped)
 and journaled, so a checkpoint writes the neurons that learnt since the last.
@@ -125,6 +126,7 @@ class NeuronModels:
         p = self.params
         K.learn(self.gwr.weights, self.gwr.ids, X, Y, k=p.neighbours, forgetting=p.forgetting,
                 anchor=self._anchor, mass=self._mass, zz=self._zz, yz=self._yz, touched=touched)
+        self._round(np.flatnonzero(touched))
         ids = np.flatnonzero(touched).tolist()
         self._unsolved.update(ids)
         self._changed.update(ids)
@@ -137,9 +139,15 @@ class NeuronModels:
         self._mass[live] *= factor
         self._zz[live] *= factor
         self._yz[live] *= factor
+        self._round(live)
         self._unsolved.update(live.tolist())
         self._changed.update(live.tolist())
         self._version += 1
+
+    def _round(self, ids: np.ndarray) -> None:
+        """The statistics of ``ids`` as float32 values (what the store keeps)."""
+        for a in (self._anchor, self._mass, self._zz, self._yz):
+            a[ids] = a[ids].astype(np.float32)
 
     def _ensure(self, size: int) -> None:
         old = len(self._mass)
@@ -273,4 +281,4 @@ class NeuronModels:
 
     @property
     def nbytes(self) -> int:
-        return self.n_models * self.row_width * 8
+        return self.n_models * self.row_width * 4

@@ -84,9 +84,10 @@ class Field:
 
     Attributes:
         path: where it is in the file, dotted (``schedule.babble.arm``).
-        kind: ``text``, ``integer``, ``boolean`` or ``choice``.
+        kind: ``text``, ``integer``, ``number``, ``boolean`` or ``choice``.
         default: its value when the file leaves it out (:data:`REQUIRED`: it may not).
-        minimum: an integer's smallest value.
+        minimum: an integer's smallest value (a number's must be positive).
+        maximum: a number's largest value.
         choices: a choice's values.
         nullable: null is a value (``steps: null`` runs until stopped).
         doc: what it sets, for the docs and ``nico-life scenario fields``.
@@ -97,6 +98,7 @@ class Field:
     kind: str
     default: Any = REQUIRED
     minimum: int | None = None
+    maximum: float | None = None
     choices: tuple[str, ...] = ()
     nullable: bool = False
     doc: str = ""
@@ -110,6 +112,12 @@ class Field:
             return ck.choice(node, self.path, self.choices)
         if self.kind == "boolean":
             return ck.boolean(node, self.path)
+        if self.kind == "number":
+            value = ck.number(node, self.path, positive=True)
+            if value is not None and self.maximum is not None and value > self.maximum:
+                ck.error(node, self.path, f"must be <= {self.maximum}, got {value}")
+                return None
+            return value
         return ck.integer(node, self.path, minimum=self.minimum, allow_null=self.nullable)
 
 
@@ -144,6 +152,12 @@ FIELDS: tuple[Field, ...] = (
     Field("probe.every", "integer", 100, minimum=0,
           doc="steps between probes of held-out targets (0: none)"),
     Field("probe.targets", "integer", 100, minimum=1, doc="the probe's held-out targets"),
+    # the paper's a_T of the arm's motor map (skills.arm.MOTOR_PARAMS; a test keeps them equal)
+    Field("maps.arm_motor_activity_threshold", "number", 0.1, maximum=1.0,
+          doc="a_T of the arm's motor map, in (0, 1] (the paper's 0.1): a neuron is added where "
+              "the nearest one's activity exp(-distance in degrees) falls below it, so a smaller "
+              "one grows fewer neurons (the cap of 6000 stays); the maps readouts' accuracy "
+              "lives on them"),
     Field("snapshots.every", "integer", 500, minimum=0, grid=False,
           doc="steps between whole copies of the memory, to restore or fork from (0: none)"),
     Field("snapshots.keep", "integer", 5, minimum=1, grid=False,
@@ -188,6 +202,13 @@ class SnapshotSchedule:
 
 
 @dataclass(frozen=True)
+class MapSettings:
+    """The GWR parameters a scenario may set (the rest are the paper's Table I)."""
+
+    arm_motor_activity_threshold: float = 0.1
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A parsed scenario file (its fields in :data:`FIELDS`)."""
 
@@ -203,6 +224,7 @@ class Scenario:
     learning: bool
     probe: ProbeSchedule
     snapshots: SnapshotSchedule
+    maps: MapSettings = MapSettings()
     events: tuple[Event, ...] = ()
     text: str = ""
     source: str = "<scenario>"
@@ -222,7 +244,8 @@ def _assemble(values: dict[str, Any], **rest) -> Scenario:
                           v["schedule.replay_epochs"], v["schedule.reach_attempts"],
                           v["schedule.corrective"]),
         probe=ProbeSchedule(v["probe.every"], v["probe.targets"]),
-        snapshots=SnapshotSchedule(v["snapshots.every"], v["snapshots.keep"]), **rest)
+        snapshots=SnapshotSchedule(v["snapshots.every"], v["snapshots.keep"]),
+        maps=MapSettings(v["maps.arm_motor_activity_threshold"]), **rest)
 
 
 def _tree(paths) -> dict:

@@ -161,3 +161,38 @@ def test_maps_without_raw_rows_run_resume_and_show_from_the_cli(tmp_path):
     assert stats_json(tmp_path / "part.db")["digest"] == ref["digest"]
     verify = cli("verify", tmp_path / "ref.db")
     assert verify.returncode == 0, verify.stdout + verify.stderr
+
+
+def test_a_schema_3_memory_upgrades_and_resumes_with_models(tiny, tmp_path):
+    import shutil
+    import sqlite3
+
+    from nico_life.store import SCHEMA_VERSION, MemoryStore
+
+    _, ref_db, ref, _ = tiny
+    db = tmp_path / "three.db"
+    shutil.copy(ref_db, db)
+    conn = sqlite3.connect(db)  # back to what schema 3 wrote: no model tables
+    conn.executescript("DROP TABLE neuron_models; DROP TABLE model_sets; "
+                       "UPDATE meta SET value = '3' WHERE key = 'schema_version';")
+    conn.close()
+    with MemoryStore.open(db) as st:
+        assert st.upgraded_from == 3
+    assert stats_json(db)["schema_version"] == SCHEMA_VERSION == 4
+    assert stats_json(db)["digest"] == ref["digest"]  # a local memory holds no models
+
+
+def test_the_arm_motor_activity_threshold_is_the_papers_and_a_scenario_sets_it(tiny, tmp_path):
+    from nico_life.scenario import parse_scenario
+    from nico_life.skills.arm import MOTOR_PARAMS
+
+    assert parse_scenario(TINY).maps.arm_motor_activity_threshold == MOTOR_PARAMS.activity_threshold
+    _, _, ref, _ = tiny
+    text = TINY.replace("steps: 16", "steps: 2") + "maps: {arm_motor_activity_threshold: 0.005}\n"
+    (tmp_path / "coarse.yaml").write_text(text)
+    out = cli("run", tmp_path / "coarse.yaml", "--db", tmp_path / "coarse.db", "--quiet")
+    assert out.returncode == 0, out.stderr
+    coarse = stats_json(tmp_path / "coarse.db")
+    assert coarse["maps"]["arm_motor"]["neurons"] < 0.5 * ref["maps"]["arm_motor"]["neurons"]
+    assert coarse["maps"]["arm_sensory"]["neurons"] > 0
+    assert coarse["moves"]["bootstrap"] > 0 and coarse["moves"]["total"] > coarse["moves"]["bootstrap"]

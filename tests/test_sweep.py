@@ -114,7 +114,8 @@ def test_the_summary_matches_a_hand_computation(swept):
         [s["probe"][-1]["success_1cm_rate"] for s in per_run])
     plots = cli("report", d / "out", "--out", d / "plots")
     assert plots.returncode == 0, plots.stderr
-    assert {p.name for p in (d / "plots").iterdir()} == {"success.png", "error.png"}
+    # the runs probed: the last probe's accuracy against the arm's motor neurons too
+    assert {p.name for p in (d / "plots").iterdir()} == {"success.png", "error.png", "maps.png"}
 
 
 def test_confidence_intervals():

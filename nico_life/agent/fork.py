@@ -28,7 +28,8 @@ def _shared(sc: Scenario) -> dict:
     """The fields a fork's scenario must share with its parent's: they made the copied past."""
     return {"seed": sc.seed, "workspace": sc.workspace, "experience_capacity": sc.experience_capacity,
             **{f"bootstrap.{name}_iterations": n for name, n in sc.bootstrap.iterations.items()},
-            "bootstrap.epochs": sc.bootstrap.epochs}
+            "bootstrap.epochs": sc.bootstrap.epochs,
+            "maps.arm_motor_activity_threshold": sc.maps.arm_motor_activity_threshold}
 
 
 @dataclass(frozen=True)

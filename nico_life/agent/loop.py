@@ -91,7 +91,8 @@ class Agent:
             if state is not None and state.single_stream else Streams(sc.seed)
         self.nico = nico = build_nico(seed=sc.seed, workspace=sc.workspace, method=sc.method,
                                       epochs=sc.bootstrap.epochs,
-                                      experience_capacity=sc.experience_capacity, streams=streams)
+                                      experience_capacity=sc.experience_capacity, streams=streams,
+                                      arm_motor_activity=sc.maps.arm_motor_activity_threshold)
         self.streams, self.body, self.eye, self.world = nico.streams, nico.body, nico.eye, nico.world
         self.skills = nico.skills
         self.surprises = {s.name: Surprise(floor=s.surprise_floor) for s in self.skills}

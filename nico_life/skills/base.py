@@ -180,6 +180,7 @@ class MapPairSkill(Skill):
         epochs: GWR epochs per :meth:`learn`.
         readout: how the links are read out (see :mod:`nico_life.skills.tools.readouts`).
         experience_capacity: samples remembered (reservoir sampling).
+        motor_activity: the motor map's activity threshold (None: ``motor_params``').
     """
 
     sensory_field: ClassVar[str]
@@ -190,12 +191,15 @@ class MapPairSkill(Skill):
     model_params: ClassVar[ModelParams] = ModelParams()
 
     def __init__(self, *, rng: "Streams | np.random.Generator", epochs: int = 40,
-                 readout: Readout = PaperReadout(), experience_capacity: int | None = 50_000):
+                 readout: Readout = PaperReadout(), experience_capacity: int | None = 50_000,
+                 motor_activity: float | None = None):
         streams = as_streams(rng)
         width = dict(self.layout.fields)
+        motor_params = self.motor_params if motor_activity is None else \
+            replace(self.motor_params, activity_threshold=motor_activity)
         self.sensory = GWR(width[self.sensory_field], replace(self.sensory_params, epochs=epochs),
                            rng=streams(f"map:{self.name}_sensory"))
-        self.motor = GWR(width[self.motor_field], replace(self.motor_params, epochs=epochs),
+        self.motor = GWR(width[self.motor_field], replace(motor_params, epochs=epochs),
                          rng=streams(f"map:{self.name}_motor"))
         self.assoc = Association(self.sensory, self.motor)
         modelled, other = (self.sensory, self.motor_field) if self.modelled == "sensory" else \

@@ -59,7 +59,8 @@ def make_world(body: NicoBody, eye: Eye, streams: Streams, workspace: str) -> Wo
 
 
 def build_nico(*, seed: int, workspace: str, method: str, epochs: int,
-               experience_capacity: int = 50_000, streams: Streams | None = None) -> Nico:
+               experience_capacity: int = 50_000, streams: Streams | None = None,
+               arm_motor_activity: float | None = None) -> Nico:
     """A fresh NICO.
 
     Args:
@@ -70,6 +71,7 @@ def build_nico(*, seed: int, workspace: str, method: str, epochs: int,
         epochs: GWR epochs per learning call.
         experience_capacity: samples each skill remembers.
         streams: the random streams (default: ``Streams(seed)``).
+        arm_motor_activity: the arm's motor map's activity threshold (None: the paper's).
 
     Raises:
         ValueError: ``method`` names no readout.
@@ -79,6 +81,7 @@ def build_nico(*, seed: int, workspace: str, method: str, epochs: int,
     body = NicoBody(seed=seed, table=workspace == "table")
     eye = Eye(body, rng=streams("eye"))
     skills = Repertoire(rng=streams, epochs=epochs, readout=readout,
-                        experience_capacity=experience_capacity)
+                        experience_capacity=experience_capacity,
+                        arm_motor_activity=arm_motor_activity)
     return Nico(body, eye, make_world(body, eye, streams, workspace), skills,
                 PosePool(streams("poses:targets"), workspace), streams)

@@ -32,13 +32,15 @@ class Repertoire:
         readout: how every skill reads its links out (with two eyes, the eye-hand skill is
             :class:`~nico_life.skills.stereo.StereoEyeHandSkill`).
         experience_capacity: samples each skill remembers.
+        arm_motor_activity: the arm's motor map's activity threshold (None: the paper's).
     """
 
     def __init__(self, *, rng: "Streams | np.random.Generator", epochs: int = 40,
-                 readout: Readout = PaperReadout(), experience_capacity: int = 50_000):
+                 readout: Readout = PaperReadout(), experience_capacity: int = 50_000,
+                 arm_motor_activity: float | None = None):
         kw = dict(rng=rng, epochs=epochs, readout=readout, experience_capacity=experience_capacity)
         self.gaze = GazeSkill(**kw)
-        self.arm = ArmSkill(**kw)
+        self.arm = ArmSkill(**kw, motor_activity=arm_motor_activity)
         eye_hand = StereoEyeHandSkill if readout.eyes == 2 else EyeHandSkill
         self.eye_hand = eye_hand(self.arm, self.gaze, **kw)
         self._skills: tuple[Skill, ...] = (self.gaze, self.arm, self.eye_hand)

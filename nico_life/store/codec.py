@@ -9,12 +9,22 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["f8", "f8_rows", "encode", "decode"]
+__all__ = ["f4", "f4_rows", "f8", "f8_rows", "encode", "decode"]
 
 
 def f8(a) -> bytes:
     """The bytes of ``a`` as contiguous little-endian float64."""
     return np.ascontiguousarray(a, dtype="<f8").tobytes()
+
+
+def f4(a) -> bytes:
+    """The bytes of ``a`` as contiguous little-endian float32 (for values that are float32)."""
+    return np.ascontiguousarray(a, dtype="<f4").tobytes()
+
+
+def f4_rows(blobs, width: int) -> np.ndarray:
+    """Concatenated float32 blobs as an (N, width) float64 array (a fresh copy)."""
+    return np.frombuffer(b"".join(blobs), "<f4").reshape(-1, width).astype(np.float64)
 
 
 def f8_rows(blobs, width: int) -> np.ndarray:

@@ -9,7 +9,7 @@ from typing import NamedTuple
 import numpy as np
 
 from nico_life.neuron_models import ModelChanges, ModelParams, NeuronModels
-from nico_life.store.codec import f8, f8_rows
+from nico_life.store.codec import f4, f4_rows
 from nico_life.store.rows import Rows
 
 __all__ = ["ModelRows", "StoredModels"]
@@ -36,8 +36,8 @@ class ModelRows(Rows):
             c.execute("DELETE FROM neuron_models WHERE map = ?", (name,))
         c.executemany("DELETE FROM neuron_models WHERE map = ? AND id = ?",
                       [(name, i) for i in ch.removed_ids.tolist()])
-        blob = f8(ch.rows)
-        size = 8 * width
+        blob = f4(ch.rows)  # the statistics are float32 values (NeuronModels rounds them)
+        size = 4 * width
         c.executemany("INSERT INTO neuron_models VALUES (?, ?, ?) ON CONFLICT (map, id) DO UPDATE "
                       "SET stats = excluded.stats",
                       [(name, i, blob[k * size:(k + 1) * size]) for k, i in enumerate(ch.ids.tolist())])
@@ -51,7 +51,7 @@ class ModelRows(Rows):
         rows = self.conn.execute("SELECT id, stats FROM neuron_models WHERE map = ? ORDER BY id",
                                  (name,)).fetchall()
         ids = np.array([r[0] for r in rows], np.int64)
-        stats = f8_rows([r[1] for r in rows], width) if rows else np.zeros((0, width))
+        stats = f4_rows([r[1] for r in rows], width) if rows else np.zeros((0, width))
         return StoredModels(row[0], ModelParams(**json.loads(row[1])),
                             ModelChanges(ids, stats, np.zeros(0, np.int64)))
 

@@ -1,5 +1,6 @@
 """``nico-life report DIR``: a sweep's curves, each grid point's mean over seeds with its 95 %
-band, the scenario's events marked."""
+band, the scenario's events marked; and where the runs probed, the last probe's accuracy against
+the arm's motor neurons, a point per run (``maps.png``: what the maps' size buys)."""
 
 from __future__ import annotations
 
@@ -8,8 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
+from nico_life.agent.probe_report import probe_curve
 from nico_life.agent.report import rolling, success_percent
-from nico_life.store import MemoryStore, peek_step
+from nico_life.store import MemoryStore, peek_step, stats
 from nico_life.sweep.stats import t_975
 
 __all__ = ["is_sweep", "write_sweep_plots"]
@@ -76,4 +78,46 @@ def write_sweep_plots(sweep_dir, out_dir) -> list[Path]:
         written.append(out_dir / f"{k}.png")
         fig.savefig(written[-1], dpi=110)
         plt.close(fig)
-    return written
+    maps = _accuracy_against_neurons(plt, summary, sweep_dir, out_dir / "maps.png")
+    return written + ([maps] if maps else [])
+
+
+MAP = "arm_motor"  # the map whose neurons carry the arm's forward models
+
+
+def _final(path: Path) -> tuple[int, dict] | None:
+    """A run's neurons in :data:`MAP` and its last probe (None: it has no probe)."""
+    with MemoryStore.open(path, writer=False) as st:
+        probes = probe_curve(st.metrics(prefix="probe:"))
+    return (int(stats(path)["maps"][MAP]["neurons"]), probes[-1]) if probes else None
+
+
+def _accuracy_against_neurons(plt, summary: dict, sweep_dir: Path, out: Path) -> Path | None:
+    """The last probe's median error and success within 1 cm against the neurons of the arm's
+    motor map, a marker per run and a colour per grid point; None when no run probed."""
+    fig, (err_ax, close_ax) = plt.subplots(1, 2, figsize=(10, 4.2))
+    any_point = False
+    for p in summary["points"]:
+        finals = [f for f in (_final(sweep_dir / f"{r}.sqlite") for r in p["runs"]
+                              if (sweep_dir / f"{r}.sqlite").exists()) if f]
+        if not finals:
+            continue
+        any_point = True
+        n = [f[0] for f in finals]
+        dots = err_ax.plot(n, [f[1]["median_cm"] for f in finals], "o", label=p["label"])
+        rate = [100 * (f[1]["success_1cm_rate"] if f[1].get("success_1cm_rate") is not None
+                       else np.nan) for f in finals]
+        close_ax.plot(n, rate, "o", color=dots[0].get_color(), label=p["label"])
+    if not any_point:
+        plt.close(fig)
+        return None
+    err_ax.set_ylabel("last probe: median error (cm)")
+    close_ax.set_ylabel("last probe: success within 1 cm (%)")
+    for ax in (err_ax, close_ax):
+        ax.set_xlabel(f"neurons in {MAP}")
+        ax.legend(fontsize=8)
+    fig.suptitle(f"{summary['name']}: accuracy against the maps' size, a point per run")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
