@@ -1,7 +1,8 @@
 """The lifelong agent's speed: steps per second and where the time goes.
 
 Run:  python benchmarks/bench_agent.py [--steps 100] [--watch SECONDS] [--probe-every N]
-                                       [--method local|paper|stereo] [--workspace table|free]
+                                       [--method local|paper|stereo|maps|maps-stereo]
+                                       [--workspace table|free] [--experience-capacity N]
       python benchmarks/bench_agent.py --against DIR [--runs 3] [--baseline-method M] [...]
 ``--against DIR`` times the code in DIR (e.g. an older commit checked out there) and this code,
 alternately, ``--runs`` times each, each run a fresh process, and prints both medians and their
@@ -88,9 +89,11 @@ class Watcher:
 
 
 def run(steps: int, watch: float | None, probe_every: int | None, *, method: str = "local",
-        workspace: str = "table") -> tuple[float, list, int, tuple | None]:
+        workspace: str = "table", capacity: int | None = None) -> tuple[float, list, int, tuple | None]:
     """The agent's steps (after a small bootstrap): total time, step times, frames, watch CPU."""
     probe = "" if probe_every is None else f"probe: {{every: {probe_every}}}\n"
+    if capacity is not None:  # only when asked for: older code parses the scenario too
+        probe += f"experience_capacity: {capacity}\n"
     # method and workspace only when asked for: code from before they existed parses it too
     options = "".join(f"{k}: {v}\n" for k, v in (("method", method), ("workspace", workspace))
                       if v != {"method": "local", "workspace": "table"}[k])
@@ -150,6 +153,10 @@ def main() -> None:
                     help="the probe's interval (default: the scenario default, 100; 0: none)")
     ap.add_argument("--method", default="local", help="the readout (stereo: two eyes)")
     ap.add_argument("--workspace", default="table")
+    ap.add_argument("--experience-capacity", type=int, default=None,
+                    help="rows each skill remembers (default: the scenario's; 0 with --method maps)")
+    ap.add_argument("--baseline-capacity", type=int, default=None,
+                    help="the baseline's, with --against (default: the scenario's)")
     ap.add_argument("--against", type=Path, default=None,
                     help="a folder with other code to time against this (see above)")
     ap.add_argument("--runs", type=int, default=3, help="runs of each, with --against")
@@ -162,8 +169,12 @@ def main() -> None:
         for flag, value in (("--probe-every", args.probe_every), ("--watch", args.watch)):
             if value is not None:
                 argv += [flag, str(value)]
-        against(args.against, args.runs, argv + ["--method", args.method],
-                argv + ["--method", args.baseline_method or args.method])
+        mine, base = ["--method", args.method], ["--method", args.baseline_method or args.method]
+        if args.experience_capacity is not None:
+            mine += ["--experience-capacity", str(args.experience_capacity)]
+        if args.baseline_capacity is not None:
+            base += ["--experience-capacity", str(args.baseline_capacity)]
+        against(args.against, args.runs, argv + mine, argv + base)
         return
     timed(NicoBody, "render_eye", "rendering")
     timed(NicoBody, "_settle", "physics")
@@ -171,6 +182,14 @@ def main() -> None:
         timed(owner, name, "learning")
     timed(readout.Blend, "__call__", "readout")
     timed(readout.LocalInverse, "__call__", "readout")
+    try:  # the maps readouts' answers (code from before them has none)
+        from nico_life.skills.tools import model_fits
+        timed(model_fits.ModelMapping, "__call__", "readout")
+        timed(model_fits.ModelInverse, "__call__", "readout")
+        from nico_life.neuron_models import NeuronModels
+        timed(NeuronModels, "learn", "learning")
+    except ImportError:
+        pass
     timed(MemoryStore, "checkpoint", "checkpointing")
     try:  # the probe (held-out targets, every 100 steps by default) spans the buckets above
         from nico_life.agent.probe import Probe
@@ -178,7 +197,8 @@ def main() -> None:
     except ImportError:  # code from before the probe, for a comparison in the same run
         pass
     total, per_step, frames, cpu = run(args.steps, args.watch, args.probe_every,
-                                       method=args.method, workspace=args.workspace)
+                                       method=args.method, workspace=args.workspace,
+                                       capacity=args.experience_capacity)
     watching = "" if args.watch is None else f", watched every {args.watch:g} s"
     print(f"{args.method}, {args.workspace}: {args.steps} steps{watching} in {total:.1f} s: "
           f"{args.steps / total:.2f} steps/s (median step {1e3 * np.median(per_step):.0f} ms)")

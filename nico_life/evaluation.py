@@ -476,7 +476,7 @@ def format_table(result: dict) -> str:
 def _corrected_lines(result: dict) -> list[str]:
     """The figures after a corrective sub-movement, where the protocol made one."""
     parts = []
-    for key, name in ((ARM.name, "arm"), (EYE_HAND.name, "eye-hand")):
+    for key, name in ((ARM.name, ARM.stage), (EYE_HAND.name, EYE_HAND.stage)):
         c = result.get(key, {}).get("corrected")
         if c:
             rate = f", success {_fmt(c['success_rate'], 100, 1)} %{_close(c)}" \

@@ -78,15 +78,16 @@ def _protocol(*, quick: bool, trials: int | None, repeats: int | None, reading: 
     return protocol
 
 
+METHOD_HELP = ("Readout: paper (the reference) | local | stereo (local, and depth from two eyes) | "
+               "maps (the neurons' models alone) | maps-stereo (maps, two eyes).")
+
+
 def eval_command(
     stage: str = typer.Option("all", help="all | gaze | arm | eye-hand | env-change"),
     workspace: str = typer.Option("table", help="Where targets lie: table | free."),
-    method: str = typer.Option(PaperReadout.name, help="Readout: paper (the reference) | local | "
-                               "stereo (local, and depth from two eyes) | maps (the neurons' "
-                               "models alone) | maps-stereo (maps, two eyes)."),
+    method: str = typer.Option(PaperReadout.name, help=METHOD_HELP),
     corrective: bool = typer.Option(False, "--corrective", help="Also reach with a corrective "
-                                    "sub-movement from the seen error, reported beside the "
-                                    "paper's one-shot reach."),
+                                    "sub-movement, reported beside the one-shot reach."),
     trials: Optional[int] = typer.Option(None, min=1, help="Test trials per stage (paper: 1000; "
                                          "env-change gets half)."),
     repeats: Optional[int] = typer.Option(None, min=1, help="Repeats, each from scratch (paper: 5)."),

@@ -13,6 +13,26 @@ from rich.table import Table
 from nico_life.cli.errors import fail
 
 
+def _print_moves(console: Console, report: dict) -> None:
+    """The physical moves the agent made, when the memory counts them."""
+    moves = report.get("moves") or {}
+    total = moves.get("total") if moves.get("total") is not None else moves.get("bootstrap")
+    if total is not None:
+        console.print(f"physical moves: {total} in all, {moves.get('bootstrap') or 0} of them in "
+                      "the bootstrap (babbling, practice and reaches; the probe's not counted)")
+
+
+def _maps_table(report: dict):
+    """Neurons, edges, linked neurons and (where a map carries them) neuron models per map."""
+    modelled = any("models" in m for m in report["maps"].values())
+    maps = _table("map", "neurons", "edges", "connected", *(("models",) if modelled else ()),
+                  title="maps")
+    for name, m in report["maps"].items():
+        maps.add_row(name, str(m["neurons"]), str(m["edges"]), str(m["connected"]),
+                     *((str(m.get("models", "-")),) if modelled else ()))
+    return maps
+
+
 def stats_command(
     path: Path = typer.Argument(..., help="The memory file (SQLite) of a run."),
     as_json: bool = typer.Option(False, "--json", help="Print the stats as JSON."),
@@ -32,18 +52,8 @@ def stats_command(
                       else TABLE_COLUMNS)
     console.print(f"[bold]{path}[/bold]: step {report['step']}, {report['file_bytes'] / 1e6:.2f} MB, "
                   f"schema {report['schema_version']}, digest {report['digest'][:16]}")
-    moves = report.get("moves") or {}
-    if moves.get("total") is not None or moves.get("bootstrap") is not None:
-        total = moves["total"] if moves.get("total") is not None else moves["bootstrap"]
-        console.print(f"physical moves: {total} in all, {moves.get('bootstrap') or 0} of them in "
-                      "the bootstrap (babbling, practice and reaches; the probe's not counted)")
-    modelled = any("models" in m for m in report["maps"].values())
-    maps = _table("map", "neurons", "edges", "connected", *(("models",) if modelled else ()),
-                  title="maps")
-    for name, m in report["maps"].items():
-        maps.add_row(name, str(m["neurons"]), str(m["edges"]), str(m["connected"]),
-                     *((str(m.get("models", "-")),) if modelled else ()))
-    console.print(maps)
+    _print_moves(console, report)
+    console.print(_maps_table(report))
     links = _table("association", "links", "experience", "rows", title="links and experience")
     names = list(report["associations"].items())
     exps = list(report["experience"].items())
