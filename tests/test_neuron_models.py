@@ -52,6 +52,11 @@ def test_the_kernels_match_their_numpy_references():
     np.testing.assert_allclose(K.inverse(points, coef, anchor, outputs, targets, **kw),
                                K.inverse_reference(points, coef, anchor, outputs, targets, **kw),
                                rtol=1e-7, atol=1e-7)
+    step = dict(free=kw["free"], m=4, lower=kw["lower"], upper=kw["upper"])
+    for q, delta in zip(Q[:5], [[0.5, -0.2, 1.0], [3, 3, 3], [0, 0, 0], [-1, 0, 2], [40, 0, 0]]):
+        np.testing.assert_allclose(K.servo(points, coef, anchor, q, delta, **step),
+                                   K.servo_reference(points, coef, anchor, q, delta, **step),
+                                   rtol=1e-9, atol=1e-9)
 
 
 def test_models_learn_an_affine_mapping_exactly_and_a_changed_one_by_forgetting():
@@ -111,14 +116,14 @@ def test_model_params_are_checked():
 
 @pytest.fixture(scope="module")
 def taught_arm():
-    """An arm taught by 300 babbling motions with the maps readout."""
+    """An arm taught by the paper's 1000 babbling motions (40 epochs) with the maps readout."""
     from nico_life.skills.nico import build_nico
     from nico_life.streams import Streams
 
-    with build_nico(seed=3, workspace="table", method="maps", epochs=10, streams=Streams(3),
+    with build_nico(seed=3, workspace="table", method="maps", epochs=40, streams=Streams(3),
                     experience_capacity=0) as nico:
         arm = nico.skills.arm
-        arm.learn(arm.collect(nico.world, 300).rows)
+        arm.learn(arm.collect(nico.world, 1000).rows)
         yield nico, arm
 
 
@@ -132,13 +137,13 @@ def test_the_maps_readout_reaches_from_the_motor_neurons_alone(taught_arm):
     rng = np.random.default_rng(5)
     lo, hi = joint_bounds(RIGHT_ARM)
     one_shot, corrected = [], []
-    for q in rng.uniform(lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo), (25, 4)):
+    for q in rng.uniform(lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo), (40, 4)):
         body.move_to(dict(zip(RIGHT_ARM, q)))
         target = body.hand_position_cm()
         one_shot.append(arm.reach(body, target))
         arm.correct(body, target)
         corrected.append(np.linalg.norm(body.hand_position_cm() - target))
-    assert np.median(one_shot) < 3.0  # 300 babbling motions, 10 epochs: ~1.6 cm
+    assert np.median(one_shot) < 0.6  # the eval's protocol: 0.29 cm (local: 0.41)
     # the correction from the seen error lowers the error at that target
     assert np.median(corrected) < 0.6 * np.median(one_shot)
 

@@ -19,7 +19,7 @@ from nico_life.kernels.nearest import _k_nearest
 DAMPING = 1e-3  # Levenberg-Marquardt damping, relative to the mean squared singular value
 MAX_STEP = 10.0  # the longest step a descent takes, input units (degrees for the arm)
 
-__all__ = ["descend", "learn", "learn_reference", "solve", "solve_reference", "predict", "predict_reference",
+__all__ = ["descend", "servo", "servo_reference", "learn", "learn_reference", "solve", "solve_reference", "predict", "predict_reference",
            "inverse", "inverse_reference"]
 
 
@@ -219,6 +219,34 @@ def _inverse(points, coef, anchor, outputs, starts_from, P, fixed, free, starts,
             if miss < best:
                 best = miss
                 out[i] = q
+
+
+@nb.njit(cache=True, nogil=True)
+def _servo(points, coef, anchor, q, delta, free, m, lower, upper):
+    idx = np.empty((1, m), np.int64)
+    d2 = np.empty((1, m))
+    h = np.empty(coef.shape[1])
+    jac = np.empty((coef.shape[1], q.shape[0]))
+    _predict_one(points, coef, anchor, q, m, idx, d2, h, jac)
+    step = _damped_step(jac * free, delta)
+    for c in range(q.shape[0]):
+        q[c] = min(max(q[c] + step[c] * free[c], lower[c]), upper[c])
+
+
+def servo(points, coef, anchor, q, delta, *, free, m, lower, upper) -> np.ndarray:
+    """One damped step from ``q`` that moves the output by ``delta`` to first order: the
+    blended models' Jacobian at ``q``, not their value (a corrective sub-movement from a seen
+    error)."""
+    q = np.array(q, np.float64)
+    _servo(points, coef, anchor, q, np.asarray(delta, np.float64), np.asarray(free, np.float64),
+           min(m, len(points)), np.asarray(lower, np.float64), np.asarray(upper, np.float64))
+    return q
+
+
+def servo_reference(points, coef, anchor, q, delta, *, free, m, lower, upper) -> np.ndarray:
+    """:func:`servo` in numpy."""
+    _, J = _blend_reference(points, coef, anchor, np.asarray(q, np.float64), m)
+    return np.clip(q + _damped_step_reference(J * free, delta) * free, lower, upper)
 
 
 def descend(points, coef, anchor, p, q, *, free, m, iterations, lower, upper) -> tuple[np.ndarray, float]:

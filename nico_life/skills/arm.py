@@ -163,7 +163,8 @@ class ArmSkill(MapPairSkill):
     def correct(self, body, target_cm: np.ndarray, *, aim_cm: np.ndarray | None = None) -> np.ndarray:
         """A corrective sub-movement from the seen error: the hand landed ``e`` from where it was
         aimed, so aim again at ``target + (aim - landed)`` (a readout whose error is locally a
-        shift cancels it); a readout that can (``maps``) plans it from the joints reached. The hand's landing point is where a camera locates the grasp point
+        shift cancels it); a readout with a Jacobian (``maps``) steps instead from the joints
+        reached along it by the seen error, which stays in the posture. The hand's landing point is where a camera locates the grasp point
         (the simulator's, exactly). Returns the joints reached.
 
         Args:
@@ -172,8 +173,10 @@ class ArmSkill(MapPairSkill):
         """
         target = np.asarray(target_cm, np.float64)
         aim = target if aim_cm is None else np.asarray(aim_cm, np.float64)
-        again = target + (aim - body.hand_position_cm())
-        near = getattr(self._inverse, "near", None)  # a readout that can stay in the posture
-        command = near(again, arm_angles(body), fixed=self.health.stuck()) if near else \
-            self.command(again)
+        landed = body.hand_position_cm()
+        servo = getattr(self._inverse, "servo", None)  # a readout with a Jacobian at hand
+        command = servo(arm_angles(body), target - landed, fixed=self.health.stuck()) \
+            if servo else None
+        if command is None:
+            command = self.command(target + (aim - landed))
         return self.move(body, command)

@@ -69,17 +69,17 @@ class ModelInverse:
                          m=self.models.params.blend, iterations=ITERATIONS, lower=self.lower,
                          upper=self.upper)
 
-    def near(self, target, start, *, fixed: dict[int, float] | None = None) -> np.ndarray:
-        """Joints for one target, descending from ``start`` (a corrective sub-movement stays in
-        the posture of the movement it corrects)."""
+    def servo(self, start, delta, *, fixed: dict[int, float] | None = None) -> np.ndarray | None:
+        """Joints from ``start`` that move the hand by ``delta`` (cm) to first order: one damped
+        step along the motor neurons' blended Jacobian (a corrective sub-movement from the seen
+        error; the models' value, which may be off, plays no part). None before any model."""
         if self.models is None or self.models.n_models < 2:
-            return self(target, fixed=fixed)[0]
+            return None
         points, coef, anchor = self.models.table()
         value, free = self._stuck(points.shape[1], fixed)
         q = np.where(free == 0.0, value, np.asarray(start, np.float64))
-        return K.descend(points, coef, anchor, np.asarray(target, np.float64), q, free=free,
-                         m=self.models.params.blend, iterations=ITERATIONS, lower=self.lower,
-                         upper=self.upper)[0]
+        return K.servo(points, coef, anchor, q, np.asarray(delta, np.float64), free=free,
+                       m=self.models.params.blend, lower=self.lower, upper=self.upper)
 
     @staticmethod
     def _stuck(dim: int, fixed: dict[int, float] | None) -> tuple[np.ndarray, np.ndarray]:
