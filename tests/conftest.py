@@ -2,6 +2,7 @@
 
 import json
 import os
+import signal
 import subprocess
 import sys
 from contextlib import contextmanager
@@ -72,6 +73,19 @@ def run_in(d: Path, text: str, *, name: str, db: str) -> tuple:
     run = cli("run", d / name, "--db", d / db)
     assert run.returncode == 0, run.stderr
     return d / name, d / db, stats_json(d / db), run
+
+
+def run_and_stop_after(scenario: Path, db: Path, *, step: int) -> None:
+    """``nico-life run`` of ``scenario`` into ``db``, stopped by SIGTERM once the checkpoint of
+    ``step`` is logged (it finishes its step and checkpoints, exit 0)."""
+    p = subprocess.Popen(cmd("run", scenario, "--db", db), stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    for line in p.stderr:
+        if f"checkpoint at step {step}" in line:
+            break
+    p.send_signal(signal.SIGTERM)
+    _, rest = p.communicate(timeout=300)
+    assert p.returncode == 0, rest
 
 
 @pytest.fixture(scope="session")

@@ -8,7 +8,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import TINY, cli, cmd, one_error_line, stats_json
+from conftest import TINY, cli, cmd, one_error_line, run_and_stop_after, stats_json
 
 pytestmark = pytest.mark.slow
 
@@ -99,14 +99,7 @@ def test_kill_and_resume_gives_the_same_memory(tmp_path):
 def test_sigterm_finishes_the_step_and_checkpoints(tiny, tmp_path):
     scenario, _, ref, _ = tiny
     db = tmp_path / "term.db"
-    p = subprocess.Popen(cmd("run", scenario, "--db", db), stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True)
-    for line in p.stderr:
-        if "checkpoint at step 4" in line:
-            break
-    p.send_signal(signal.SIGTERM)
-    _, rest = p.communicate(timeout=300)
-    assert p.returncode == 0, rest
+    run_and_stop_after(scenario, db, step=4)
     stopped = stats_json(db)["step"]
     assert 4 <= stopped < 16, "stopped early, after a final checkpoint"
     assert cli("resume", db, "--steps", 2, "--quiet").returncode == 0

@@ -39,7 +39,7 @@ def test_readme_figures_quick(tmp_path):
     for row in ("gaze median", "eye-hand success (3 cm)", "locked shoulder, adapted",
                 "lock r_shoulder_z at 0°: plateau"):
         assert row in table
-    assert "| `paper` | `local` | `stereo` |" in table
+    assert "| `paper` | `local` | `stereo` | `maps` |" in table
     for name in ("probe.png", "scene.png"):
         png = (tmp_path / name).read_bytes()
         assert png[:8] == b"\x89PNG\r\n\x1a\n" and 5_000 < len(png) < 300_000

@@ -2,13 +2,10 @@
 restore, what they learn, the ``maps`` readout from the command line without raw rows, and the
 corrective sub-movement."""
 
-import signal
-import subprocess
-
 import numpy as np
 import pytest
 
-from conftest import TINY, cli, cmd, stats_json
+from conftest import TINY, cli, run_and_stop_after, stats_json
 from nico_life.gwr import GWR, GWRParams
 from nico_life.kernels import neuron_models as K
 from nico_life.neuron_models import ModelParams, NeuronModels
@@ -164,14 +161,7 @@ def test_maps_without_raw_rows_run_resume_and_show_from_the_cli(tmp_path):
     # stopped after the checkpoint of step 8, restored from it: the models learn on as if never
     # stopped
     db = tmp_path / "part.db"
-    p = subprocess.Popen(cmd("run", scenario, "--db", db), stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True)
-    for line in p.stderr:
-        if "checkpoint at step 8" in line:
-            break
-    p.send_signal(signal.SIGTERM)
-    _, rest = p.communicate(timeout=300)
-    assert p.returncode == 0, rest
+    run_and_stop_after(scenario, db, step=8)
     assert stats_json(db)["step"] < 16
     assert cli("resume", db, "--quiet").returncode == 0
     assert stats_json(db)["digest"] == ref["digest"]

@@ -156,16 +156,8 @@ def predict(points, coef, anchor, X, *, m) -> np.ndarray:
 
 def predict_reference(points, coef, anchor, X, *, m) -> np.ndarray:
     """:func:`predict` in numpy."""
-    out = []
-    m = min(m, len(points))
-    for x in np.atleast_2d(np.asarray(X, np.float64)):
-        d2 = ((points - x) ** 2).sum(1)
-        near = np.argsort(d2, kind="stable")[:m]
-        g = np.exp(-d2[near] / (2 * max(np.median(d2[near]), 1e-9)))
-        g /= g.sum()
-        out.append(sum(gj * (coef[s, :, 0] + coef[s, :, 1:] @ (x - anchor[s]))
-                       for s, gj in zip(near, g)))
-    return np.array(out)
+    return np.array([_blend_reference(points, coef, anchor, x, m)[0]
+                     for x in np.atleast_2d(np.asarray(X, np.float64))])
 
 
 @nb.njit(cache=True, nogil=True)
