@@ -92,30 +92,34 @@ def _final(path: Path) -> tuple[int, dict] | None:
     return (int(stats(path)["maps"][MAP]["neurons"]), probes[-1]) if probes else None
 
 
+# the last probe's figures maps.png draws against the neurons: (field, axis label, scale)
+ACCURACY = (("median_cm", "median error (cm)", 1.0),
+            ("arm_cm", "arm error (cm)", 1.0),
+            ("success_1cm_rate", "success within 1 cm (%)", 100.0))
+
+
 def _accuracy_against_neurons(plt, summary: dict, sweep_dir: Path, out: Path) -> Path | None:
-    """The last probe's median error and success within 1 cm against the neurons of the arm's
-    motor map, a marker per run and a colour per grid point; None when no run probed."""
-    fig, (err_ax, close_ax) = plt.subplots(1, 2, figsize=(10, 4.2))
-    any_point = False
+    """The last probe's median error, the arm's share of it and the success within 1 cm against
+    the neurons of the arm's motor map, a marker per run and a colour per grid point; None when
+    no run probed."""
+    fig, axes = plt.subplots(1, len(ACCURACY), figsize=(13, 4.2))
+    drawn = False
     for p in summary["points"]:
         finals = [f for f in (_final(sweep_dir / f"{r}.sqlite") for r in p["runs"]
                               if (sweep_dir / f"{r}.sqlite").exists()) if f]
-        if not finals:
-            continue
-        any_point = True
-        n = [f[0] for f in finals]
-        dots = err_ax.plot(n, [f[1]["median_cm"] for f in finals], "o", label=p["label"])
-        rate = [100 * (f[1]["success_1cm_rate"] if f[1].get("success_1cm_rate") is not None
-                       else np.nan) for f in finals]
-        close_ax.plot(n, rate, "o", color=dots[0].get_color(), label=p["label"])
-    if not any_point:
+        colour = None
+        for ax, (field, _, scale) in zip(axes, ACCURACY):
+            values = [np.nan if f[1].get(field) is None else scale * f[1][field] for f in finals]
+            if finals:
+                dots = ax.plot([f[0] for f in finals], values, "o", color=colour, label=p["label"])
+                colour, drawn = dots[0].get_color(), True
+    if not drawn:
         plt.close(fig)
         return None
-    err_ax.set_ylabel("last probe: median error (cm)")
-    close_ax.set_ylabel("last probe: success within 1 cm (%)")
-    for ax in (err_ax, close_ax):
+    for ax, (_, label, _) in zip(axes, ACCURACY):
         ax.set_xlabel(f"neurons in {MAP}")
-        ax.legend(fontsize=8)
+        ax.set_ylabel(f"last probe: {label}")
+    axes[0].legend(fontsize=8)
     fig.suptitle(f"{summary['name']}: accuracy against the maps' size, a point per run")
     fig.tight_layout()
     fig.savefig(out, dpi=110)
