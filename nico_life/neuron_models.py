@@ -112,6 +112,7 @@ class NeuronModels:
         self._seen_removals = gwr.removed_total
         self._version = 0
         self._cache_key = None
+        self._outputs = None
 
     # --------------------------------------------------------------------------------- learning
     def learn(self, X, Y) -> None:
@@ -208,6 +209,7 @@ class NeuronModels:
             ids = self.ids
             ids = ids[self.gwr.contains(ids)]
             self._table = (self.gwr.weights_of(ids), self._coef[ids], self._anchor[ids])
+            self._outputs = None
             self._cache_key = self.version
         return self._table
 
@@ -225,7 +227,9 @@ class NeuronModels:
     def outputs_at_neurons(self) -> np.ndarray:
         """Each modelled neuron's output at its own weights (the rows of :meth:`table`)."""
         points, coef, anchor = self.table()
-        return coef[:, :, 0] + np.einsum("nij,nj->ni", coef[:, :, 1:], points - anchor)
+        if self._outputs is None:  # computed once per change of the map or the models
+            self._outputs = coef[:, :, 0] + np.einsum("nij,nj->ni", coef[:, :, 1:], points - anchor)
+        return self._outputs
 
     # --------------------------------------------------------------------------------- journal
     def _rows(self, ids: np.ndarray) -> np.ndarray:

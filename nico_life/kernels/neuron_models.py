@@ -18,6 +18,7 @@ from nico_life.kernels.nearest import _k_nearest
 
 DAMPING = 1e-3  # Levenberg-Marquardt damping, relative to the mean squared singular value
 MAX_STEP = 10.0  # the longest step a descent takes, input units (degrees for the arm)
+CONVERGED = 1e-4  # a descent whose step is shorter has converged (degrees: far below the servos)
 
 __all__ = ["descend", "servo", "servo_reference", "learn", "learn_reference", "solve", "solve_reference", "predict", "predict_reference",
            "inverse", "inverse_reference"]
@@ -190,6 +191,8 @@ def _descend(points, coef, anchor, p, q, free, m, iterations, lower, upper):
         step = _damped_step(J, p - h)
         for c in range(dim):
             q[c] = min(max(q[c] + step[c] * free[c], lower[c]), upper[c])
+        if np.sqrt((step ** 2).sum()) < CONVERGED:
+            break
     _predict_one(points, coef, anchor, q, m, idx, d2, h, jac)
     return np.sqrt(((h - p) ** 2).sum())
 
@@ -289,7 +292,10 @@ def inverse_reference(points, coef, anchor, outputs, P, *, starts_from=None, fix
             q = np.where(free == 0.0, fixed, points[s])
             for _ in range(iterations):
                 h, J = _blend_reference(points, coef, anchor, q, m)
-                q = np.clip(q + _damped_step_reference(J * free, p - h) * free, lower, upper)
+                step = _damped_step_reference(J * free, p - h)
+                q = np.clip(q + step * free, lower, upper)
+                if np.linalg.norm(step) < CONVERGED:
+                    break
             miss = np.linalg.norm(_blend_reference(points, coef, anchor, q, m)[0] - p)
             if miss < best_miss:
                 best, best_miss = q, miss
