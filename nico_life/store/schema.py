@@ -63,6 +63,15 @@ CREATE TABLE agent_state (key TEXT PRIMARY KEY, value BLOB NOT NULL);
 """
 
 
+def _first_finding(check) -> str:
+    """SQLite's first integrity finding on one line (a finding may span several), shortened."""
+    if not check:
+        return "no answer"
+    lines = [line.strip() for line in str(check[0]).splitlines() if line.strip()]
+    text = "; ".join(line for line in lines if not line.startswith("***")) or lines[0]
+    return text if len(text) <= 160 else text[:157] + "..."
+
+
 def check_memory(conn: sqlite3.Connection, path: Path, *, thorough: bool = False) -> int:
     """Check that ``conn`` holds a sound nico-life memory; return its schema version.
 
@@ -72,7 +81,7 @@ def check_memory(conn: sqlite3.Connection, path: Path, *, thorough: bool = False
     try:
         check = conn.execute("PRAGMA integrity_check" if thorough else "PRAGMA quick_check").fetchone()
         if not check or check[0] != "ok":
-            raise damaged(path, f"the database is corrupted ({check[0] if check else 'no answer'})")
+            raise damaged(path, f"the database is corrupted ({_first_finding(check)})")
         row = conn.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone()
     except sqlite3.DatabaseError as exc:
         raise damaged(path, f"not a readable nico-life memory ({exc})") from None
