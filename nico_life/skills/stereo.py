@@ -17,7 +17,8 @@ Experience rows (:data:`StereoEyeHandSkill.layout`), those of the monocular skil
 
 Maps: ``eye_hand_head`` (head_deg, as the monocular skill's: the fallback when the left eye does
 not see the ball) and ``eye_hand_stereo`` (head_deg and the disparity, weighted by
-:data:`DISPARITY_WEIGHT_DEG`), linked to the arm's ``arm_sensory`` by ``eye_hand_stereo``.
+:data:`DISPARITY_WEIGHT_DEG`; the head map's parameters, and with ``maps-stereo`` an a_T of
+:data:`MAPS_ACTIVITY`), linked to the arm's ``arm_sensory`` by ``eye_hand_stereo``.
 
 Why this route: it is the paper's framework with one more sensory dimension, as a map of its own
 rather than a wider ``eye_hand_head``: the Hebbian links, the arm and the readouts are unchanged,
@@ -27,6 +28,8 @@ samples in the stereo map's input space.
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 
@@ -48,6 +51,12 @@ __all__ = ["DISPARITY_WEIGHT_DEG", "StereoEyeHandSkill"]
 # (free space, 1000 babbling samples: 96.7 % / 0.84 cm against 95.7 % / 0.93 cm with 4).
 DISPARITY_WEIGHT_DEG = 8.0
 SUPERSEDE_CM = 0.5  # a newer look at a grasp point within this distance replaces an older one
+# The stereo map's a_T when its neurons carry models (maps-stereo; the others keep the head map's
+# 0.5, so their memories resume as they were). scenarios/free_stereo.yaml without the lock,
+# maps-stereo, seed 7, steps 100-500: a_T 0.5 grows 2313 -> 6000 neurons (the cap by ~450),
+# probes 95-98 %, within 1 cm 47-63 %; 0.2: 1667 -> 4362, 95-98 %, 53-65 %; 0.1: 1354 -> 3344,
+# 97-100 %, 54-68 %; 0.05: 1116 -> 2685 (slowing), 99-100 %, 63-72 %.
+MAPS_ACTIVITY = 0.05
 
 
 class StereoEyeHandSkill(EyeHandSkill):
@@ -62,7 +71,9 @@ class StereoEyeHandSkill(EyeHandSkill):
                  readout: Readout = StereoReadout(), experience_capacity: int = 50_000):
         super().__init__(arm, gaze, rng=rng, epochs=epochs, readout=readout,
                          experience_capacity=experience_capacity)
-        self.stereo = GWR(3, self.head.params, rng=as_streams(rng)("map:eye_hand_stereo"))
+        params = replace(self.head.params, activity_threshold=MAPS_ACTIVITY) \
+            if readout.uses_models else self.head.params
+        self.stereo = GWR(3, params, rng=as_streams(rng)("map:eye_hand_stereo"))
         self.stereo_assoc = Association(self.stereo, arm.sensory)
         self.stereo_model = NeuronModels(self.stereo, 3, MAPPING_PARAMS)
         self._bind(readout)
