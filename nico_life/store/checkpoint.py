@@ -117,7 +117,8 @@ class Checkpointer:
         for name, (ch, whole) in models.items():
             if ch.is_empty and not whole:
                 continue
-            model_rows.register(name, self.models[name])  # a map's models, once they exist
+            if ch.ids.size:  # a map's models are registered once it has some (local has none)
+                model_rows.register(name, self.models[name])
             rows += model_rows.write(name, ch, whole=whole, width=self.models[name].row_width)
         for name, ch in exp.items():
             rows += exp_rows.write(name, ch, seen=self.experience[name].seen)
