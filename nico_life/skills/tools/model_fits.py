@@ -2,11 +2,12 @@
 
 - :class:`ModelMapping`, a one-to-one mapping (gaze, eye-hand): the blend of the affine models of
   the few sensory neurons nearest the input.
-- :class:`ModelInverse`, the redundant arm: Gauss-Newton on the blended forward models of the
-  motor neurons (joints -> hand), started from the motor neurons whose own hand lies nearest the
-  target; the descent the models say lands nearest wins. A stuck joint keeps its angle and the
-  others make up for it, started from the neurons whose hand is nearest among those with that
-  joint near where it is stuck.
+- :class:`ModelInverse`, the redundant arm: damped Gauss-Newton (Levenberg-Marquardt) on the
+  blended forward models of the motor neurons (joints -> hand), started from the motor neurons
+  whose own hand lies nearest the target; the descent the models say lands nearest wins. A stuck
+  joint keeps its angle and the others make up for it, started from the neurons whose hand is
+  nearest among those with that joint near where it is stuck. :meth:`ModelInverse.servo` is the
+  corrective sub-movement: one step along the blended Jacobian by a seen error.
 
 Before a map's neurons have learnt a model (a memory of another readout, or the first samples)
 both answer as the paper does, from the Hebbian links.
