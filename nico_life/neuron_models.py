@@ -119,6 +119,9 @@ class NeuronModels:
         """Fold samples (X in the map's space, Y the outputs) into the nearest neurons' models."""
         X = np.atleast_2d(np.asarray(X, np.float64))
         Y = np.atleast_2d(np.asarray(Y, np.float64))
+        if X.shape[1] != self.gwr.dim or Y.shape != (len(X), self.outputs):
+            raise ValueError(f"NeuronModels.learn: X must be (N, {self.gwr.dim}) and Y (N, "
+                             f"{self.outputs}), row for row; got {X.shape} and {Y.shape}")
         if not len(X) or self.gwr.n_neurons == 0:
             return
         self._prune()

@@ -104,7 +104,12 @@ def test_the_models_of_neurons_that_leave_the_map_go():
     assert not np.isin(gone, models.ids).any()
 
 
-def test_model_params_are_checked():
+def test_model_params_and_samples_are_checked():
+    models = NeuronModels(_map(2, 20), 3)
+    with pytest.raises(ValueError, match=r"X must be \(N, 2\) and Y \(N, 3\)"):
+        models.learn(np.zeros((4, 2)), np.zeros((4, 2)))
+    with pytest.raises(ValueError, match="no neuron has learnt yet"):
+        models.predict(np.zeros((1, 2)))
     with pytest.raises(ValueError, match="forgetting"):
         ModelParams(forgetting=0.0)
     with pytest.raises(ValueError, match="neighbours"):
