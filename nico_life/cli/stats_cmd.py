@@ -18,8 +18,8 @@ def _print_moves(console: Console, report: dict) -> None:
     moves = report.get("moves") or {}
     total = moves.get("total") if moves.get("total") is not None else moves.get("bootstrap")
     if total is not None:
-        console.print(f"physical moves: {total} in all, {moves.get('bootstrap') or 0} of them in "
-                      "the bootstrap (babbling, practice and reaches; the probe's not counted)")
+        console.print(f"physical moves: {total} ({moves.get('bootstrap') or 0} in the bootstrap; "
+                      "the probe's not counted)")
 
 
 def _maps_table(report: dict):
