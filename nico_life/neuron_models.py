@@ -34,7 +34,7 @@ import numpy as np
 from nico_life.gwr import GWR
 from nico_life.kernels import neuron_models as K
 
-__all__ = ["MAPPING_PARAMS", "ModelChanges", "ModelParams", "NeuronModels"]
+__all__ = ["MAPPING_PARAMS", "ModelChanges", "ModelParams", "NeuronModels", "row_width"]
 
 
 @dataclass(frozen=True)
@@ -70,6 +70,11 @@ class ModelParams:
 # (24, 16): 1.51, 1.39 (the remembered rows' local blend: 1.46, 1.48). The arm's forward model
 # (four joints, a deterministic body) is best narrow: the defaults (0.27 cm; (8, 4) 0.33).
 MAPPING_PARAMS = ModelParams(neighbours=24, blend=16)
+
+
+def row_width(dim: int, outputs: int) -> int:
+    """Floats in one neuron's statistics row: anchor, mass, the upper triangle of zz, yz."""
+    return dim + 1 + (dim + 1) * (dim + 2) // 2 + outputs * (dim + 1)
 
 
 @dataclass(frozen=True)
@@ -244,8 +249,7 @@ class NeuronModels:
 
     @property
     def row_width(self) -> int:
-        d1 = self.gwr.dim + 1
-        return self.gwr.dim + 1 + d1 * (d1 + 1) // 2 + self.outputs * d1
+        return row_width(self.gwr.dim, self.outputs)
 
     def drain_changes(self) -> ModelChanges:
         """What changed since the last drain (and forget it)."""

@@ -77,6 +77,21 @@ def test_eval_stereo_from_the_command_line(tmp_path):
 
 
 @pytest.mark.slow
+def test_eval_maps_stereo_with_the_correction_from_the_command_line(tmp_path):
+    out = tmp_path / "maps.json"
+    run = cli("eval", "--quick", "--quiet", "--stage", "eye-hand", "--workspace", "free",
+              "--method", "maps-stereo", "--corrective", "--trials", "30", "--json", out)
+    assert run.returncode == 0, run.stderr
+    assert "with a corrective sub-movement: eye-hand median" in run.stdout
+    res = json.loads(out.read_text())
+    assert (res["method"], res["protocol"]["corrective"]) == ("maps-stereo", True)
+    assert res["maps"]["eye_hand_stereo"]["neurons"]["mean"] > 0
+    one_shot, corrected = res["eye_hand"], res["eye_hand"]["corrected"]
+    assert set(corrected) == {"median_cm", "min_cm", "max_cm", "success_rate", "success_1cm_rate"}
+    assert 0 <= corrected["success_rate"]["mean"] <= 1 and one_shot["median_cm"]["mean"] > 0
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("reading,stage,key", [
     ("arm-babbling", "arm", "arm"),
     ("arm-training", "arm", "arm"),

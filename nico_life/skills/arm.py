@@ -148,35 +148,22 @@ class ArmSkill(MapPairSkill):
         target = np.asarray(target_cm, np.float64)[None]
         return self._inverse(target, fixed=self.health.stuck())[0]
 
-    def reach(self, body, target_cm: np.ndarray, *, corrective: bool = False) -> float:
-        """Move the hand to the target; return the remaining distance, cm.
-
-        Args:
-            corrective: after the move, a second sub-movement aimed as far beyond the target as
-                the hand landed short of it (:meth:`correct`).
-        """
+    def reach(self, body, target_cm: np.ndarray) -> float:
+        """Move the hand to the target; return the remaining distance, cm."""
         self.move(body, self.command(target_cm))
-        if corrective:
-            self.correct(body, target_cm)
         return float(np.linalg.norm(body.hand_position_cm() - target_cm))
 
-    def correct(self, body, target_cm: np.ndarray, *, aim_cm: np.ndarray | None = None) -> np.ndarray:
-        """A corrective sub-movement from the seen error: the hand landed ``e`` from where it was
-        aimed, so aim again at ``target + (aim - landed)`` (a readout whose error is locally a
-        shift cancels it); a readout with a Jacobian (``maps``) steps instead from the joints
-        reached along it by the seen error, which stays in the posture. The hand's landing point is where a camera locates the grasp point
-        (the simulator's, exactly). Returns the joints reached.
-
-        Args:
-            target_cm: where the hand should be.
-            aim_cm: where the first sub-movement was aimed (default: the target).
-        """
+    def correct(self, body, target_cm: np.ndarray) -> np.ndarray:
+        """A corrective sub-movement from the seen error (where a camera locates the grasp point:
+        the simulator's, exactly). A readout with a Jacobian (``maps``) steps from the joints
+        reached along it by the error, staying in the posture; the others aim again as far beyond
+        the target as the hand landed short of it (an error that is locally a shift cancels).
+        Returns the joints reached."""
         target = np.asarray(target_cm, np.float64)
-        aim = target if aim_cm is None else np.asarray(aim_cm, np.float64)
         landed = body.hand_position_cm()
         servo = getattr(self._inverse, "servo", None)  # a readout with a Jacobian at hand
         command = servo(arm_angles(body), target - landed, fixed=self.health.stuck()) \
             if servo else None
         if command is None:
-            command = self.command(target + (aim - landed))
+            command = self.command(2 * target - landed)
         return self.move(body, command)
