@@ -150,6 +150,44 @@ def test_the_maps_readout_reaches_from_the_motor_neurons_alone(taught_arm):
     assert np.median(corrected) < 0.6 * np.median(one_shot)
 
 
+def test_the_maps_arm_plans_without_a_joint_its_recent_moves_kept_still(taught_arm):
+    """Babbling a locked arm only in poses it can take never commands the locked joint, so it
+    never shows as stuck; the ``maps`` arm keeps such a held joint where it is, and reaches what
+    the locked arm can reach. Without the held record its descents move the shoulder."""
+    from nico_life.body import RIGHT_ARM
+    from nico_life.skills.tools.health import HELD_MOVES
+    from nico_life.skills.tools.workspace import joint_bounds
+
+    nico, arm = taught_arm
+    body = nico.world.body
+    rng = np.random.default_rng(8)
+    lo, hi = joint_bounds(RIGHT_ARM)
+    poses = rng.uniform(lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo), (HELD_MOVES + 30, 4))
+    poses[:, 0] = 0.0  # r_shoulder_z, locked at 0
+    saved = arm.health.get_state()
+    body.lock_joint("r_shoulder_z", 0.0)
+    try:
+        for q in poses[:HELD_MOVES]:
+            before = body.angles_of(RIGHT_ARM)
+            arm.health.observe(before, q, arm.move(body, q))
+        assert arm.health.stuck() == {} and list(arm.fixed_joints()) == [0]
+        held = arm.health.get_state()
+        errors = {}
+        for name, state in (("held", held), ("free", {**held, "recent": []})):
+            arm.health.set_state(state)
+            errors[name] = []
+            for q in poses[HELD_MOVES:]:
+                body.move_to(dict(zip(RIGHT_ARM, q)))
+                target = body.hand_position_cm()
+                errors[name].append(arm.reach(body, target))
+        assert np.median(errors["held"]) < 0.6, errors["held"]
+        # measured: held 0.25 cm, free 10.7 cm
+        assert np.median(errors["held"]) < 0.3 * np.median(errors["free"]), errors
+    finally:
+        body.unlock_joint("r_shoulder_z")
+        arm.health.set_state(saved)
+
+
 def test_maps_without_raw_rows_run_resume_and_show_from_the_cli(tmp_path):
     text = TINY.replace("method: local", "method: maps").replace(
         "experience_capacity: 2000", "experience_capacity: 0").replace(

@@ -170,3 +170,23 @@ def test_a_pose_pool_hands_out_usable_poses_and_resumes_where_it_was(workspace):
         np.testing.assert_array_equal(a, b)
     locked = pool.draw(5, locked={"r_shoulder_z": 12.5})[0]
     assert (locked[:, 0] == 12.5).all()
+
+
+def test_the_maps_eye_sights_a_ball_in_the_hand_by_its_outline(trained):
+    """The fingers hide part of a ball held in the hand and pull its centroid off its centre; the
+    ``maps`` readout sights the ball by its outline, so its looks at the hand are truer."""
+    world, gaze, _, arm, _ = trained
+    gaze.readout = readout_named("local")  # the same gaze for both: only the sighting differs
+    try:
+        off = {}
+        for method in ("local", "maps"):
+            skill = EyeHandSkill(arm, gaze, rng=world.rng, epochs=EPOCHS,
+                                 readout=readout_named(method))
+            f = skill.fields(skill.collect(world, 25).rows)
+            ideal, ok = centring_head_angles(f["hand_cm"])
+            assert ok.all() and len(f["head_deg"]) >= 20
+            off[method] = float(np.median(np.linalg.norm(f["head_deg"] - ideal, axis=1)))
+        # measured: local 1.19 degrees off the ball's centre, maps 0.60
+        assert off["maps"] < 0.7 * off["local"], off
+    finally:
+        gaze.readout = readout_named("paper")

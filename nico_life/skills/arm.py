@@ -143,10 +143,16 @@ class ArmSkill(MapPairSkill):
             reached = arm_angles(body)
         return reached
 
+    def fixed_joints(self) -> dict[int, float]:
+        """{joint index: angle} the plans keep: the stuck joints, and the held ones when the
+        readout :attr:`~nico_life.skills.tools.readouts.Readout.keeps_held_joints`."""
+        stuck = self.health.stuck()
+        return {**self.health.held(), **stuck} if self.readout.keeps_held_joints else stuck
+
     def command(self, target_cm: np.ndarray) -> np.ndarray:
         """Joint angles (degrees) that put the hand at ``target_cm``."""
         target = np.asarray(target_cm, np.float64)[None]
-        return self._inverse(target, fixed=self.health.stuck())[0]
+        return self._inverse(target, fixed=self.fixed_joints())[0]
 
     def reach(self, body, target_cm: np.ndarray) -> float:
         """Move the hand to the target; return the remaining distance, cm."""
@@ -162,7 +168,7 @@ class ArmSkill(MapPairSkill):
         target = np.asarray(target_cm, np.float64)
         landed = body.hand_position_cm()
         servo = getattr(self._inverse, "servo", None)  # a readout with a Jacobian at hand
-        command = servo(arm_angles(body), target - landed, fixed=self.health.stuck()) \
+        command = servo(arm_angles(body), target - landed, fixed=self.fixed_joints()) \
             if servo else None
         if command is None:
             command = self.command(2 * target - landed)

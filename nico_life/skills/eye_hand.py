@@ -188,8 +188,12 @@ class EyeHandSkill(Skill):
         return head + self.gaze.command(np.asarray(s, np.float64))
 
     def view(self, world: World, s: np.ndarray) -> View | None:
-        """The view of a look that centred the ball at ``s`` (one eye: its head angles); None
-        when the look gives no usable view."""
+        """The view of a look that centred the ball at ``s`` (one eye: its head angles; sighted
+        by the ball's outline when the readout :attr:`~Readout.sights_outline`, the centroid
+        ``s`` when the outline is too little); None when the look gives no usable view."""
+        if self.readout.sights_outline:
+            outline = world.eye.outline(eye="right")
+            s = s if outline is None else outline
         return View(self.looked_at(world, s))
 
     def centred_view(self, world: World) -> View | None:

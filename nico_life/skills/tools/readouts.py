@@ -47,12 +47,17 @@ class Readout:
             can say it; the paper's snaps to a neuron).
         eyes: how many eyes the eye-hand skill looks with.
         uses_models: the skills teach their maps' neuron models (:mod:`nico_life.neuron_models`).
+        sights_outline: one eye sights the ball by its outline's centre, not its centroid (the
+            fingers hide part of a ball in the hand and pull the centroid off its centre; a look
+            at a whole ball agrees either way).
     """
 
     name: ClassVar[str] = "paper"
     refines_look: ClassVar[bool] = False
     eyes: ClassVar[int] = 1
     uses_models: ClassVar[bool] = False
+    sights_outline: ClassVar[bool] = False
+    keeps_held_joints: ClassVar[bool] = False
 
     def mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
                 models=None) -> Mapping:
@@ -118,6 +123,8 @@ class MapsReadout(Readout):
     name = "maps"
     refines_look = True
     uses_models = True
+    sights_outline = True
+    keeps_held_joints = True
 
     def mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
                 models=None) -> Mapping:
