@@ -19,6 +19,7 @@ from nico_life.kernels.nearest import _k_nearest
 DAMPING = 1e-3  # Levenberg-Marquardt damping, relative to the mean squared singular value
 MAX_STEP = 10.0  # the longest step a descent takes, input units (degrees for the arm)
 CONVERGED = 1e-4  # a descent whose step is shorter has converged (degrees: far below the servos)
+CANDIDATES = 64  # neurons a descent gathers around where it is, to search for its blends
 
 __all__ = ["descend", "servo", "servo_reference", "learn", "learn_reference", "solve", "solve_reference", "predict", "predict_reference",
            "inverse", "inverse_reference"]
@@ -116,6 +117,45 @@ def solve_reference(which, *, ridge, mass, zz, yz, coef) -> None:
 @nb.njit(cache=True, nogil=True)
 def _predict_one(points, coef, anchor, x, m, idx, d2, out, jac):
     _k_nearest(points, x.reshape(1, -1), m, idx, d2)
+    _blend(coef, anchor, x, m, idx, d2, out, jac)
+
+
+@nb.njit(cache=True, nogil=True)
+def _gather(points, x, cand, sub, centre):
+    """The ``len(cand)`` neurons nearest ``x`` in index order (their weights in ``sub``), and
+    the radius they fill (infinite when they are all the neurons)."""
+    c = cand.shape[0]
+    idx = np.empty((1, c), np.int64)
+    d2 = np.empty((1, c))
+    _k_nearest(points, x.reshape(1, -1), c, idx, d2)
+    cand[:] = np.sort(idx[0])  # index order: ties fall as in a search over all of them
+    for i in range(c):
+        sub[i] = points[cand[i]]
+    centre[:] = x
+    return np.inf if c == points.shape[0] else np.sqrt(d2[0, c - 1])
+
+
+@nb.njit(cache=True, nogil=True)
+def _nearest_within(points, x, m, idx, d2, cand, sub, centre, radius):
+    """The ``m`` neurons nearest ``x`` (as a search over all of them finds them), searched among
+    the candidates gathered last, or gathered again around ``x`` when those may not hold them
+    (``radius[0]`` <= 0: none gathered yet). Every neuron within the found m-th distance of
+    ``x`` lies within that distance plus ``|x - centre|`` of the centre: inside the radius, it
+    is a candidate."""
+    for attempt in range(2):
+        if radius[0] > 0.0:
+            _k_nearest(sub, x.reshape(1, -1), m, idx, d2)
+            dx = np.sqrt(((x - centre) ** 2).sum())
+            if attempt == 1 or dx + np.sqrt(d2[0, m - 1]) < radius[0]:
+                for j in range(m):
+                    idx[0, j] = cand[idx[0, j]]
+                return
+        radius[0] = _gather(points, x, cand, sub, centre)
+
+
+@nb.njit(cache=True, nogil=True)
+def _blend(coef, anchor, x, m, idx, d2, out, jac):
+    """The blended affine prediction (``out``) and Jacobian (``jac``) of the neurons ``idx``."""
     g = _weights(d2[0])
     g /= g.sum()
     out[:] = 0.0
@@ -179,21 +219,28 @@ def _damped_step(J, r):
 @nb.njit(cache=True, nogil=True)
 def _descend(points, coef, anchor, p, q, free, m, iterations, lower, upper):
     """Gauss-Newton on the blended forward model from ``q`` (in place); returns the miss it
-    predicts at the end."""
+    predicts at the end. Its blends search the :data:`CANDIDATES` neurons around where it is
+    (gathered again when it leaves them): the same neurons as a search over all, a few full
+    passes a descent instead of one a step."""
     dim = q.shape[0]
     idx = np.empty((1, m), np.int64)
     d2 = np.empty((1, m))
     h = np.empty(coef.shape[1])
     jac = np.empty((coef.shape[1], dim))
+    n_cand = min(max(CANDIDATES, m), points.shape[0])
+    cand, sub = np.empty(n_cand, np.int64), np.empty((n_cand, dim))
+    centre, radius = np.empty(dim), np.zeros(1)
     for _ in range(iterations):
-        _predict_one(points, coef, anchor, q, m, idx, d2, h, jac)
+        _nearest_within(points, q, m, idx, d2, cand, sub, centre, radius)
+        _blend(coef, anchor, q, m, idx, d2, h, jac)
         J = jac * free  # stuck joints do not move
         step = _damped_step(J, p - h)
         for c in range(dim):
             q[c] = min(max(q[c] + step[c] * free[c], lower[c]), upper[c])
         if np.sqrt((step ** 2).sum()) < CONVERGED:
             break
-    _predict_one(points, coef, anchor, q, m, idx, d2, h, jac)
+    _nearest_within(points, q, m, idx, d2, cand, sub, centre, radius)
+    _blend(coef, anchor, q, m, idx, d2, h, jac)
     return np.sqrt(((h - p) ** 2).sum())
 
 
