@@ -26,6 +26,9 @@ SCHEMA_1_DIGEST = "b0be5cd01e97a5f56270d80b7018f6df6b9d0e8b00e6df52afc341641024a
 SCHEMA_1_RESUMED_DIGESTS = {
     "x86_64-v3 blas=Haswell numpy=2.4 mujoco=4.1 cpu=AMD EPYC":
         "8aefef2c191a616e141a799fc4a3f2864073eaacc33ac639a84379df19620923",
+    # measured with the code of cac5d8b and of 92a911c too: the same
+    "x86_64-v4 blas=Haswell numpy=2.4 mujoco=4.2 cpu=AMD EPYC":
+        "0d1fc78d917df65ddc9b8dc0f587d6a08157cdcc7707614dfd08941336fb57c8",
 }
 
 
@@ -133,6 +136,9 @@ SCHEMA_2 = TESTS / "data" / "schema2.db"
 SCHEMA_2_RESUMED_DIGESTS = {
     "x86_64-v3 blas=Haswell numpy=2.4 mujoco=4.1 cpu=AMD EPYC":
         "38057899425f10516335a28f3751b4677ba75fa0ae7970d970bfc5d325146154",
+    # measured with the code of cac5d8b and of 92a911c too: the same
+    "x86_64-v4 blas=Haswell numpy=2.4 mujoco=4.2 cpu=AMD EPYC":
+        "0e3f2e978230e51d13ff5cb9685ac384626ef19dab1cce3c17114fe409ed97a2",
 }
 
 

@@ -56,6 +56,27 @@ def test_the_kernels_match_their_numpy_references():
                                    rtol=1e-9, atol=1e-9)
 
 
+def test_a_descent_over_many_neurons_finds_what_a_search_over_all_finds():
+    """The descent searches the neurons gathered around it (:data:`K.CANDIDATES`) and gathers
+    again as it travels: over a map many times that size its answers are the reference's."""
+    rng = np.random.default_rng(4)
+    n = 20 * K.CANDIDATES
+    points = rng.uniform(-60, 60, (n, 4))
+    anchor = points + rng.normal(0, 0.5, (n, 4))
+    slopes = np.array([[1.0, 0.5, 0.0, 0.2], [0.0, 1.0, -0.5, 0.1], [0.3, 0.0, 1.0, -0.4]])
+    coef = np.empty((n, 3, 5))
+    coef[:, :, 0] = (np.sin(anchor / 20) @ slopes.T) * 20
+    coef[:, :, 1:] = slopes + rng.normal(0, 0.05, (n, 3, 4))
+    outputs = coef[:, :, 0] + np.einsum("nij,nj->ni", coef[:, :, 1:], points - anchor)
+    targets = rng.uniform(-15, 15, (12, 3))
+    for free in (np.ones(4), np.array([0.0, 1.0, 1.0, 1.0])):
+        kw = dict(fixed=np.full(4, 5.0), free=free, starts=3, m=4, iterations=12,
+                  lower=np.full(4, -60.0), upper=np.full(4, 60.0))
+        np.testing.assert_allclose(K.inverse(points, coef, anchor, outputs, targets, **kw),
+                                   K.inverse_reference(points, coef, anchor, outputs, targets, **kw),
+                                   rtol=1e-9, atol=1e-9)
+
+
 def test_models_learn_an_affine_mapping_exactly_and_a_changed_one_by_forgetting():
     g = _map(2, 60)
     models = NeuronModels(g, 2, ModelParams(forgetting=0.8, ridge=0.0))

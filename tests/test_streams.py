@@ -60,6 +60,9 @@ def test_one_more_babbling_move_leaves_every_other_stream_as_it_was():
 TINY_DIGESTS = {
     "x86_64-v3 blas=Haswell numpy=2.4 mujoco=4.1 cpu=AMD EPYC":
         "3c85a3a3f34390705173a453da480310746533d4dd4c891ac6bc685677ebee5a",
+    # measured with the code of cac5d8b and of 92a911c too: the same
+    "x86_64-v4 blas=Haswell numpy=2.4 mujoco=4.2 cpu=AMD EPYC":
+        "5724de8e94426bb8feab2af00e3557725f1ce6c0e5ca0a1d568e3d89b379f637",
 }
 
 
