@@ -9,6 +9,7 @@ from conftest import TINY, cli, run_and_stop_after, stats_json
 from nico_life.gwr import GWR, GWRParams
 from nico_life.kernels import neuron_models as K
 from nico_life.neuron_models import ModelParams, NeuronModels
+from nico_life.skills.arm import arm_angles
 
 
 def _map(dim: int, n: int, seed: int = 0) -> GWR:
@@ -267,3 +268,27 @@ def test_the_arm_motor_activity_threshold_is_the_papers_and_a_scenario_sets_it(t
     assert coarse["maps"]["arm_motor"]["neurons"] < 0.5 * ref["maps"]["arm_motor"]["neurons"]
     assert coarse["maps"]["arm_sensory"]["neurons"] > 0
     assert coarse["moves"]["bootstrap"] > 0 and coarse["moves"]["total"] > coarse["moves"]["bootstrap"]
+
+
+def test_a_reach_that_teaches_the_map_lowers_the_next_error_at_its_target(taught_arm):
+    """A reach's outcome (the joints reached, where the hand landed) is a sample for the motor
+    neurons that planned it, as in the lifelong loop: the next reach at that target lands nearer.
+    (Last of the tests that share the taught arm: it changes the maps.)"""
+    from nico_life.body import RIGHT_ARM
+    from nico_life.skills.tools.workspace import joint_bounds
+
+    nico, arm = taught_arm
+    body = nico.world.body
+    rng = np.random.default_rng(11)
+    lo, hi = joint_bounds(RIGHT_ARM)
+    first, again = [], []
+    for q in rng.uniform(lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo), (30, 4)):
+        body.move_to(dict(zip(RIGHT_ARM, q)))
+        target = body.hand_position_cm()
+        first.append(arm.reach(body, target))
+        arm.learn(arm.layout.join(hand_cm=body.hand_position_cm(), arm_deg=arm_angles(body)),
+                  epochs=1)  # as the lifelong loop learns a step's rows
+        again.append(arm.reach(body, target))
+    # measured: median 0.165 -> 0.128 cm, nearer at 24 of the 30 targets
+    assert np.median(again) < 0.9 * np.median(first), (first, again)
+    assert np.mean(np.array(again) < np.array(first)) >= 0.65, (first, again)
