@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT))
 
 from nico_life.evaluation import PAPER_TABLE  # noqa: E402
 
-READOUTS = ("paper", "local", "stereo", "maps")
+READOUTS = ("paper", "local", "stereo", "maps", "maps-stereo")
 LIFE = ROOT / "scenarios" / "lock_unlock.yaml"
 QUICK_LIFE = ROOT / "scenarios" / "quickstart.yaml"
 SCENE_SIZE = (480, 360)  # a few tens of KB as PNG
