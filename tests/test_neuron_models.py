@@ -151,19 +151,30 @@ def taught_arm():
         yield nico, arm
 
 
-def test_the_maps_readout_reaches_from_the_motor_neurons_alone(taught_arm):
+def _inner_poses(seed: int, n: int) -> np.ndarray:
+    """``n`` random arm poses within the middle 60 % of each joint's range."""
     from nico_life.body import RIGHT_ARM
     from nico_life.skills.tools.workspace import joint_bounds
 
+    lo, hi = joint_bounds(RIGHT_ARM)
+    return np.random.default_rng(seed).uniform(lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo), (n, 4))
+
+
+def _hand_at(body, pose) -> np.ndarray:
+    """Take the arm pose; where the hand is (a target the arm can reach)."""
+    from nico_life.body import RIGHT_ARM
+
+    body.move_to(dict(zip(RIGHT_ARM, pose)))
+    return body.hand_position_cm()
+
+
+def test_the_maps_readout_reaches_from_the_motor_neurons_alone(taught_arm):
     nico, arm = taught_arm
     assert len(arm.memory) == 0 and arm.model.n_models > 0.9 * arm.motor.n_neurons
     body = nico.world.body
-    rng = np.random.default_rng(5)
-    lo, hi = joint_bounds(RIGHT_ARM)
     one_shot, corrected = [], []
-    for q in rng.uniform(lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo), (40, 4)):
-        body.move_to(dict(zip(RIGHT_ARM, q)))
-        target = body.hand_position_cm()
+    for q in _inner_poses(5, 40):
+        target = _hand_at(body, q)
         one_shot.append(arm.reach(body, target))
         arm.correct(body, target)
         corrected.append(np.linalg.norm(body.hand_position_cm() - target))
@@ -178,13 +189,10 @@ def test_the_maps_arm_plans_without_a_joint_its_recent_moves_kept_still(taught_a
     the locked arm can reach. Without the held record its descents move the shoulder."""
     from nico_life.body import RIGHT_ARM
     from nico_life.skills.tools.health import HELD_MOVES
-    from nico_life.skills.tools.workspace import joint_bounds
 
     nico, arm = taught_arm
     body = nico.world.body
-    rng = np.random.default_rng(8)
-    lo, hi = joint_bounds(RIGHT_ARM)
-    poses = rng.uniform(lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo), (HELD_MOVES + 30, 4))
+    poses = _inner_poses(8, HELD_MOVES + 30)
     poses[:, 0] = 0.0  # r_shoulder_z, locked at 0
     saved = arm.health.get_state()
     body.lock_joint("r_shoulder_z", 0.0)
@@ -199,8 +207,7 @@ def test_the_maps_arm_plans_without_a_joint_its_recent_moves_kept_still(taught_a
             arm.health.set_state(state)
             errors[name] = []
             for q in poses[HELD_MOVES:]:
-                body.move_to(dict(zip(RIGHT_ARM, q)))
-                target = body.hand_position_cm()
+                target = _hand_at(body, q)
                 errors[name].append(arm.reach(body, target))
         assert np.median(errors["held"]) < 0.6, errors["held"]
         # measured: held 0.25 cm, free 10.7 cm
@@ -274,17 +281,11 @@ def test_a_reach_that_teaches_the_map_lowers_the_next_error_at_its_target(taught
     """A reach's outcome (the joints reached, where the hand landed) is a sample for the motor
     neurons that planned it, as in the lifelong loop: the next reach at that target lands nearer.
     (Last of the tests that share the taught arm: it changes the maps.)"""
-    from nico_life.body import RIGHT_ARM
-    from nico_life.skills.tools.workspace import joint_bounds
-
     nico, arm = taught_arm
     body = nico.world.body
-    rng = np.random.default_rng(11)
-    lo, hi = joint_bounds(RIGHT_ARM)
     first, again = [], []
-    for q in rng.uniform(lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo), (30, 4)):
-        body.move_to(dict(zip(RIGHT_ARM, q)))
-        target = body.hand_position_cm()
+    for q in _inner_poses(11, 30):
+        target = _hand_at(body, q)
         first.append(arm.reach(body, target))
         arm.learn(arm.layout.join(hand_cm=body.hand_position_cm(), arm_deg=arm_angles(body)),
                   epochs=1)  # as the lifelong loop learns a step's rows

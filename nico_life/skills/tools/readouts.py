@@ -50,6 +50,9 @@ class Readout:
         sights_outline: one eye sights the ball by its outline's centre, not its centroid (the
             fingers hide part of a ball in the hand and pull the centroid off its centre; a look
             at a whole ball agrees either way).
+        keeps_held_joints: the arm plans with the joints its recent moves kept still where they
+            are (:meth:`~nico_life.skills.tools.health.JointHealth.held`), as with stuck ones: a
+            descent over the whole map otherwise wanders to postures the body no longer takes.
     """
 
     name: ClassVar[str] = "paper"
