@@ -30,6 +30,9 @@ def test_run_stats_and_report(tiny, tmp_path):
         assert 0 <= p["success_1cm_rate"] <= p["success_rate"] <= 1
     for window in ("before", "after", "plateau"):
         assert entry[window]["success_1cm_rate"] <= entry[window]["success_rate"]
+    # proprioception has seen the locked shoulder not follow its commands
+    assert list(s["joints"]["stuck"]) == ["r_shoulder_z"]
+    assert abs(s["joints"]["stuck"]["r_shoulder_z"]) < 0.5
     assert [p["ceiling"] for p in s["probe"]][:3] == [1.0, 1.0, 1.0], "the whole arm, then..."
     assert all(p["ceiling"] < 1.0 for p in s["probe"][3:]), "... the locked one"
     (probed,) = s["probe_adaptation"]
@@ -40,6 +43,7 @@ def test_run_stats_and_report(tiny, tmp_path):
     human = cli("stats", db)
     assert human.returncode == 0 and "arm_sensory" in human.stdout and "adaptation" in human.stdout
     assert "adaptation on the probe" in human.stdout and "within 1 cm" in human.stdout
+    assert "arm joints: stuck r_shoulder_z at 0.0°" in human.stdout
     rep = cli("report", db, "--out", tmp_path / "plots")
     assert rep.returncode == 0, rep.stderr
     assert rep.stdout.splitlines()[0].endswith("scene.png"), "a report starts with the robot"

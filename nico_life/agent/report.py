@@ -8,11 +8,13 @@ import numpy as np
 
 from nico_life.agent.probe_report import probe_adaptation, probe_curve
 from nico_life.scenario import Event
+from nico_life.body import RIGHT_ARM
 from nico_life.skills.catalog import ARM
+from nico_life.skills.tools.health import JointHealth
 from nico_life.skills.tools.trial import CLOSE_CM, succeeded, success_rate
 from nico_life.store import MemoryStore, stats
 
-__all__ = ["adaptation", "memory_report", "rolling", "success_percent", "write_plots", "write_report"]
+__all__ = ["adaptation", "joint_health", "memory_report", "rolling", "success_percent", "write_plots", "write_report"]
 
 RECOVERY_MARGIN = 0.05  # "within 5 points of the plateau"
 
@@ -78,11 +80,13 @@ def adaptation(events: list[tuple[int, str, dict]], attempts: list[tuple[int, fl
 def memory_report(path) -> dict:
     """:func:`nico_life.store.stats` plus ``adaptation`` (the per-step success around each
     scenario event), ``probe`` (the probe curve), ``probe_adaptation`` (the lifelong-learning
-    metrics of :mod:`~nico_life.agent.probe_report`) and ``turnovers`` (each surprise that turned
-    a skill's memory over: its step, the skill and the rows it made stale)."""
+    metrics of :mod:`~nico_life.agent.probe_report`), ``turnovers`` (each surprise that turned
+    a skill's memory over: its step, the skill and the rows it made stale) and ``joints`` (what
+    the arm's proprioception says at the last checkpoint: :func:`joint_health`)."""
     report = stats(path)
     with MemoryStore.open(path, writer=False) as st:
         with st.snapshot():
+            report["joints"] = joint_health(st.state())
             events = st.events()
             attempts = [(s, v) for s, _, v in st.metrics("reach_error_cm")]
             probes = probe_curve(st.metrics(prefix="probe:"))
@@ -94,6 +98,19 @@ def memory_report(path) -> dict:
     report["probe_adaptation"] = probe_adaptation(events, probes)
     report["turnovers"] = sorted(turnovers, key=lambda t: (t["step"], t["skill"]))
     return report
+
+
+def joint_health(state: dict) -> dict | None:
+    """The arm's joints its proprioception takes to be stuck (not following their commands) and
+    held (kept still by its recent moves, stuck ones among them), from an agent state:
+    {"stuck": {joint: degrees}, "held": {joint: degrees}}; None when the state has no record."""
+    record = ((state.get("skills") or {}).get(ARM.name) or {}).get("health")
+    if not record:
+        return None
+    health = JointHealth(RIGHT_ARM)
+    health.set_state(record)
+    return {kind: {RIGHT_ARM[j]: round(deg, 3) for j, deg in found.items()}
+            for kind, found in (("stuck", health.stuck()), ("held", health.held()))}
 
 
 def success_percent(errors_cm: np.ndarray) -> float:

@@ -22,6 +22,18 @@ def _print_moves(console: Console, report: dict) -> None:
                       "the probe's not counted)")
 
 
+def _print_joints(console: Console, report: dict) -> None:
+    """Which arm joints proprioception takes to be stuck or held, when the memory says."""
+    joints = report.get("joints")
+    if joints is None:
+        return
+    deg = lambda found: ", ".join(f"{j} at {round(a, 1) + 0.0:.1f}°"  # no "-0.0"
+                                  for j, a in found.items()) or "none"
+    held = {j: a for j, a in joints["held"].items() if j not in joints["stuck"]}
+    console.print(f"arm joints: stuck {deg(joints['stuck'])}; held still by the recent moves "
+                  f"{deg(held)}", highlight=False)
+
+
 def _maps_table(report: dict):
     """Neurons, edges, linked neurons and (where a map carries them) neuron models per map."""
     modelled = any("models" in m for m in report["maps"].values())
@@ -53,6 +65,7 @@ def stats_command(
     console.print(f"[bold]{path}[/bold]: step {report['step']}, {report['file_bytes'] / 1e6:.2f} MB, "
                   f"schema {report['schema_version']}, digest {report['digest'][:16]}")
     _print_moves(console, report)
+    _print_joints(console, report)
     console.print(_maps_table(report))
     links = _table("association", "links", "experience", "rows", title="links and experience")
     names = list(report["associations"].items())
