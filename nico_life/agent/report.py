@@ -7,14 +7,15 @@ from pathlib import Path
 import numpy as np
 
 from nico_life.agent.probe_report import probe_adaptation, probe_curve
-from nico_life.scenario import Event
 from nico_life.body import RIGHT_ARM
+from nico_life.scenario import Event
 from nico_life.skills.catalog import ARM
 from nico_life.skills.tools.health import JointHealth
 from nico_life.skills.tools.trial import CLOSE_CM, succeeded, success_rate
 from nico_life.store import MemoryStore, stats
 
-__all__ = ["adaptation", "joint_health", "memory_report", "rolling", "success_percent", "write_plots", "write_report"]
+__all__ = ["adaptation", "joint_health", "memory_report", "rolling", "success_percent", "write_plots",
+           "write_report"]
 
 RECOVERY_MARGIN = 0.05  # "within 5 points of the plateau"
 
