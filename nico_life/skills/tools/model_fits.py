@@ -65,10 +65,20 @@ class ModelInverse:
         for j, angle in (fixed or {}).items():
             near &= np.abs(points[:, j] - angle) < STUCK_NEAR_DEG
         starts_from = np.flatnonzero(near) if near.any() else None
-        return K.inverse(points, coef, anchor, self.models.outputs_at_neurons(), targets,
-                         starts_from=starts_from, fixed=value, free=free, starts=STARTS,
-                         m=self.models.params.blend, iterations=ITERATIONS, lower=self.lower,
-                         upper=self.upper)
+        kw = dict(fixed=value, free=free, starts=STARTS, m=self.models.params.blend,
+                  iterations=ITERATIONS, lower=self.lower, upper=self.upper)
+        outputs = self.models.outputs_at_neurons()
+        found = K.inverse(points, coef, anchor, outputs, targets, starts_from=starts_from, **kw)
+        if starts_from is None:
+            return found
+        # few neurons lie near a stuck joint's angle, and near the edge of what the arm can still
+        # reach none may: descend too from the neurons whose hand is nearest, the joint set where
+        # it is stuck, and keep the answer the models say lands nearer
+        other = K.inverse(points, coef, anchor, outputs, targets, **kw)
+        nearer = (np.linalg.norm(self.models.predict(other) - targets, axis=1) <
+                  np.linalg.norm(self.models.predict(found) - targets, axis=1))
+        found[nearer] = other[nearer]
+        return found
 
     def servo(self, start, delta, *, fixed: dict[int, float] | None = None) -> np.ndarray | None:
         """Joints from ``start`` that move the hand by ``delta`` (cm) to first order: one damped
