@@ -175,11 +175,13 @@ def test_a_pose_pool_hands_out_usable_poses_and_resumes_where_it_was(workspace):
 def test_the_maps_eye_sights_a_ball_in_the_hand_by_its_outline(trained):
     """The fingers hide part of a ball held in the hand and pull its centroid off its centre; the
     ``maps`` readout sights the ball by its outline, so its looks at the hand are truer."""
-    world, gaze, _, arm, _ = trained
+    shared, gaze, _, arm, _ = trained
     gaze.readout = readout_named("local")  # the same gaze for both: only the sighting differs
     try:
         off = {}
         for method in ("local", "maps"):
+            # poses of its own (the shared world's draws depend on the tests before)
+            world = World(shared.body, shared.eye, np.random.default_rng(7))
             skill = EyeHandSkill(arm, gaze, rng=world.rng, epochs=EPOCHS,
                                  readout=readout_named(method))
             f = skill.fields(skill.collect(world, 25).rows)
