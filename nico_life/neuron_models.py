@@ -34,7 +34,7 @@ import numpy as np
 from nico_life.gwr import GWR
 from nico_life.kernels import neuron_models as K
 
-__all__ = ["MAPPING_PARAMS", "ModelChanges", "ModelParams", "NeuronModels", "Pooling", "row_width"]
+__all__ = ["MAPPING_PARAMS", "ModelChanges", "ModelParams", "NeuronModels", "row_width"]
 
 
 @dataclass(frozen=True)
@@ -72,29 +72,6 @@ class ModelParams:
 MAPPING_PARAMS = ModelParams(neighbours=24, blend=16)
 
 
-@dataclass(frozen=True)
-class Pooling:
-    """How a neuron that has learnt from too few samples answers: from its statistics pooled with
-    those of the ``neighbours`` modelled neurons nearest it, while its mass is below
-    ``below_mass``. Only the answers change (the statistics, the journal and the file do not).
-
-    Measured on the arm's reach (``nico-life eval --stage arm --method maps``, the median): the
-    quick protocol (150 motions, about three samples a motor neuron, masses ~2) 4.95 -> 1.21 cm
-    (``local``: 1.24; below mass 2.5: 1.28, 4: ~1.1); the paper's (1000 motions, masses ~7, 5
-    repeats) 0.283 -> 0.287 cm (2.5: 0.289, 4: 0.290; the repeats' spread is 0.01). Pooling every
-    neuron instead (seed 0): 0.26 -> 0.55 cm, the well-sampled ones are better alone.
-    """
-
-    neighbours: int = 16
-    below_mass: float = 3.0
-
-    def __post_init__(self):
-        if not (isinstance(self.neighbours, int) and self.neighbours >= 1):
-            raise ValueError(f"Pooling.neighbours must be a positive integer; got {self.neighbours!r}")
-        if not self.below_mass > 0.0:
-            raise ValueError(f"Pooling.below_mass must be > 0; got {self.below_mass!r}")
-
-
 def row_width(dim: int, outputs: int) -> int:
     """Floats in one neuron's statistics row: anchor, mass, the upper triangle of zz, yz."""
     return dim + 1 + (dim + 1) * (dim + 2) // 2 + outputs * (dim + 1)
@@ -122,15 +99,12 @@ class NeuronModels:
         gwr: the map whose neurons carry the models.
         outputs: how many values a model predicts.
         params: how they learn and answer.
-        pooling: how a neuron with few samples answers (None: from its own alone).
     """
 
-    def __init__(self, gwr: GWR, outputs: int, params: ModelParams = ModelParams(), *,
-                 pooling: Pooling | None = None):
+    def __init__(self, gwr: GWR, outputs: int, params: ModelParams = ModelParams()):
         if not isinstance(gwr, GWR):
             raise ValueError("NeuronModels: gwr must be a GWR map")
         self.gwr, self.outputs, self.params = gwr, int(outputs), params
-        self.pooling = pooling
         d = gwr.dim
         self._anchor = np.zeros((0, d))
         self._mass = np.zeros(0)
@@ -242,32 +216,10 @@ class NeuronModels:
                 self._unsolved.clear()
             ids = self.ids
             ids = ids[self.gwr.contains(ids)]
-            points = self.gwr.weights_of(ids)
-            self._pool(ids, points)
-            self._table = (points, self._coef[ids], self._anchor[ids])
+            self._table = (self.gwr.weights_of(ids), self._coef[ids], self._anchor[ids])
             self._outputs = None
             self._cache_key = self.version
         return self._table
-
-    def _pool(self, ids: np.ndarray, points: np.ndarray) -> None:
-        """The models of the live neurons with too little mass, from their statistics pooled
-        with their nearest neighbours' (their neighbours may have learnt since: every time)."""
-        pool = self.pooling
-        if pool is None or len(ids) <= pool.neighbours:
-            return
-        poor = np.flatnonzero(self._mass[ids] < pool.below_mass)
-        if not poor.size:
-            return
-        from nico_life.kernels.nearest import k_nearest
-
-        idx, _ = k_nearest(points, points[poor], pool.neighbours + 1)
-        # drop each neuron itself (nearest, at distance 0), or the farthest if a twin came first
-        own = idx == poor[:, None]
-        keep = np.where(own.any(axis=1)[:, None], ~own, np.arange(idx.shape[1]) < pool.neighbours)
-        near = ids[idx[keep].reshape(len(poor), pool.neighbours)]
-        # (a neuron gains mass only by learning, which has it solved alone again first)
-        K.solve_pooled(ids[poor], near, ridge=self.params.ridge, anchor=self._anchor,
-                       zz=self._zz, yz=self._yz, coef=self._coef)
 
     def predict(self, X) -> np.ndarray:
         """The blended models' outputs at each row of ``X`` (N, d) -> (N, outputs).

@@ -39,12 +39,6 @@ def test_the_kernels_match_their_numpy_references():
     K.solve(which, ridge=1e-3, mass=fast["mass"], zz=fast["zz"], yz=fast["yz"], coef=coef_fast)
     K.solve_reference(which, ridge=1e-3, mass=ref["mass"], zz=ref["zz"], yz=ref["yz"], coef=coef_ref)
     np.testing.assert_allclose(coef_fast, coef_ref, rtol=1e-9, atol=1e-9)
-    near = np.array([np.roll(which, -i - 1)[:6] for i in range(len(which))])  # 6 other neurons
-    pooled_fast, pooled_ref = coef_fast.copy(), coef_fast.copy()
-    for fn, out in ((K.solve_pooled, pooled_fast), (K.solve_pooled_reference, pooled_ref)):
-        fn(which, near, ridge=1e-3, anchor=fast["anchor"], zz=fast["zz"], yz=fast["yz"], coef=out)
-    np.testing.assert_allclose(pooled_fast, pooled_ref, rtol=1e-9, atol=1e-9)
-    assert not np.allclose(pooled_fast[which], coef_fast[which])
     points, coef, anchor = g.weights_of(which), coef_fast[which], fast["anchor"][which]
     Q = rng.uniform(-8, 8, (20, 4))
     np.testing.assert_allclose(K.predict(points, coef, anchor, Q, m=4),
@@ -82,31 +76,6 @@ def test_a_descent_over_many_neurons_finds_what_a_search_over_all_finds():
         np.testing.assert_allclose(K.inverse(points, coef, anchor, outputs, targets, **kw),
                                    K.inverse_reference(points, coef, anchor, outputs, targets, **kw),
                                    rtol=1e-9, atol=1e-9)
-
-
-def test_neurons_with_few_samples_answer_from_their_neighbours_statistics_too():
-    """An affine mapping taught by one sample a neuron: alone, each neuron knows its value and no
-    slope; pooled with its neighbours (moved to its anchor) it has them, and answers between the
-    samples; with enough mass a neuron answers alone again."""
-    from nico_life.neuron_models import Pooling
-
-    g = _map(2, 60)
-    slope = np.array([[2.0, -1.0], [0.5, 3.0]])
-    X = g.weights + 0.01  # one sample at each neuron
-    Y = X @ slope.T + 1.0
-    Q = np.random.default_rng(3).uniform(-6, 6, (40, 2))
-    errors = {}
-    for name, pooling in (("alone", None), ("pooled", Pooling(neighbours=6, below_mass=4.0))):
-        m = NeuronModels(g, 2, ModelParams(neighbours=1, blend=3), pooling=pooling)
-        m.learn(X, Y)
-        errors[name] = np.abs(m.predict(Q) - (Q @ slope.T + 1.0)).max()
-    assert errors["pooled"] < 0.05 < 1.0 < errors["alone"], errors  # measured: 0.007, 3.4
-    m = NeuronModels(g, 2, ModelParams(neighbours=1, blend=3, forgetting=1.0),
-                     pooling=Pooling(neighbours=6, below_mass=4.0))
-    for _ in range(8):  # mass 8 x 0.61 (a lone nearest neuron's weight): above 4, so every
-        m.learn(X, Y)  # neuron answers from its own samples (a single point: no slope)
-    assert m._mass[m.ids].min() > 4.0
-    assert np.abs(m.predict(Q) - (Q @ slope.T + 1.0)).max() > 0.1
 
 
 def test_models_learn_an_affine_mapping_exactly_and_a_changed_one_by_forgetting():

@@ -21,9 +21,8 @@ MAX_STEP = 10.0  # the longest step a descent takes, input units (degrees for th
 CONVERGED = 1e-4  # a descent whose step is shorter has converged (degrees: far below the servos)
 CANDIDATES = 64  # neurons a descent gathers around where it is, to search for its blends
 
-__all__ = ["descend", "servo", "servo_reference", "learn", "learn_reference", "solve", "solve_reference",
-           "solve_pooled", "solve_pooled_reference", "predict", "predict_reference", "inverse",
-           "inverse_reference"]
+__all__ = ["descend", "servo", "servo_reference", "learn", "learn_reference", "solve", "solve_reference", "predict", "predict_reference",
+           "inverse", "inverse_reference"]
 
 
 @nb.njit(cache=True, nogil=True)
@@ -106,48 +105,6 @@ def solve(which, *, ridge, mass, zz, yz, coef) -> None:
     """Each named neuron's affine model (``coef[id]``: the value at the anchor, then the slopes)
     from its statistics, in place."""
     _solve(np.asarray(which, np.int64), float(ridge), mass, zz, yz, coef)
-
-
-@nb.njit(cache=True, nogil=True)
-def _solve_pooled(which, near, ridge, anchor, zz, yz, coef):
-    dim1 = zz.shape[1]
-    T = np.eye(dim1)
-    for r in range(which.shape[0]):
-        n = which[r]
-        Z = zz[n].copy()
-        Y = yz[n].copy()
-        for j in near[r]:
-            for c in range(1, dim1):  # [1, x - a_j] -> [1, x - a_n]
-                T[c, 0] = anchor[j, c - 1] - anchor[n, c - 1]
-            Z += T @ zz[j] @ T.T
-            Y += yz[j] @ T.T
-        for c in range(1, dim1):
-            Z[c, c] += ridge * Z[0, 0]  # the pooled mass
-        for c in range(dim1):
-            Z[c, c] += 1e-12
-        coef[n] = np.linalg.solve(Z, Y.T.copy()).T
-
-
-def solve_pooled(which, near, *, ridge, anchor, zz, yz, coef) -> None:
-    """Each named neuron's model from its statistics pooled with those of the neurons ``near``
-    it (row for row: ids), moved to its anchor: a neuron that has learnt from too few samples to
-    fix its slopes borrows its neighbours'. In place, as :func:`solve`."""
-    _solve_pooled(np.asarray(which, np.int64), np.ascontiguousarray(near, np.int64),
-                  float(ridge), anchor, zz, yz, coef)
-
-
-def solve_pooled_reference(which, near, *, ridge, anchor, zz, yz, coef) -> None:
-    """:func:`solve_pooled` in numpy."""
-    d1 = zz.shape[1]
-    for n, others in zip(which, near):
-        Z, Y = zz[n].copy(), yz[n].copy()
-        for j in others:
-            T = np.eye(d1)
-            T[1:, 0] = anchor[j] - anchor[n]
-            Z += T @ zz[j] @ T.T
-            Y += yz[j] @ T.T
-        M = Z + np.diag(np.r_[1e-12, np.full(d1 - 1, ridge * Z[0, 0] + 1e-12)])
-        coef[n] = np.linalg.solve(M, Y.T).T
 
 
 def solve_reference(which, *, ridge, mass, zz, yz, coef) -> None:

@@ -23,7 +23,6 @@ import numpy as np
 from nico_life.body import RIGHT_ARM
 from nico_life.gwr import GWRParams
 from nico_life.kernels.local_fit import blend
-from nico_life.neuron_models import Pooling
 from nico_life.skills.base import Collected, MapPairSkill, Tick, World
 from nico_life.skills.catalog import ARM
 from nico_life.skills.gaze import spread
@@ -58,7 +57,6 @@ class ArmSkill(MapPairSkill):
     sensory_field, motor_field = "hand_cm", "arm_deg"
     sensory_params, motor_params = SENSORY_PARAMS, MOTOR_PARAMS
     modelled = "motor"  # each motor neuron: where the hand is for joints near it
-    model_pooling = Pooling()  # a motor neuron with few samples borrows its neighbours' (measured there)
     surprise_floor = 0.5  # cm: the remembered rows predict a new hand within ~0.1 cm
 
     def __init__(self, **kwargs):

@@ -20,7 +20,7 @@ import numpy as np
 
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
-from nico_life.neuron_models import ModelParams, NeuronModels, Pooling
+from nico_life.neuron_models import ModelParams, NeuronModels
 from nico_life.skills.tools.readouts import PaperReadout, Readout
 from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
 from nico_life.streams import Streams, as_streams
@@ -189,7 +189,6 @@ class MapPairSkill(Skill):
     motor_params: ClassVar[GWRParams]
     modelled: ClassVar[str] = "sensory"
     model_params: ClassVar[ModelParams] = ModelParams()
-    model_pooling: ClassVar[Pooling | None] = None  # how its neurons with few samples answer
 
     def __init__(self, *, rng: "Streams | np.random.Generator", epochs: int = 40,
                  readout: Readout = PaperReadout(), experience_capacity: int | None = 50_000,
@@ -205,8 +204,7 @@ class MapPairSkill(Skill):
         self.assoc = Association(self.sensory, self.motor)
         modelled, other = (self.sensory, self.motor_field) if self.modelled == "sensory" else \
             (self.motor, self.sensory_field)
-        self.model = NeuronModels(modelled, width[other], self.model_params,
-                                  pooling=self.model_pooling)
+        self.model = NeuronModels(modelled, width[other], self.model_params)
         self.memory = ExperienceBuffer(self.layout, capacity=experience_capacity,
                                        rng=streams(f"experience:{self.name}"))
         self.readout = readout
