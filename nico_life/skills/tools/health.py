@@ -56,7 +56,7 @@ class JointHealth:
             return {}
         recent = np.asarray(self._recent)
         spread = recent.max(axis=0) - recent.min(axis=0)
-        return {j: float(self._angle[j]) for j in np.flatnonzero(spread < HELD_SPREAD_DEG)}
+        return {int(j): float(self._angle[j]) for j in np.flatnonzero(spread < HELD_SPREAD_DEG)}
 
     def get_state(self) -> dict:
         return {"ratios": [list(r) for r in self._ratios], "angle": self._angle.tolist(),

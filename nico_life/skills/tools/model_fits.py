@@ -61,10 +61,12 @@ class ModelInverse:
             return self.assoc.predict(targets)
         points, coef, anchor = self.models.table()
         value, free = self._stuck(points.shape[1], fixed)
-        near = np.ones(len(points), bool)
-        for j, angle in (fixed or {}).items():
-            near &= np.abs(points[:, j] - angle) < STUCK_NEAR_DEG
-        starts_from = np.flatnonzero(near) if near.any() else None
+        starts_from = None  # every neuron may start a descent
+        if fixed:
+            near = np.ones(len(points), bool)
+            for j, angle in fixed.items():
+                near &= np.abs(points[:, j] - angle) < STUCK_NEAR_DEG
+            starts_from = np.flatnonzero(near) if near.any() else None
         kw = dict(fixed=value, free=free, starts=STARTS, m=self.models.params.blend,
                   iterations=ITERATIONS, lower=self.lower, upper=self.upper)
         outputs = self.models.outputs_at_neurons()
