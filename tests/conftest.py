@@ -66,6 +66,24 @@ def one_error_line(stderr: str) -> str:
     return errors[0]
 
 
+def as_schema_4(db: Path) -> None:
+    """Turn a memory back into what schema 4 wrote: its metrics a (step, name, value) row table
+    with two indexes, the rows in the order written."""
+    import sqlite3
+
+    conn = sqlite3.connect(db)
+    conn.executescript("""
+        CREATE TABLE old_metrics (step INTEGER NOT NULL, name TEXT NOT NULL, value REAL NOT NULL);
+        INSERT INTO old_metrics SELECT v.step, n.name, v.value FROM metric_values v
+            JOIN metric_names n ON n.id = v.name ORDER BY v.step, v.name, v.seq;
+        DROP VIEW metrics; DROP TABLE metric_values; DROP TABLE metric_names;
+        ALTER TABLE old_metrics RENAME TO metrics;
+        CREATE INDEX metrics_by_name ON metrics (name, step);
+        CREATE INDEX metrics_by_step ON metrics (step);
+        UPDATE meta SET value = '4' WHERE key = 'schema_version';""")
+    conn.close()
+
+
 def run_in(d: Path, text: str, *, name: str, db: str) -> tuple:
     """``nico-life run`` of scenario ``text`` (written to ``d/name``) into ``d/db``, which must
     succeed: (scenario path, memory path, its stats, the run)."""

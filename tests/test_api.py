@@ -110,7 +110,7 @@ def test_the_schema_document_matches_the_schema(tmp_path):
     MemoryStore.create(tmp_path / "m.db", scenario=TINY, seed=5).close()
     conn = sqlite3.connect(tmp_path / "m.db")
     live = {t: [(c[1], c[2]) for c in conn.execute(f"PRAGMA table_info({t})")]
-            for (t,) in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+            for (t,) in conn.execute("SELECT name FROM sqlite_master WHERE type IN ('table', 'view')")}
     version = conn.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone()[0]
     conn.close()
     doc = (ROOT / "docs" / "schema.md").read_text()

@@ -8,7 +8,7 @@ import sqlite3
 import numpy as np
 import pytest
 
-from conftest import TESTS, cli, one_error_line, stats_json
+from conftest import TESTS, as_schema_4, cli, one_error_line, stats_json
 from pinned import assert_pinned
 from nico_life.store import SCHEMA_VERSION, MemoryStore, StoreError, stats
 from nico_life.store import migrations
@@ -158,3 +158,29 @@ def test_a_schema_2_memory_upgrades_to_the_typed_state_and_resumes_as_it_ran(tmp
     resumed = stats_json(db)
     assert resumed["step"] == 7 and resumed["schema_version"] == SCHEMA_VERSION
     assert_pinned(resumed["digest"], SCHEMA_2_RESUMED_DIGESTS, what="schema2.db resumed")
+
+
+def test_a_schema_4_memory_keeps_its_metrics_clustered_by_name_and_resumes(tiny, tmp_path):
+    _, ref_db, ref, _ = tiny
+    db = tmp_path / "four.db"
+    shutil.copy(ref_db, db)
+    with MemoryStore.open(db, writer=False) as st:
+        before = st.metrics()
+    as_schema_4(db)
+    assert schema_of(db) == 4
+    with MemoryStore.open(db) as st:
+        assert st.upgraded_from == 4
+        assert st.metrics() == before and len(before) > 100
+        assert {n for _, n, _ in st.metrics(prefix="probe:")} >= {"probe:success_rate"}
+    conn = sqlite3.connect(db)
+    kinds = dict(conn.execute("SELECT name, type FROM sqlite_master WHERE name LIKE 'metric%'"))
+    conn.close()
+    assert kinds == {"metrics": "view", "metric_values": "table", "metric_names": "table"}
+    assert stats_json(db)["digest"] == ref["digest"]
+    out = cli("resume", db, "--steps", 2, "--quiet")
+    assert out.returncode == 0, out.stderr
+    after = stats_json(db)
+    assert after["step"] == ref["step"] + 2 and after["schema_version"] == SCHEMA_VERSION
+    with MemoryStore.open(db, writer=False) as st:
+        steps = [s for s, _, _ in st.metrics("reach_error_cm")]
+    assert steps == sorted(steps) and steps[-1] == after["step"] - 1 == ref["step"] + 1

@@ -5,7 +5,7 @@ corrective sub-movement."""
 import numpy as np
 import pytest
 
-from conftest import TINY, cli, run_and_stop_after, stats_json
+from conftest import TINY, as_schema_4, cli, run_and_stop_after, stats_json
 from nico_life.gwr import GWR, GWRParams
 from nico_life.kernels import neuron_models as K
 from nico_life.neuron_models import ModelParams, NeuronModels
@@ -228,7 +228,10 @@ def test_maps_without_raw_rows_run_resume_and_show_from_the_cli(tmp_path):
     ref = stats_json(tmp_path / "ref.db")
     assert set(ref["experience"].values()) == {0}
     assert ref["maps"]["arm_motor"]["models"] > 0 and ref["maps"]["gaze_sensory"]["models"] > 0
+    # the maps only links read are not grown, and no links are learnt: nothing reads them
+    assert ref["maps"]["arm_sensory"]["neurons"] == ref["maps"]["gaze_motor"]["neurons"] == 0
     assert "models" not in ref["maps"]["arm_sensory"]
+    assert set(a["links"] for a in ref["associations"].values()) == {0}
     assert ref["digest"] == ref["stored_digest"]
     # stopped after the checkpoint of step 8, restored from it: the models learn on as if never
     # stopped
@@ -250,13 +253,14 @@ def test_a_schema_3_memory_upgrades_and_resumes_with_models(tiny, tmp_path):
     _, ref_db, ref, _ = tiny
     db = tmp_path / "three.db"
     shutil.copy(ref_db, db)
+    as_schema_4(db)
     conn = sqlite3.connect(db)  # back to what schema 3 wrote: no model tables
     conn.executescript("DROP TABLE neuron_models; DROP TABLE model_sets; "
                        "UPDATE meta SET value = '3' WHERE key = 'schema_version';")
     conn.close()
     with MemoryStore.open(db) as st:
         assert st.upgraded_from == 3
-    assert stats_json(db)["schema_version"] == SCHEMA_VERSION == 4
+    assert stats_json(db)["schema_version"] == SCHEMA_VERSION == 5
     assert stats_json(db)["digest"] == ref["digest"]  # a local memory holds no models
 
 

@@ -112,6 +112,11 @@ class Skill(ABC):
         if self.readout.uses_models and len(X):
             models.learn(X, Y)
 
+    def teach_links(self, assoc: Association, S: np.ndarray, M: np.ndarray) -> None:
+        """Strengthen ``assoc``'s links on the pairs when the readout reads links."""
+        if self.readout.reads_links and len(S):
+            assoc.learn(S, M)
+
     @abstractmethod
     def collect(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
         """Babble ``iterations`` times in ``world``; zero iterations collect nothing."""
@@ -218,20 +223,28 @@ class MapPairSkill(Skill):
     def models(self) -> dict[str, NeuronModels]:
         return {f"{self.name}_{self.modelled}": self.model}
 
+    @property
+    def unmodelled(self) -> GWR:
+        """The map whose neurons carry no model: only the links read it."""
+        return self.motor if self.modelled == "sensory" else self.sensory
+
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
-        """Train both maps on the rows (continuing them), link the pairs, remember the rows."""
+        """Train both maps on the rows (continuing them), link the pairs, remember the rows
+        (a readout that reads no links leaves the links and the unmodelled map alone)."""
         if len(rows):
             S, M = self._pair(rows)
-            self.sensory.fit(S, epochs)
-            self.motor.fit(M, epochs)
-            self.assoc.learn(S, M)
+            self._fit_maps(S, M, epochs)
+            self.teach_links(self.assoc, S, M)
             self.teach_models(self.model, *((S, M) if self.modelled == "sensory" else (M, S)))
             self.memory.add(rows)
 
     def replay(self, rows: np.ndarray, *, epochs: int) -> None:
-        S, M = self._pair(rows)
-        self.sensory.fit(S, epochs)
-        self.motor.fit(M, epochs)
+        self._fit_maps(*self._pair(rows), epochs)
+
+    def _fit_maps(self, S: np.ndarray, M: np.ndarray, epochs: int | None) -> None:
+        for gwr, X in ((self.sensory, S), (self.motor, M)):
+            if self.readout.reads_links or gwr is not self.unmodelled:
+                gwr.fit(X, epochs)
 
     def _pair(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         f = self.fields(rows)

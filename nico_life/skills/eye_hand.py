@@ -209,7 +209,7 @@ class EyeHandSkill(Skill):
             self.arm.learn(self.arm.layout.join(hand_cm=f["hand_cm"], arm_deg=f["arm_deg"]),
                            epochs=epochs)
             self.head.fit(f["head_deg"], epochs)
-            self.assoc.learn(f["head_deg"], f["hand_cm"])
+            self.teach_links(self.assoc, f["head_deg"], f["hand_cm"])
             self.teach_models(self.head_model, f["head_deg"], f["hand_cm"])
             self.memory.add(rows)
 

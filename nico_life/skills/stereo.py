@@ -133,7 +133,7 @@ class StereoEyeHandSkill(EyeHandSkill):
             f = self.fields(rows)
             x = self.stereo_input(f["head_deg"], f["disparity_px"])
             self.stereo.fit(x, epochs)
-            self.stereo_assoc.learn(x, f["hand_cm"])
+            self.teach_links(self.stereo_assoc, x, f["hand_cm"])
             self.teach_models(self.stereo_model, x, f["hand_cm"])
 
     def replay(self, rows: np.ndarray, *, epochs: int) -> None:

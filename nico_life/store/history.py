@@ -1,6 +1,7 @@
-"""The memory's time series: ``metrics`` (step, name, value), ``events`` (what a scenario did,
-when), ``checkpoints`` (one row a checkpoint) and ``agent_state`` (the state of the last one);
-old metrics and checkpoint rows are thinned so that a lifelong run's file stays bounded."""
+"""The memory's time series: metrics (step, name, value: ``metric_values`` clustered by name and
+step, the names in ``metric_names``), ``events`` (what a scenario did, when), ``checkpoints``
+(one row a checkpoint) and ``agent_state`` (the state of the last one); old metrics and checkpoint
+rows are thinned so that a lifelong run's file stays bounded."""
 
 from __future__ import annotations
 
@@ -30,12 +31,29 @@ class History(Rows):
     # -------------------------------------------------------------------------------- writing
     def write(self, metrics: list, events: list, state: dict[str, Any], step: int) -> int:
         c = self.conn
-        c.executemany("INSERT INTO metrics VALUES (?, ?, ?)", metrics)
+        c.executemany("INSERT INTO metric_values VALUES (?, ?, ?, ?)", self._numbered(metrics))
         c.executemany("INSERT INTO events VALUES (?, ?, ?)", events)
         c.executemany("INSERT OR REPLACE INTO agent_state VALUES (?, ?)",
                       [(k, encode(v)) for k, v in state.items()])
         c.execute("INSERT OR REPLACE INTO agent_state VALUES ('step', ?)", (encode(int(step)),))
         return len(metrics) + len(events) + len(state) + 1
+
+    def _numbered(self, metrics: list) -> list[tuple[int, int, int, float]]:
+        """(name id, step, seq, value) rows: a new name gets an id, and each value is numbered
+        after those its name already has at that step (a probe may follow a checkpoint)."""
+        c, ids, seq = self.conn, {}, {}
+        for name in dict.fromkeys(n for _, n, _ in metrics):
+            c.execute("INSERT OR IGNORE INTO metric_names (name) VALUES (?)", (name,))
+            ids[name] = c.execute("SELECT id FROM metric_names WHERE name = ?", (name,)).fetchone()[0]
+        out = []
+        for step, name, value in metrics:
+            key = (ids[name], step)
+            if key not in seq:
+                seq[key] = c.execute("SELECT COALESCE(MAX(seq) + 1, 0) FROM metric_values "
+                                     "WHERE name = ? AND step = ?", key).fetchone()[0]
+            out.append((*key, seq[key], value))
+            seq[key] += 1
+        return out
 
     def log_checkpoint(self, step: int, rows: int, seconds: float) -> None:
         self.conn.execute("INSERT INTO checkpoints (step, wall_time, rows_written, seconds) "
@@ -51,8 +69,9 @@ class History(Rows):
             lo, hi = int(row[0]) if row else 0, step - age
             if hi - lo < keep_steps // 5:  # thin in batches, not at every checkpoint
                 continue
-            for table, keep in (("metrics", " AND name NOT LIKE 'probe:%'"), ("checkpoints", "")):
-                # the probes are the run's clean curve, a handful of rows per hundred steps: kept
+            # the probes are the run's clean curve, a handful of rows per hundred steps: kept
+            for table, keep in (("metric_values", " AND name NOT IN (SELECT id FROM metric_names "
+                                                  "WHERE name LIKE 'probe:%')"), ("checkpoints", "")):
                 done += c.execute(f"DELETE FROM {table} WHERE step >= ? AND step < ? AND step % ? != 0"
                                   + keep, (lo, hi, stride)).rowcount
             c.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, str(hi)))
@@ -68,14 +87,16 @@ class History(Rows):
 
     def metrics(self, name: str | None = None, *,
                 prefix: str | None = None) -> list[tuple[int, str, float]]:
-        """(step, name, value) rows in the order written: all, one ``name``, or the names
-        starting with ``prefix`` (a range on the index)."""
-        q, args = "SELECT step, name, value FROM metrics", ()
+        """(step, name, value) rows by step, then name (in the order names were first written),
+        a step's values of one name in the order written: all, one ``name``, or the names
+        starting with ``prefix``."""
+        q, args = ("SELECT v.step, n.name, v.value FROM metric_values v JOIN metric_names n "
+                   "ON n.id = v.name"), ()
         if name is not None:
-            q, args = q + " WHERE name = ?", (name,)
+            q, args = q + " WHERE n.name = ?", (name,)
         elif prefix is not None:  # every name that starts with prefix sorts below prefix + U+FFFF
-            q, args = q + " WHERE name >= ? AND name < ?", (prefix, prefix + "\uffff")
-        return list(self.conn.execute(q + " ORDER BY rowid", args))
+            q, args = q + " WHERE n.name >= ? AND n.name < ?", (prefix, prefix + "\uffff")
+        return list(self.conn.execute(q + " ORDER BY v.step, v.name, v.seq", args))
 
     def events(self) -> list[tuple[int, str, dict]]:
         return [(s, k, json.loads(a)) for s, k, a in

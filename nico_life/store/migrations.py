@@ -85,6 +85,24 @@ def _neuron_models(conn: sqlite3.Connection) -> None:
                  "stats BLOB NOT NULL, PRIMARY KEY (map, id)) WITHOUT ROWID")
 
 
+@migration(4)
+def _clustered_metrics(conn: sqlite3.Connection) -> None:
+    """Schema 5 clusters the metrics by (name, step), the names apart; ``seq`` keeps the order
+    a step's values of one name were written in, and the view ``metrics`` reads them as before."""
+    conn.execute("CREATE TABLE metric_names (id INTEGER PRIMARY KEY, name TEXT NOT NULL UNIQUE)")
+    conn.execute("CREATE TABLE metric_values (name INTEGER NOT NULL, step INTEGER NOT NULL, "
+                 "seq INTEGER NOT NULL, value REAL NOT NULL, PRIMARY KEY (name, step, seq)) "
+                 "WITHOUT ROWID")
+    conn.execute("INSERT INTO metric_names (name) SELECT name FROM metrics GROUP BY name "
+                 "ORDER BY MIN(rowid)")
+    conn.execute("INSERT INTO metric_values SELECT n.id, m.step, ROW_NUMBER() OVER (PARTITION BY "
+                 "m.name, m.step ORDER BY m.rowid) - 1, m.value FROM metrics m JOIN metric_names n "
+                 "ON n.name = m.name")
+    conn.execute("DROP TABLE metrics")  # its indexes go with it
+    conn.execute("CREATE VIEW metrics (step, name, value) AS SELECT v.step, n.name, v.value "
+                 "FROM metric_values v JOIN metric_names n ON n.id = v.name")
+
+
 def upgrade(conn: sqlite3.Connection, path: Path, version: int) -> int:
     """Bring ``conn`` from schema ``version`` to :data:`SCHEMA_VERSION` in one transaction.
 

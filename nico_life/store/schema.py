@@ -5,8 +5,11 @@ Older files are brought up to :data:`SCHEMA_VERSION` by :mod:`nico_life.store.mi
 Version 2: ``experience_sets.layout`` names the fields of each skill's experience rows (JSON
 ``[[name, width], ...]``); the agent state keeps each skill's own state under ``skills`` (schema
 1 had the arm's joint health under ``health``). Version 3: the agent state is a typed record.
-Version 4 (this one): ``model_sets`` and ``neuron_models`` hold the maps' neuron models
-(:mod:`nico_life.neuron_models`; empty unless the readout reads them).
+Version 4: ``model_sets`` and ``neuron_models`` hold the maps' neuron models
+(:mod:`nico_life.neuron_models`; empty unless the readout reads them). Version 5 (this one): the
+metrics are ``metric_values`` clustered by (name, step) with the names in ``metric_names`` (a
+quarter of the bytes of a row table with two indexes); the view ``metrics`` reads them as the
+(step, name, value) rows earlier versions stored.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ from nico_life.store.snapshots import damaged
 
 __all__ = ["SCHEMA_VERSION", "DDL", "check_memory"]
 
-SCHEMA_VERSION = 4
+SCHEMA_VERSION = 5
 
 DDL = """
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -51,9 +54,12 @@ CREATE TABLE experience_sets (
 CREATE TABLE experience (
     skill TEXT NOT NULL, slot INTEGER NOT NULL, step INTEGER NOT NULL, data BLOB NOT NULL,
     PRIMARY KEY (skill, slot)) WITHOUT ROWID;
-CREATE TABLE metrics (step INTEGER NOT NULL, name TEXT NOT NULL, value REAL NOT NULL);
-CREATE INDEX metrics_by_name ON metrics (name, step);
-CREATE INDEX metrics_by_step ON metrics (step);
+CREATE TABLE metric_names (id INTEGER PRIMARY KEY, name TEXT NOT NULL UNIQUE);
+CREATE TABLE metric_values (
+    name INTEGER NOT NULL, step INTEGER NOT NULL, seq INTEGER NOT NULL, value REAL NOT NULL,
+    PRIMARY KEY (name, step, seq)) WITHOUT ROWID;
+CREATE VIEW metrics (step, name, value) AS
+    SELECT v.step, n.name, v.value FROM metric_values v JOIN metric_names n ON n.id = v.name;
 CREATE TABLE events (step INTEGER NOT NULL, kind TEXT NOT NULL, args TEXT NOT NULL);
 CREATE TABLE checkpoints (
     id INTEGER PRIMARY KEY, step INTEGER NOT NULL, wall_time REAL NOT NULL,

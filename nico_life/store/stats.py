@@ -19,6 +19,10 @@ from nico_life.store.snapshots import SnapshotFolder, damaged
 __all__ = ["file_breakdown", "peek_step", "stats"]
 
 
+# tables that hold one thing between them, counted under its name
+_PARTS = {"metric_values": "metrics", "metric_names": "metrics"}
+
+
 def file_breakdown(path) -> dict[str, float] | None:
     """Where the memory file's bytes are, MB: each table with its indexes, and ``free`` (pages
     SQLite reuses before it grows the file). Reads the file as written back (run after
@@ -27,9 +31,12 @@ def file_breakdown(path) -> dict[str, float] | None:
     """
     conn = sqlite3.connect(f"file:{Path(path)}?mode=ro", uri=True)
     try:
-        sizes = dict(conn.execute(
-            "SELECT coalesce(t.tbl_name, s.name), sum(s.pgsize) / 1e6 FROM dbstat s "
-            "LEFT JOIN sqlite_master t ON t.name = s.name GROUP BY 1"))
+        sizes: dict[str, float] = {}
+        for table, mb in conn.execute(
+                "SELECT coalesce(t.tbl_name, s.name), sum(s.pgsize) / 1e6 FROM dbstat s "
+                "LEFT JOIN sqlite_master t ON t.name = s.name GROUP BY 1"):
+            part = _PARTS.get(table, table)
+            sizes[part] = sizes.get(part, 0.0) + mb
         page = conn.execute("PRAGMA page_size").fetchone()[0]
         sizes["free"] = conn.execute("PRAGMA freelist_count").fetchone()[0] * page / 1e6
     except sqlite3.OperationalError:

@@ -10,7 +10,8 @@
   corrective sub-movement: one step along the blended Jacobian by a seen error.
 
 Before a map's neurons have learnt a model (a memory of another readout, or the first samples)
-both answer as the paper does, from the Hebbian links.
+both answer as the paper does, from the Hebbian links; with no links either (a ``maps`` skill
+learns none) they answer what knows nothing: no change, or the middle of the joints' range.
 """
 
 from __future__ import annotations
@@ -36,6 +37,8 @@ class ModelMapping:
     def __call__(self, X) -> np.ndarray:
         X = np.atleast_2d(np.asarray(X, np.float64))
         if self.models is None or self.models.n_models == 0:
+            if self.assoc.n_links == 0:
+                return np.zeros((len(X), self.assoc.motor.dim))
             return self.assoc.predict(X)
         return self.models.predict(X)
 
@@ -58,6 +61,11 @@ class ModelInverse:
         """Joint vectors for the target hand positions (``fixed``: stuck joints by index)."""
         targets = np.atleast_2d(np.asarray(targets, np.float64))
         if self.models is None or self.models.n_models < 2:
+            if self.assoc.n_links == 0:
+                middle = (self.lower + self.upper) / 2
+                for j, angle in (fixed or {}).items():
+                    middle[j] = angle
+                return np.repeat(middle[None, :], len(targets), axis=0)
             return self.assoc.predict(targets)
         points, coef, anchor = self.models.table()
         value, free = self._stuck(points.shape[1], fixed)

@@ -18,7 +18,10 @@ answer the skills need:
 | ``maps-stereo`` | ``maps``, with the two eyes of ``stereo`` | two |
 
 A readout that ``uses_models`` has every skill teach its maps' neuron models from each sample
-(the others leave them empty, so their memories and figures are what they were).
+(the others leave them empty, so their memories and figures are what they were). A readout that
+does not ``reads_links`` answers from those models alone, so the skills grow neither the Hebbian
+links nor the map only the links join (the gaze's head-change map, the arm's hand map): a
+``maps`` memory holds one map a skill, each neuron with its model.
 
 Adding a readout is one class here and one line in :data:`READOUTS`. This module is cheap to
 import (no compiler): the fits are imported when a skill first asks for one.
@@ -53,6 +56,10 @@ class Readout:
         keeps_held_joints: the arm plans with the joints its recent moves kept still where they
             are (:meth:`~nico_life.skills.tools.health.JointHealth.held`), as with stuck ones: a
             descent over the whole map otherwise wanders to postures the body no longer takes.
+        reads_links: the answers read the Hebbian links (the paper's, and the interpolating
+            readouts' starting points); when false the skills learn no links, and a map that
+            only links read (:attr:`~nico_life.skills.base.MapPairSkill.unmodelled`) is not
+            grown: nothing would read either (half the memory of a ``maps`` run, and its time).
     """
 
     name: ClassVar[str] = "paper"
@@ -61,6 +68,7 @@ class Readout:
     uses_models: ClassVar[bool] = False
     sights_outline: ClassVar[bool] = False
     keeps_held_joints: ClassVar[bool] = False
+    reads_links: ClassVar[bool] = True
 
     def mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
                 models=None) -> Mapping:
@@ -128,6 +136,7 @@ class MapsReadout(Readout):
     uses_models = True
     sights_outline = True
     keeps_held_joints = True
+    reads_links = False
 
     def mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
                 models=None) -> Mapping:
