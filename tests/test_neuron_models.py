@@ -297,3 +297,32 @@ def test_a_reach_that_teaches_the_map_lowers_the_next_error_at_its_target(taught
     # measured: median 0.165 -> 0.128 cm, nearer at 24 of the 30 targets
     assert np.median(again) < 0.9 * np.median(first), (first, again)
     assert np.mean(np.array(again) < np.array(first)) >= 0.65, (first, again)
+
+
+def test_a_maps_skill_learns_no_links_and_answers_before_any_model():
+    """A readout that reads no links grows neither links nor the map only links read; before its
+    first sample it answers what knows nothing (no head change; the middle of the joints' range,
+    a stuck joint where it is stuck), and after one it answers from its models."""
+    from nico_life.body import RIGHT_ARM
+    from nico_life.skills.arm import ArmSkill
+    from nico_life.skills.tools.model_fits import ModelInverse
+    from nico_life.skills.tools.workspace import joint_bounds
+    from nico_life.skills.gaze import GazeSkill
+    from nico_life.skills.tools.readouts import MapsReadout, PaperReadout
+
+    rng = np.random.default_rng(0)
+    gaze = GazeSkill(rng=rng, readout=MapsReadout(), epochs=2)
+    np.testing.assert_array_equal(gaze.command(np.array([3.0, -2.0])), [0.0, 0.0])
+    arm = ArmSkill(rng=rng, readout=MapsReadout(), epochs=2)
+    lower, upper = (np.asarray(b, np.float64) for b in joint_bounds(RIGHT_ARM))
+    np.testing.assert_allclose(arm.command(np.array([20.0, -10.0, 5.0])), (lower + upper) / 2)
+    stuck = ModelInverse(arm.assoc, arm.model, lower, upper)(np.zeros((2, 3)), fixed={0: 12.0})
+    np.testing.assert_allclose(stuck, [[12.0, *((lower + upper) / 2)[1:]]] * 2)
+    q = rng.uniform(lower / 2, upper / 2, (40, 4))
+    hands = rng.normal(size=(40, 3)) * 10
+    arm.learn(arm.layout.join(hand_cm=hands, arm_deg=q))
+    assert arm.sensory.n_neurons == 0 and arm.assoc.n_links == 0 and arm.motor.n_neurons > 0
+    assert not np.allclose(arm.command(hands[0]), (lower + upper) / 2)
+    paper = ArmSkill(rng=np.random.default_rng(0), readout=PaperReadout(), epochs=2)
+    paper.learn(paper.layout.join(hand_cm=hands, arm_deg=q))
+    assert paper.sensory.n_neurons > 0 and paper.assoc.n_links > 0
