@@ -203,7 +203,8 @@ class EyeHandSkill(Skill):
 
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
         """Transfer: the arm learns the hand positions and joints; the head map learns the gaze
-        directions; then the head -> hand links; the rows are remembered."""
+        directions; then the head -> hand links (when the readout reads links); the rows are
+        remembered."""
         if len(rows):
             f = self.fields(rows)
             self.arm.learn(self.arm.layout.join(hand_cm=f["hand_cm"], arm_deg=f["arm_deg"]),
