@@ -5,7 +5,7 @@ Run:  python benchmarks/bench_history.py [--steps 20000] [--keep-steps N]
 Writes what ``scenarios/control.yaml``'s agent writes to the history (ten per-reach rows a step:
 five reaches, each its hand's and its gaze's error; every 50 steps the five maps' neuron counts
 and the six probe values) into a fresh memory, with a checkpoint (and so the thinning) every 200
-steps, and prints per 1000 steps the file, the metrics table with its indexes, the free pages and
+steps, and prints per 1000 steps the file, the metrics tables (with their indexes), the free pages and
 the rows held. No simulator: seconds, not hours. ``--keep-steps`` tries another
 :data:`~nico_life.store.history.KEEP_STEPS` (the steps kept at full rate).
 """

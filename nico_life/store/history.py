@@ -16,9 +16,10 @@ __all__ = ["History", "KEEP_STEPS", "OLD_FACTOR"]
 
 # metrics older than KEEP_STEPS keep one step in 10, older than OLD_FACTOR * KEEP_STEPS one in
 # 100: a lifelong run's history grows by a hundredth of its full rate (the probes are all kept).
-# Full rate is ~0.75 MB per 1000 steps (ten per-reach rows a step), one in 10 ~0.13 MB, one in
-# 100 ~0.03 (benchmarks/bench_history.py); at 5000 steps the history reached 3.8 MB and grew by
-# 0.23 MB per 1000 steps until step 10,000, at 2000 it stays near 2 MB from step 4000 on
+# Before schema 5 full rate was ~0.75 MB per 1000 steps (ten per-reach rows a step), one in 10
+# ~0.13 MB, one in 100 ~0.03 (benchmarks/bench_history.py); at 2000 the history stayed near 2 MB
+# from step 4000 on. Schema 5's rows, clustered by name, take under a third: at 2000 it stays
+# near 0.7 MB (0.64 at step 5000, 0.74 at 20,000)
 KEEP_STEPS = 2000
 OLD_FACTOR = 2
 
