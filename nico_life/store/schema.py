@@ -7,8 +7,8 @@ Version 2: ``experience_sets.layout`` names the fields of each skill's experienc
 1 had the arm's joint health under ``health``). Version 3: the agent state is a typed record.
 Version 4: ``model_sets`` and ``neuron_models`` hold the maps' neuron models
 (:mod:`nico_life.neuron_models`; empty unless the readout reads them). Version 5 (this one): the
-metrics are ``metric_values`` clustered by (name, step) with the names in ``metric_names`` (a
-quarter of the bytes of a row table with two indexes); the view ``metrics`` reads them as the
+metrics are ``metric_values`` clustered by (name, step) with the names in ``metric_names`` (under
+a third of the bytes of a row table with two indexes); the view ``metrics`` reads them as the
 (step, name, value) rows earlier versions stored.
 """
 
