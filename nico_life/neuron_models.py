@@ -46,12 +46,17 @@ class ModelParams:
         forgetting: each time a neuron learns, its earlier samples' weight is multiplied by this.
         ridge: the slopes' shrinkage towards zero, per unit of a neuron's mass (input units^2).
         blend: the neurons nearest a query whose predictions are blended.
+        pool: a data-poor blended neuron (mass below ``poor_mass``) answers with the fit over
+            the statistics of the ``pool`` neurons nearest the query (0: never).
+        poor_mass: below this mass (the forgotten-down sum of sample weights) a neuron pools.
     """
 
     neighbours: int = 5
     forgetting: float = 0.97
     ridge: float = 1e-3
     blend: int = 4
+    pool: int = 16
+    poor_mass: float = 3.0
 
     def __post_init__(self):
         if not (isinstance(self.neighbours, int) and self.neighbours >= 1):
@@ -62,6 +67,10 @@ class ModelParams:
             raise ValueError(f"ModelParams.forgetting must lie in (0, 1]; got {self.forgetting!r}")
         if not self.ridge >= 0.0:
             raise ValueError(f"ModelParams.ridge must be >= 0; got {self.ridge!r}")
+        if not (isinstance(self.pool, int) and self.pool >= 0):
+            raise ValueError(f"ModelParams.pool must be an integer >= 0 (0: no pooling); got {self.pool!r}")
+        if not self.poor_mass >= 0.0:
+            raise ValueError(f"ModelParams.poor_mass must be >= 0; got {self.poor_mass!r}")
 
 
 # A one-to-one mapping from a noisy low-dimensional sense (the gaze's ball pixels, the eye-hand
@@ -217,6 +226,9 @@ class NeuronModels:
             ids = self.ids
             ids = ids[self.gwr.contains(ids)]
             self._table = (self.gwr.weights_of(ids), self._coef[ids], self._anchor[ids])
+            p = self.params
+            self._pool = K.Pool(self._mass[ids], self._zz[ids], self._yz[ids], p.ridge, p.pool,
+                                p.poor_mass)
             self._outputs = None
             self._cache_key = self.version
         return self._table
@@ -230,7 +242,13 @@ class NeuronModels:
         points, coef, anchor = self.table()
         if not len(points):
             raise ValueError("NeuronModels: no neuron has learnt yet; call learn() with samples first")
-        return K.predict(points, coef, anchor, X, m=self.params.blend)
+        return K.predict(points, coef, anchor, X, m=self.params.blend, pool=self.pool())
+
+    def pool(self) -> K.Pool:
+        """The statistics of the modelled neurons, row for row with :meth:`table`, for the
+        data-poor ones to pool (:class:`~nico_life.kernels.neuron_models.Pool`)."""
+        self.table()
+        return self._pool
 
     def outputs_at_neurons(self) -> np.ndarray:
         """Each modelled neuron's output at its own weights (the rows of :meth:`table`)."""

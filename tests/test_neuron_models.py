@@ -8,6 +8,7 @@ import pytest
 from conftest import TINY, as_schema_4, cli, run_and_stop_after, stats_json
 from nico_life.gwr import GWR, GWRParams
 from nico_life.kernels import neuron_models as K
+from nico_life.kernels.nearest import k_nearest
 from nico_life.neuron_models import ModelParams, NeuronModels
 from nico_life.skills.arm import arm_angles
 
@@ -55,6 +56,85 @@ def test_the_kernels_match_their_numpy_references():
         np.testing.assert_allclose(K.servo(points, coef, anchor, q, delta, **step),
                                    K.servo_reference(points, coef, anchor, q, delta, **step),
                                    rtol=1e-9, atol=1e-9)
+
+
+def test_the_pooling_kernels_match_their_numpy_references():
+    """A data-poor neuron (below the median mass here, so about half) answers with the fit
+    pooled over the neurons nearest the query: the compiled blend, descent and servo against
+    numpy's, and the rich neurons' answers as without the pool."""
+    g = _map(4, 80)
+    rng = np.random.default_rng(5)
+    X = rng.uniform(-10, 10, (90, 4))
+    Y = np.column_stack([np.sin(X[:, 0] / 5), X[:, 1] * X[:, 2] / 50, X.sum(1)])
+    st = _stats(g.next_id, 4, 3)
+    K.learn(g.weights, g.ids, X, Y, k=5, forgetting=0.95, **st)
+    which = np.flatnonzero(st["mass"] > 0)
+    coef = np.zeros((g.next_id, 3, 5))
+    K.solve(which, ridge=1e-3, mass=st["mass"], zz=st["zz"], yz=st["yz"], coef=coef)
+    points, coef, anchor = g.weights_of(which), coef[which], st["anchor"][which]
+    mass = st["mass"][which]
+    pool = K.Pool(mass, st["zz"][which], st["yz"][which], 1e-3, 8, float(np.median(mass)))
+    Q = rng.uniform(-8, 8, (30, 4))
+    pooled = K.predict(points, coef, anchor, Q, m=4, pool=pool)
+    np.testing.assert_allclose(pooled, K.predict_reference(points, coef, anchor, Q, m=4, pool=pool),
+                               rtol=1e-9, atol=1e-9)
+    plain = K.predict(points, coef, anchor, Q, m=4)
+    rich = (mass[k_nearest(points, Q, 4)[0]] >= pool.poor_mass).all(1)
+    assert rich.any() and not rich.all()
+    np.testing.assert_array_equal(pooled[rich], plain[rich])
+    assert not np.allclose(pooled[~rich], plain[~rich])
+    outputs = coef[:, :, 0] + np.einsum("nij,nj->ni", coef[:, :, 1:], points - anchor)
+    kw = dict(fixed=np.zeros(4), free=np.array([1.0, 0.0, 1.0, 1.0]), starts=3, m=4, iterations=6,
+              lower=np.full(4, -10.0), upper=np.full(4, 10.0), pool=pool)
+    targets = Y[:5] + 0.1
+    np.testing.assert_allclose(K.inverse(points, coef, anchor, outputs, targets, **kw),
+                               K.inverse_reference(points, coef, anchor, outputs, targets, **kw),
+                               rtol=1e-7, atol=1e-7)
+    step = dict(free=kw["free"], m=4, lower=kw["lower"], upper=kw["upper"], pool=pool)
+    for q, delta in zip(Q[:4], [[0.5, -0.2, 1.0], [3, 3, 3], [-1, 0, 2], [40, 0, 0]]):
+        np.testing.assert_allclose(K.servo(points, coef, anchor, q, delta, **step),
+                                   K.servo_reference(points, coef, anchor, q, delta, **step),
+                                   rtol=1e-9, atol=1e-9)
+
+
+def test_pooling_makes_a_data_poor_arm_reach_and_leaves_a_well_sampled_one_as_it_was():
+    """A few samples a neuron are too few for a 4-joint affine model: pooled over the 16 neurons
+    nearest the query, the forward model (joints -> hand, the arm's kinematics, babbled as the
+    arm does: 15 poses along each of 150 motions) is twice as near; with many samples a neuron
+    almost none pools and the answers near the others are the same."""
+    from dataclasses import replace
+
+    from nico_life.body.kinematics import RIGHT_ARM, forward_cm
+    from nico_life.skills.tools.workspace import joint_bounds
+    rng = np.random.default_rng(6)
+    lo, hi = joint_bounds(RIGHT_ARM)
+
+    def hands(Q):
+        return forward_cm(dict(zip(RIGHT_ARM, Q.T)), points=("r_grasp",))["r_grasp"]
+
+    goals = rng.uniform(lo, hi, (151, 4))
+    t = np.arange(1, 16)[:, None, None] / 15
+    few = (goals[:-1] + t * (goals[1:] - goals[:-1])).transpose(1, 0, 2).reshape(-1, 4)
+    g = GWR(4, GWRParams(0.1, 0.3, epochs=10, max_neurons=6000), rng=rng)
+    g.fit(few)
+    test = rng.uniform(lo + 10, hi - 10, (200, 4))
+    truth = hands(test)
+    models = NeuronModels(g, 3)
+    models.learn(few, hands(few))
+    assert np.mean(models.pool().mass < models.params.poor_mass) > 0.5
+    unpooled = NeuronModels(g, 3, replace(models.params, pool=0))
+    unpooled.learn(few, hands(few))
+    err = np.median(np.linalg.norm(models.predict(test) - truth, axis=1))
+    err_unpooled = np.median(np.linalg.norm(unpooled.predict(test) - truth, axis=1))
+    assert err < err_unpooled / 2, (err, err_unpooled)
+    many = rng.uniform(lo, hi, (20_000, 4))
+    for m in (models, unpooled):
+        m.learn(many, hands(many))
+    poor = models.pool().mass < models.params.poor_mass
+    assert poor.mean() < 0.05
+    rich = ~poor[k_nearest(models.table()[0], test, models.params.blend)[0]].any(1)
+    assert rich.mean() > 0.8
+    np.testing.assert_array_equal(models.predict(test)[rich], unpooled.predict(test)[rich])
 
 
 def test_a_descent_over_many_neurons_finds_what_a_search_over_all_finds():

@@ -14,6 +14,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from typing import NamedTuple
+
 from nico_life.kernels.nearest import _k_nearest
 
 DAMPING = 1e-3  # Levenberg-Marquardt damping, relative to the mean squared singular value
@@ -21,8 +23,34 @@ MAX_STEP = 10.0  # the longest step a descent takes, input units (degrees for th
 CONVERGED = 1e-4  # a descent whose step is shorter has converged (degrees: far below the servos)
 CANDIDATES = 64  # neurons a descent gathers around where it is, to search for its blends
 
-__all__ = ["descend", "servo", "servo_reference", "learn", "learn_reference", "solve", "solve_reference", "predict", "predict_reference",
+__all__ = ["Pool", "descend", "servo", "servo_reference", "learn", "learn_reference", "solve", "solve_reference", "predict", "predict_reference",
            "inverse", "inverse_reference"]
+
+
+class Pool(NamedTuple):
+    """The statistics behind the models (row for row with them) and how a data-poor neuron pools
+    them: in a blend, a neuron whose ``mass`` is below ``poor_mass`` (fewer samples than its
+    model has parameters, near enough) answers with the affine fit at the query over the
+    statistics of the ``size`` neurons nearest it, each weighted by its Gaussian nearness and
+    shifted to the query. A neuron with enough samples answers from its own model."""
+
+    mass: np.ndarray
+    zz: np.ndarray
+    yz: np.ndarray
+    ridge: float
+    size: int
+    poor_mass: float
+
+
+def _pool_args(pool: "Pool | None", n: int, m: int, dim: int, outputs: int):
+    """The kernels' pooling arguments: ((mass, zz, yz, ridge, poor), neurons searched); without
+    a pool no neuron is poor and the ``m`` nearest are searched."""
+    if pool is None or pool.size <= 0:
+        return (np.zeros(0), np.zeros((0, dim + 1, dim + 1)), np.zeros((0, outputs, dim + 1)),
+                0.0, -1.0), m
+    return (np.ascontiguousarray(pool.mass, np.float64), np.ascontiguousarray(pool.zz, np.float64),
+            np.ascontiguousarray(pool.yz, np.float64), float(pool.ridge),
+            float(pool.poor_mass)), max(m, min(int(pool.size), n))
 
 
 @nb.njit(cache=True, nogil=True)
@@ -115,9 +143,9 @@ def solve_reference(which, *, ridge, mass, zz, yz, coef) -> None:
 
 
 @nb.njit(cache=True, nogil=True)
-def _predict_one(points, coef, anchor, x, m, idx, d2, out, jac):
-    _k_nearest(points, x.reshape(1, -1), m, idx, d2)
-    _blend(coef, anchor, x, m, idx, d2, out, jac)
+def _predict_one(points, coef, anchor, pl, x, m, idx, d2, out, jac):
+    _k_nearest(points, x.reshape(1, -1), idx.shape[1], idx, d2)
+    _blend(coef, anchor, pl, x, m, idx, d2, out, jac)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -154,14 +182,57 @@ def _nearest_within(points, x, m, idx, d2, cand, sub, centre, radius):
 
 
 @nb.njit(cache=True, nogil=True)
-def _blend(coef, anchor, x, m, idx, d2, out, jac):
-    """The blended affine prediction (``out``) and Jacobian (``jac``) of the neurons ``idx``."""
+def _pooled(anchor, pl, x, idx, d2, out, jac):
+    """The affine fit at ``x`` over the statistics of all the neurons ``idx`` (value in ``out``,
+    slopes in ``jac``): each one's shifted from its anchor to ``x`` (z' = T z, T = [[1, 0],
+    [anchor - x, I]]), weighted by its Gaussian nearness, the slopes shrunk as :func:`solve`'s."""
+    mass, zz, yz, ridge, _ = pl
+    dim1 = zz.shape[1]
     g = _weights(d2[0])
+    M = np.zeros((dim1, dim1))
+    B = np.zeros((yz.shape[1], dim1))
+    T = np.eye(dim1)
+    total = 0.0
+    for j in range(idx.shape[1]):
+        s = idx[0, j]
+        for c in range(1, dim1):
+            T[c, 0] = anchor[s, c - 1] - x[c - 1]
+        M += g[j] * (T @ zz[s] @ T.T)
+        B += g[j] * (yz[s] @ T.T)
+        total += g[j] * mass[s]
+    for c in range(1, dim1):
+        M[c, c] += ridge * total
+    for c in range(dim1):
+        M[c, c] += 1e-12
+    fit = np.linalg.solve(M, B.T.copy()).T
+    out[:] = fit[:, 0]
+    jac[:] = fit[:, 1:]
+
+
+@nb.njit(cache=True, nogil=True)
+def _blend(coef, anchor, pl, x, m, idx, d2, out, jac):
+    """The blended affine prediction (``out``) and Jacobian (``jac``) of the ``m`` neurons
+    nearest first in ``idx``; a data-poor one (mass below ``poor``) answers with the fit pooled
+    over all of ``idx`` (:func:`_pooled`), computed once; ``pl``: (mass, zz, yz, ridge, poor)."""
+    mass, poor = pl[0], pl[4]
+    g = _weights(d2[0, :m])
     g /= g.sum()
     out[:] = 0.0
     jac[:] = 0.0
+    pv = np.empty(coef.shape[1])
+    pj = np.empty((coef.shape[1], x.shape[0]))
+    pooled = False
     for j in range(m):
         s = idx[0, j]
+        if poor > 0.0 and mass[s] < poor:
+            if not pooled:
+                _pooled(anchor, pl, x, idx, d2, pv, pj)
+                pooled = True
+            for o in range(coef.shape[1]):
+                out[o] += g[j] * pv[o]
+                for c in range(x.shape[0]):
+                    jac[o, c] += g[j] * pj[o, c]
+            continue
         for o in range(coef.shape[1]):
             v = coef[s, o, 0]
             for c in range(x.shape[0]):
@@ -171,33 +242,37 @@ def _blend(coef, anchor, x, m, idx, d2, out, jac):
 
 
 @nb.njit(cache=True, nogil=True)
-def _predict(points, coef, anchor, X, m, out):
-    idx = np.empty((1, m), np.int64)
-    d2 = np.empty((1, m))
+def _predict(points, coef, anchor, pl, X, m, k, out):
+    idx = np.empty((1, k), np.int64)
+    d2 = np.empty((1, k))
     jac = np.empty((coef.shape[1], X.shape[1]))
     for i in range(X.shape[0]):
-        _predict_one(points, coef, anchor, X[i], m, idx, d2, out[i], jac)
+        _predict_one(points, coef, anchor, pl, X[i], m, idx, d2, out[i], jac)
 
 
-def predict(points, coef, anchor, X, *, m) -> np.ndarray:
+def predict(points, coef, anchor, X, *, m, pool: Pool | None = None) -> np.ndarray:
     """The blend of the affine predictions of the ``m`` modelled neurons nearest each query.
 
     Args:
         points, coef, anchor: the modelled neurons (weights, models, anchors), row for row.
         X: (Q, dim) queries.
+        pool: their statistics, for the data-poor neurons to pool (:class:`Pool`); None: each
+            neuron answers from its own model.
 
     Returns:
         (Q, out) predictions, each neuron's weighted by its Gaussian nearness.
     """
     X = np.ascontiguousarray(np.atleast_2d(X), np.float64)
     out = np.empty((len(X), coef.shape[1]))
-    _predict(points, coef, anchor, X, min(m, len(points)), out)
+    m = min(m, len(points))
+    pl, k = _pool_args(pool, len(points), m, points.shape[1], coef.shape[1])
+    _predict(points, coef, anchor, pl, X, m, k, out)
     return out
 
 
-def predict_reference(points, coef, anchor, X, *, m) -> np.ndarray:
+def predict_reference(points, coef, anchor, X, *, m, pool: Pool | None = None) -> np.ndarray:
     """:func:`predict` in numpy."""
-    return np.array([_blend_reference(points, coef, anchor, x, m)[0]
+    return np.array([_blend_reference(points, coef, anchor, x, m, pool)[0]
                      for x in np.atleast_2d(np.asarray(X, np.float64))])
 
 
@@ -217,36 +292,36 @@ def _damped_step(J, r):
 
 
 @nb.njit(cache=True, nogil=True)
-def _descend(points, coef, anchor, p, q, free, m, iterations, lower, upper):
+def _descend(points, coef, anchor, pl, p, q, free, m, k, iterations, lower, upper):
     """Gauss-Newton on the blended forward model from ``q`` (in place); returns the miss it
     predicts at the end. Its blends search the :data:`CANDIDATES` neurons around where it is
     (gathered again when it leaves them): the same neurons as a search over all, a few full
     passes a descent instead of one a step."""
     dim = q.shape[0]
-    idx = np.empty((1, m), np.int64)
-    d2 = np.empty((1, m))
+    idx = np.empty((1, k), np.int64)
+    d2 = np.empty((1, k))
     h = np.empty(coef.shape[1])
     jac = np.empty((coef.shape[1], dim))
-    n_cand = min(max(CANDIDATES, m), points.shape[0])
+    n_cand = min(max(CANDIDATES, 2 * k), points.shape[0])
     cand, sub = np.empty(n_cand, np.int64), np.empty((n_cand, dim))
     centre, radius = np.empty(dim), np.zeros(1)
     for _ in range(iterations):
-        _nearest_within(points, q, m, idx, d2, cand, sub, centre, radius)
-        _blend(coef, anchor, q, m, idx, d2, h, jac)
+        _nearest_within(points, q, k, idx, d2, cand, sub, centre, radius)
+        _blend(coef, anchor, pl, q, m, idx, d2, h, jac)
         J = jac * free  # stuck joints do not move
         step = _damped_step(J, p - h)
         for c in range(dim):
             q[c] = min(max(q[c] + step[c] * free[c], lower[c]), upper[c])
         if np.sqrt((step ** 2).sum()) < CONVERGED:
             break
-    _nearest_within(points, q, m, idx, d2, cand, sub, centre, radius)
-    _blend(coef, anchor, q, m, idx, d2, h, jac)
+    _nearest_within(points, q, k, idx, d2, cand, sub, centre, radius)
+    _blend(coef, anchor, pl, q, m, idx, d2, h, jac)
     return np.sqrt(((h - p) ** 2).sum())
 
 
 @nb.njit(cache=True, nogil=True)
-def _inverse(points, coef, anchor, outputs, starts_from, P, fixed, free, starts, m, iterations,
-             lower, upper, out):
+def _inverse(points, coef, anchor, pl, outputs, starts_from, P, fixed, free, starts, m, k,
+             iterations, lower, upper, out):
     idx = np.empty((1, starts), np.int64)
     d2 = np.empty((1, starts))
     for i in range(P.shape[0]):
@@ -257,52 +332,60 @@ def _inverse(points, coef, anchor, outputs, starts_from, P, fixed, free, starts,
             for c in range(q.shape[0]):
                 if free[c] == 0.0:
                     q[c] = fixed[c]
-            miss = _descend(points, coef, anchor, P[i], q, free, m, iterations, lower, upper)
+            miss = _descend(points, coef, anchor, pl, P[i], q, free, m, k, iterations, lower, upper)
             if miss < best:
                 best = miss
                 out[i] = q
 
 
 @nb.njit(cache=True, nogil=True)
-def _servo(points, coef, anchor, q, delta, free, m, lower, upper):
-    idx = np.empty((1, m), np.int64)
-    d2 = np.empty((1, m))
+def _servo(points, coef, anchor, pl, q, delta, free, m, k, lower, upper):
+    idx = np.empty((1, k), np.int64)
+    d2 = np.empty((1, k))
     h = np.empty(coef.shape[1])
     jac = np.empty((coef.shape[1], q.shape[0]))
-    _predict_one(points, coef, anchor, q, m, idx, d2, h, jac)
+    _predict_one(points, coef, anchor, pl, q, m, idx, d2, h, jac)
     step = _damped_step(jac * free, delta)
     for c in range(q.shape[0]):
         q[c] = min(max(q[c] + step[c] * free[c], lower[c]), upper[c])
 
 
-def servo(points, coef, anchor, q, delta, *, free, m, lower, upper) -> np.ndarray:
+def servo(points, coef, anchor, q, delta, *, free, m, lower, upper,
+          pool: Pool | None = None) -> np.ndarray:
     """One damped step from ``q`` that moves the output by ``delta`` to first order: the
     blended models' Jacobian at ``q``, not their value (a corrective sub-movement from a seen
     error)."""
     q = np.array(q, np.float64)
-    _servo(points, coef, anchor, q, np.asarray(delta, np.float64), np.asarray(free, np.float64),
-           min(m, len(points)), np.asarray(lower, np.float64), np.asarray(upper, np.float64))
+    m = min(m, len(points))
+    pl, k = _pool_args(pool, len(points), m, points.shape[1], coef.shape[1])
+    _servo(points, coef, anchor, pl, q, np.asarray(delta, np.float64),
+           np.asarray(free, np.float64), m, k, np.asarray(lower, np.float64),
+           np.asarray(upper, np.float64))
     return q
 
 
-def servo_reference(points, coef, anchor, q, delta, *, free, m, lower, upper) -> np.ndarray:
+def servo_reference(points, coef, anchor, q, delta, *, free, m, lower, upper,
+                    pool: Pool | None = None) -> np.ndarray:
     """:func:`servo` in numpy."""
-    _, J = _blend_reference(points, coef, anchor, np.asarray(q, np.float64), m)
+    _, J = _blend_reference(points, coef, anchor, np.asarray(q, np.float64), m, pool)
     return np.clip(q + _damped_step_reference(J * free, delta) * free, lower, upper)
 
 
-def descend(points, coef, anchor, p, q, *, free, m, iterations, lower, upper) -> tuple[np.ndarray, float]:
+def descend(points, coef, anchor, p, q, *, free, m, iterations, lower, upper,
+            pool: Pool | None = None) -> tuple[np.ndarray, float]:
     """One Gauss-Newton descent of :func:`inverse` from ``q``; returns the input it ends at and
     the miss the blended model predicts there."""
     q = np.array(q, np.float64)
-    miss = _descend(points, coef, anchor, np.asarray(p, np.float64), q,
-                    np.asarray(free, np.float64), min(m, len(points)), int(iterations),
+    m = min(m, len(points))
+    pl, k = _pool_args(pool, len(points), m, points.shape[1], coef.shape[1])
+    miss = _descend(points, coef, anchor, pl, np.asarray(p, np.float64), q,
+                    np.asarray(free, np.float64), m, k, int(iterations),
                     np.asarray(lower, np.float64), np.asarray(upper, np.float64))
     return q, float(miss)
 
 
 def inverse(points, coef, anchor, outputs, P, *, starts_from=None, fixed, free, starts, m,
-            iterations, lower, upper) -> np.ndarray:
+            iterations, lower, upper, pool: Pool | None = None) -> np.ndarray:
     """Inputs (e.g. joints) whose blended forward model gives each target output (e.g. a hand).
 
     Args:
@@ -313,6 +396,7 @@ def inverse(points, coef, anchor, outputs, P, *, starts_from=None, fixed, free, 
         P: (Q, out) targets.
         fixed, free: per input dimension, the value a stuck one keeps, and 1 (free) or 0 (stuck).
         m: neurons blended; iterations: Gauss-Newton steps; lower, upper: input limits.
+        pool: the neurons' statistics, for the data-poor ones to pool (:class:`Pool`).
 
     Returns:
         (Q, dim) the inputs.
@@ -320,15 +404,17 @@ def inverse(points, coef, anchor, outputs, P, *, starts_from=None, fixed, free, 
     P = np.ascontiguousarray(np.atleast_2d(P), np.float64)
     starts_from = np.arange(len(points)) if starts_from is None else np.asarray(starts_from, np.int64)
     out = np.empty((len(P), points.shape[1]))
-    _inverse(points, coef, anchor, np.ascontiguousarray(outputs[starts_from]), starts_from, P,
+    m = min(m, len(points))
+    pl, k = _pool_args(pool, len(points), m, points.shape[1], coef.shape[1])
+    _inverse(points, coef, anchor, pl, np.ascontiguousarray(outputs[starts_from]), starts_from, P,
              np.asarray(fixed, np.float64), np.asarray(free, np.float64),
-             min(starts, len(starts_from)), min(m, len(points)), int(iterations),
+             min(starts, len(starts_from)), m, k, int(iterations),
              np.asarray(lower, np.float64), np.asarray(upper, np.float64), out)
     return out
 
 
 def inverse_reference(points, coef, anchor, outputs, P, *, starts_from=None, fixed, free, starts,
-                      m, iterations, lower, upper) -> np.ndarray:
+                      m, iterations, lower, upper, pool: Pool | None = None) -> np.ndarray:
     """:func:`inverse` in numpy."""
     starts_from = np.arange(len(points)) if starts_from is None else np.asarray(starts_from)
     out = []
@@ -338,26 +424,52 @@ def inverse_reference(points, coef, anchor, outputs, P, *, starts_from=None, fix
         for s in starts_from[np.argsort(d2, kind="stable")[:min(starts, len(starts_from))]]:
             q = np.where(free == 0.0, fixed, points[s])
             for _ in range(iterations):
-                h, J = _blend_reference(points, coef, anchor, q, m)
+                h, J = _blend_reference(points, coef, anchor, q, m, pool)
                 step = _damped_step_reference(J * free, p - h)
                 q = np.clip(q + step * free, lower, upper)
                 if np.linalg.norm(step) < CONVERGED:
                     break
-            miss = np.linalg.norm(_blend_reference(points, coef, anchor, q, m)[0] - p)
+            miss = np.linalg.norm(_blend_reference(points, coef, anchor, q, m, pool)[0] - p)
             if miss < best_miss:
                 best, best_miss = q, miss
         out.append(best)
     return np.array(out)
 
 
-def _blend_reference(points, coef, anchor, x, m):
+def _pooled_reference(points, anchor, pool, x, near):
+    """:func:`_pooled` in numpy: the affine fit at ``x`` over the statistics of ``near``."""
+    d2 = ((points[near] - x) ** 2).sum(1)
+    g = np.exp(-d2 / (2 * max(np.median(d2), 1e-9)))
+    dim1 = pool.zz.shape[1]
+    M, B = np.zeros((dim1, dim1)), np.zeros((pool.yz.shape[1], dim1))
+    for s, gs in zip(near, g):
+        T = np.eye(dim1)
+        T[1:, 0] = anchor[s] - x
+        M += gs * T @ pool.zz[s] @ T.T
+        B += gs * pool.yz[s] @ T.T
+    M += np.diag(np.r_[0.0, np.full(dim1 - 1, pool.ridge * (g * pool.mass[near]).sum())] + 1e-12)
+    fit = np.linalg.solve(M, B.T).T
+    return fit[:, 0], fit[:, 1:]
+
+
+def _blend_reference(points, coef, anchor, x, m, pool=None):
     m = min(m, len(points))
     d2 = ((points - x) ** 2).sum(1)
-    near = np.argsort(d2, kind="stable")[:m]
+    order = np.argsort(d2, kind="stable")
+    near = order[:m]
     g = np.exp(-d2[near] / (2 * max(np.median(d2[near]), 1e-9)))
     g /= g.sum()
-    h = sum(gj * (coef[s, :, 0] + coef[s, :, 1:] @ (x - anchor[s])) for s, gj in zip(near, g))
-    J = sum(gj * coef[s, :, 1:] for s, gj in zip(near, g))
+    pooled = None
+    h, J = 0.0, 0.0
+    for s, gj in zip(near, g):
+        if pool is not None and pool.size > 0 and pool.mass[s] < pool.poor_mass:
+            if pooled is None:
+                pooled = _pooled_reference(points, anchor, pool, x,
+                                           order[:max(m, min(pool.size, len(points)))])
+            h, J = h + gj * pooled[0], J + gj * pooled[1]
+        else:
+            h = h + gj * (coef[s, :, 0] + coef[s, :, 1:] @ (x - anchor[s]))
+            J = J + gj * coef[s, :, 1:]
     return h, J
 
 

@@ -76,7 +76,8 @@ class ModelInverse:
                 near &= np.abs(points[:, j] - angle) < STUCK_NEAR_DEG
             starts_from = np.flatnonzero(near) if near.any() else None
         kw = dict(fixed=value, free=free, starts=STARTS, m=self.models.params.blend,
-                  iterations=ITERATIONS, lower=self.lower, upper=self.upper)
+                  iterations=ITERATIONS, lower=self.lower, upper=self.upper,
+                  pool=self.models.pool())
         outputs = self.models.outputs_at_neurons()
         found = K.inverse(points, coef, anchor, outputs, targets, starts_from=starts_from, **kw)
         if starts_from is None:
@@ -100,7 +101,8 @@ class ModelInverse:
         value, free = self._stuck(points.shape[1], fixed)
         q = np.where(free == 0.0, value, np.asarray(start, np.float64))
         return K.servo(points, coef, anchor, q, np.asarray(delta, np.float64), free=free,
-                       m=self.models.params.blend, lower=self.lower, upper=self.upper)
+                       m=self.models.params.blend, lower=self.lower, upper=self.upper,
+                       pool=self.models.pool())
 
     @staticmethod
     def _stuck(dim: int, fixed: dict[int, float] | None) -> tuple[np.ndarray, np.ndarray]:
