@@ -162,6 +162,12 @@ class GWR:
         self._removed_total = 0
         self.version = 0  # bumped by every change, so that derived tables know when to rebuild
 
+    def set_max_neurons(self, max_neurons: int) -> None:
+        """Change the cap (a restored map keeps the cap it grew under, when the code's default
+        moved since); the map never grows beyond it from now on."""
+        self.params = dataclasses.replace(self.params, max_neurons=max_neurons)
+        self._a.par[K.P_MAX_N] = float(self.params.max_neurons)
+
     # ----------------------------------------------------------------------------------- training
     def fit(self, X, epochs: int | None = None) -> "GWR":
         """Train over X for ``epochs`` passes (default ``params.epochs``), in a fresh random order

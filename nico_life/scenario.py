@@ -156,8 +156,8 @@ FIELDS: tuple[Field, ...] = (
     Field("maps.arm_motor_activity_threshold", "number", 0.1, maximum=1.0,
           doc="a_T of the arm's motor map, in (0, 1] (the paper's 0.1): a neuron is added where "
               "the nearest one's activity exp(-distance in degrees) falls below it, so a smaller "
-              "one grows fewer neurons (the cap of 6000 stays); the maps readouts' accuracy "
-              "lives on them"),
+              "one grows fewer neurons (the cap stays: 6000, 3000 with the maps readouts); the "
+              "maps readouts' accuracy lives on them"),
     Field("snapshots.every", "integer", 500, minimum=0, grid=False,
           doc="steps between whole copies of the memory, to restore or fork from (0: none)"),
     Field("snapshots.keep", "integer", 5, minimum=1, grid=False,

@@ -137,6 +137,114 @@ def test_pooling_makes_a_data_poor_arm_reach_and_leaves_a_well_sampled_one_as_it
     np.testing.assert_array_equal(models.predict(test)[rich], unpooled.predict(test)[rich])
 
 
+def test_the_quadratic_kernels_match_their_numpy_references():
+    """Quadratic models (15 terms over 4 inputs): learning, solving (the affine part alone below
+    ``linear_below``), the blend, descent and servo, with and without a pool, against numpy."""
+    g = _map(4, 80)
+    rng = np.random.default_rng(7)
+    X = rng.uniform(-10, 10, (200, 4))
+    Y = np.column_stack([np.sin(X[:, 0] / 5), X[:, 1] * X[:, 2] / 50, X.sum(1)])
+    t = K.n_features(4, 2)
+    assert t == 15
+
+    def stats():
+        return dict(anchor=np.zeros((g.next_id, 4)), mass=np.zeros(g.next_id),
+                    zz=np.zeros((g.next_id, t, t)), yz=np.zeros((g.next_id, 3, t)),
+                    touched=np.zeros(g.next_id, bool))
+    fast, ref = stats(), stats()
+    K.learn(g.weights, g.ids, X, Y, k=12, forgetting=0.95, **fast)
+    K.learn_reference(g.weights, g.ids, X, Y, k=12, forgetting=0.95, **ref)
+    for key in fast:
+        np.testing.assert_allclose(fast[key], ref[key], rtol=1e-12, atol=1e-9)
+    which = np.flatnonzero(fast["mass"] > 0)
+    below = float(np.median(fast["mass"][which]))  # half the models fit their affine part
+    coef_fast, coef_ref = np.zeros((g.next_id, 3, t)), np.zeros((g.next_id, 3, t))
+    kw = dict(ridge=1e-2, dim=4, linear_below=below)
+    K.solve(which, mass=fast["mass"], zz=fast["zz"], yz=fast["yz"], coef=coef_fast, **kw)
+    K.solve_reference(which, mass=ref["mass"], zz=ref["zz"], yz=ref["yz"], coef=coef_ref, **kw)
+    np.testing.assert_allclose(coef_fast, coef_ref, rtol=1e-8, atol=1e-8)
+    affine = fast["mass"][which] < below
+    assert affine.any() and not affine.all()
+    assert not coef_fast[which][affine][:, :, 5:].any() and coef_fast[which][~affine][:, :, 5:].any()
+    points, coef, anchor = g.weights_of(which), coef_fast[which], fast["anchor"][which]
+    mass = fast["mass"][which]
+    Q = rng.uniform(-8, 8, (20, 4))
+    outputs = np.array([K.features_reference(p - a, t) @ c.T for p, a, c in zip(points, anchor, coef)])
+    for pool in (None, K.Pool(mass, fast["zz"][which], fast["yz"][which], 1e-2, 8,
+                              float(np.percentile(mass, 20)))):
+        np.testing.assert_allclose(K.predict(points, coef, anchor, Q, m=4, pool=pool),
+                                   K.predict_reference(points, coef, anchor, Q, m=4, pool=pool),
+                                   rtol=1e-9, atol=1e-9)
+        kw = dict(fixed=np.zeros(4), free=np.array([1.0, 1.0, 0.0, 1.0]), starts=3, m=4,
+                  iterations=6, lower=np.full(4, -10.0), upper=np.full(4, 10.0), pool=pool)
+        np.testing.assert_allclose(K.inverse(points, coef, anchor, outputs, Y[:5] + 0.1, **kw),
+                                   K.inverse_reference(points, coef, anchor, outputs, Y[:5] + 0.1, **kw),
+                                   rtol=1e-7, atol=1e-7)
+        step = dict(free=kw["free"], m=4, lower=kw["lower"], upper=kw["upper"], pool=pool)
+        for q, delta in zip(Q[:4], [[0.5, -0.2, 1.0], [3, 3, 3], [-1, 0, 2], [40, 0, 0]]):
+            np.testing.assert_allclose(K.servo(points, coef, anchor, q, delta, **step),
+                                       K.servo_reference(points, coef, anchor, q, delta, **step),
+                                       rtol=1e-9, atol=1e-9)
+
+
+def test_quadratic_models_learn_a_curved_mapping_exactly_where_affine_ones_cannot():
+    g = _map(2, 60)
+    rng = np.random.default_rng(8)
+    X = rng.uniform(-9, 9, (3000, 2))
+
+    def f(X):
+        return np.column_stack([X[:, 0] ** 2 / 9 - X[:, 0] * X[:, 1] / 5, 2 * X[:, 1] + 1])
+    quadratic = NeuronModels(g, 2, ModelParams(degree=2, neighbours=12, forgetting=1.0, ridge=0.0,
+                                               quadratic_mass=0.0))
+    affine = NeuronModels(g, 2, ModelParams(neighbours=12, forgetting=1.0, ridge=0.0))
+    for m in (quadratic, affine):
+        m.learn(X, f(X))
+    Q = rng.uniform(-7, 7, (50, 2))
+    np.testing.assert_allclose(quadratic.predict(Q), f(Q), atol=1e-6)
+    assert np.abs(affine.predict(Q) - f(Q)).max() > 0.05
+
+
+def test_quadratic_models_journal_exactly_and_an_affine_memory_keeps_its_models(tmp_path):
+    """A quadratic model's row holds each of zz's 70 moments once (120 floats, not 170): the
+    restored models answer bit for bit. A memory whose models were stored affine (before the
+    arm's became quadratic) loads them affine into a quadratic arm's models, which adopt the
+    stored parameters, and answers as it did."""
+    from nico_life.neuron_models import row_width
+    from nico_life.store import MemoryStore
+
+    g = _map(4, 60)
+    rng = np.random.default_rng(9)
+    X = rng.uniform(-9, 9, (800, 4))
+    Y = np.column_stack([X[:, 0] * X[:, 1] / 9, X[:, 2] - X[:, 3], np.cos(X[:, 0] / 4)])
+    quad = ModelParams(degree=2, neighbours=20, forgetting=0.99, ridge=1e-2, quadratic_mass=5.0)
+    models = NeuronModels(g, 3, quad)
+    models.learn(X, Y)
+    assert models.row_width == row_width(4, 3, 2) == 4 + 1 + 70 + 45
+    restored = NeuronModels(g, 3, quad)
+    restored.apply_changes(models.drain_changes())
+    Q = rng.uniform(-9, 9, (40, 4))
+    np.testing.assert_array_equal(restored.predict(Q), models.predict(Q))
+    models.learn(X[:20], Y[:20])
+    restored.apply_changes(models.drain_changes())
+    np.testing.assert_array_equal(restored.predict(Q), models.predict(Q))
+    np.testing.assert_array_equal(restored.snapshot().rows, models.snapshot().rows)
+
+    affine = NeuronModels(g, 3)
+    affine.learn(X, Y)
+    with MemoryStore.create(tmp_path / "m.db", scenario="name: t", seed=0) as st:
+        st.track_map("arm_motor", g)
+        st.track_models("arm_motor", affine)
+        st.checkpoint(1, state={})
+    with MemoryStore.open(tmp_path / "m.db") as st:
+        again = GWR(4, g.params, rng=np.random.default_rng(0))
+        st.load_map("arm_motor", again)
+        loaded = st.load_models("arm_motor", NeuronModels(again, 3, quad))
+    assert loaded.params == affine.params and loaded.params.degree == 1
+    np.testing.assert_array_equal(loaded.predict(Q), affine.predict(Q))
+    with pytest.raises(ValueError, match="adopt the stored parameters"):
+        models.adopt(affine.params)
+
+
 def test_a_descent_over_many_neurons_finds_what_a_search_over_all_finds():
     """The descent searches the neurons gathered around it (:data:`K.CANDIDATES`) and gathers
     again as it travels: over a map many times that size its answers are the reference's."""
@@ -216,6 +324,10 @@ def test_model_params_and_samples_are_checked():
         ModelParams(forgetting=0.0)
     with pytest.raises(ValueError, match="neighbours"):
         ModelParams(neighbours=0)
+    with pytest.raises(ValueError, match="degree must be 1"):
+        ModelParams(degree=3)
+    with pytest.raises(ValueError, match="pool must be"):
+        ModelParams(pool=-1)
 
 
 @pytest.fixture(scope="module")
@@ -258,9 +370,9 @@ def test_the_maps_readout_reaches_from_the_motor_neurons_alone(taught_arm):
         one_shot.append(arm.reach(body, target))
         arm.correct(body, target)
         corrected.append(np.linalg.norm(body.hand_position_cm() - target))
-    assert np.median(one_shot) < 0.6  # the eval's protocol: 0.29 cm (local: 0.41)
-    # the correction from the seen error lowers the error at that target
-    assert np.median(corrected) < 0.6 * np.median(one_shot)
+    assert np.median(one_shot) < 0.2  # measured 0.09 cm (the eval's protocol: 0.11; local: 0.41)
+    # the correction from the seen error lowers the error at that target (measured 0.057 cm)
+    assert np.median(corrected) < 0.75 * np.median(one_shot)
 
 
 def test_the_maps_arm_plans_without_a_joint_its_recent_moves_kept_still(taught_arm):
@@ -361,22 +473,28 @@ def test_the_arm_motor_activity_threshold_is_the_papers_and_a_scenario_sets_it(t
     assert coarse["moves"]["bootstrap"] > 0 and coarse["moves"]["total"] > coarse["moves"]["bootstrap"]
 
 
-def test_a_reach_that_teaches_the_map_lowers_the_next_error_at_its_target(taught_arm):
+def test_a_reach_that_teaches_the_map_lowers_the_next_error_at_its_target():
     """A reach's outcome (the joints reached, where the hand landed) is a sample for the motor
     neurons that planned it, as in the lifelong loop: the next reach at that target lands nearer.
-    (Last of the tests that share the taught arm: it changes the maps.)"""
-    nico, arm = taught_arm
-    body = nico.world.body
-    first, again = [], []
-    for q in _inner_poses(11, 30):
-        target = _hand_at(body, q)
-        first.append(arm.reach(body, target))
-        arm.learn(arm.layout.join(hand_cm=body.hand_position_cm(), arm_deg=arm_angles(body)),
-                  epochs=1)  # as the lifelong loop learns a step's rows
-        again.append(arm.reach(body, target))
-    # measured: median 0.165 -> 0.128 cm, nearer at 24 of the 30 targets
-    assert np.median(again) < 0.9 * np.median(first), (first, again)
-    assert np.mean(np.array(again) < np.array(first)) >= 0.65, (first, again)
+    An arm that has babbled little (150 motions), whose reaches miss by half a centimetre: the
+    paper's 1000 leave 0.07-0.09 cm, near what the servos repeat, with little left to learn."""
+    from nico_life.skills.nico import build_nico
+    from nico_life.streams import Streams
+
+    with build_nico(seed=3, workspace="table", method="maps", epochs=10, streams=Streams(3),
+                    experience_capacity=0) as nico:
+        arm, body = nico.skills.arm, nico.world.body
+        arm.learn(arm.collect(nico.world, 150).rows)
+        first, again = [], []
+        for q in _inner_poses(11, 30):
+            target = _hand_at(body, q)
+            first.append(arm.reach(body, target))
+            arm.learn(arm.layout.join(hand_cm=body.hand_position_cm(), arm_deg=arm_angles(body)),
+                      epochs=1)  # as the lifelong loop learns a step's rows
+            again.append(arm.reach(body, target))
+    # measured: median 0.54 -> 0.37 cm, nearer at 27 of the 30 targets
+    assert np.median(again) < 0.85 * np.median(first), (first, again)
+    assert np.mean(np.array(again) < np.array(first)) >= 0.7, (first, again)
 
 
 def test_a_maps_skill_learns_no_links_and_answers_before_any_model():

@@ -1,12 +1,14 @@
 """Compiled per-neuron local models (numba) for :mod:`nico_life.neuron_models`.
 
-Each neuron of a map holds the sufficient statistics of a weighted affine least-squares fit
-``y ~ a + B (x - c)`` around its anchor ``c`` (where the neuron was when it first learnt), with
-exponential forgetting: ``zz`` = sum of g z z^T and ``yz`` = sum of g y z^T over the samples it
-learnt from, ``z = [1, x - c]``, each sample weighted by ``g`` (its Gaussian nearness among the
-sample's nearest neurons) and every earlier one by ``forgetting`` once more. The readout blends
-the affine predictions of the few neurons nearest a query. The ``*_reference`` functions are the
-numpy versions the tests check these against.
+Each neuron of a map holds the sufficient statistics of a weighted least-squares fit, affine
+``y ~ a + B (x - c)`` or quadratic (adding ``C_ij dx_i dx_j``), around its anchor ``c`` (where
+the neuron was when it first learnt), with exponential forgetting: ``zz`` = sum of g z z^T and
+``yz`` = sum of g y z^T over the samples it learnt from, ``z`` the model's terms at ``x - c``
+(:func:`_features`), each sample weighted by ``g`` (its Gaussian nearness among the sample's
+nearest neurons) and every earlier one by ``forgetting`` once more. The readout blends the
+predictions of the few neurons nearest a query; a data-poor one among them answers with the
+affine fit pooled over the statistics of the neurons nearest the query (:class:`Pool`). The
+``*_reference`` functions are the numpy versions the tests check these against.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ MAX_STEP = 10.0  # the longest step a descent takes, input units (degrees for th
 CONVERGED = 1e-4  # a descent whose step is shorter has converged (degrees: far below the servos)
 CANDIDATES = 64  # neurons a descent gathers around where it is, to search for its blends
 
-__all__ = ["Pool", "descend", "servo", "servo_reference", "learn", "learn_reference", "solve", "solve_reference", "predict", "predict_reference",
+__all__ = ["Pool", "features_reference", "n_features", "descend", "servo", "servo_reference", "learn", "learn_reference", "solve", "solve_reference", "predict", "predict_reference",
            "inverse", "inverse_reference"]
 
 
@@ -53,6 +55,36 @@ def _pool_args(pool: "Pool | None", n: int, m: int, dim: int, outputs: int):
             float(pool.poor_mass)), max(m, min(int(pool.size), n))
 
 
+def n_features(dim: int, degree: int) -> int:
+    """The terms of a model of ``degree`` (1: affine; 2: quadratic) over ``dim`` inputs."""
+    return 1 + dim + (dim * (dim + 1) // 2 if degree == 2 else 0)
+
+
+@nb.njit(cache=True, nogil=True)
+def _features(dx, z):
+    """The model's terms at ``dx`` (an input less the anchor), in place: 1, dx, then when ``z``
+    has room (a quadratic model) the products dx_i dx_j, i <= j."""
+    d = dx.shape[0]
+    z[0] = 1.0
+    for c in range(d):
+        z[1 + c] = dx[c]
+    if z.shape[0] > d + 1:
+        p = d + 1
+        for i in range(d):
+            for j in range(i, d):
+                z[p] = dx[i] * dx[j]
+                p += 1
+
+
+def features_reference(dx: np.ndarray, n: int) -> np.ndarray:
+    """:func:`_features` in numpy, for ``n`` terms."""
+    d = len(dx)
+    z = [1.0, *dx]
+    if n > d + 1:
+        z += [dx[i] * dx[j] for i in range(d) for j in range(i, d)]
+    return np.array(z)
+
+
 @nb.njit(cache=True, nogil=True)
 def _weights(d2):
     """Gaussian nearness, the width set by the median squared distance (all 1 for one)."""
@@ -62,10 +94,11 @@ def _weights(d2):
 
 @nb.njit(cache=True, nogil=True)
 def _learn(points, ids, X, Y, k, forgetting, anchor, mass, zz, yz, touched):
-    dim = X.shape[1]
+    n_terms = zz.shape[1]
     idx = np.empty((1, k), np.int64)
     d2 = np.empty((1, k))
-    z = np.empty(dim + 1)
+    z = np.empty(n_terms)
+    dx = np.empty(X.shape[1])
     for i in range(X.shape[0]):
         _k_nearest(points, X[i:i + 1], k, idx, d2)
         g = _weights(d2[0])
@@ -74,13 +107,14 @@ def _learn(points, ids, X, Y, k, forgetting, anchor, mass, zz, yz, touched):
             n = ids[slot]
             if mass[n] == 0.0:
                 anchor[n] = points[slot]
-            z[0] = 1.0
-            z[1:] = X[i] - anchor[n]
+            for c in range(dx.shape[0]):
+                dx[c] = X[i, c] - anchor[n, c]
+            _features(dx, z)
             zz[n] *= forgetting
             yz[n] *= forgetting
             mass[n] = forgetting * mass[n] + g[j]
-            for a in range(dim + 1):
-                for b in range(dim + 1):
+            for a in range(n_terms):
+                for b in range(n_terms):
                     zz[n, a, b] += g[j] * z[a] * z[b]
                 for o in range(Y.shape[1]):
                     yz[n, o, a] += g[j] * Y[i, o] * z[a]
@@ -110,7 +144,7 @@ def learn_reference(points, ids, X, Y, *, k, forgetting, anchor, mass, zz, yz, t
             n = ids[slot]
             if mass[n] == 0.0:
                 anchor[n] = points[slot]
-            z = np.concatenate([[1.0], x - anchor[n]])
+            z = features_reference(x - anchor[n], zz.shape[1])
             zz[n] = forgetting * zz[n] + gj * np.outer(z, z)
             yz[n] = forgetting * yz[n] + gj * np.outer(y, z)
             mass[n] = forgetting * mass[n] + gj
@@ -118,28 +152,44 @@ def learn_reference(points, ids, X, Y, *, k, forgetting, anchor, mass, zz, yz, t
 
 
 @nb.njit(cache=True, nogil=True)
-def _solve(which, ridge, mass, zz, yz, coef):
-    dim1 = zz.shape[1]
+def _solve(which, ridge, linear_below, dim, mass, zz, yz, coef):
+    n_terms = zz.shape[1]
     for n in which:
-        M = zz[n].copy()
-        for c in range(1, dim1):  # shrink the slopes towards zero, not the value
+        # a quadratic model with too few samples for its terms fits its affine part alone
+        use = dim + 1 if n_terms > dim + 1 and mass[n] < linear_below else n_terms
+        M = zz[n, :use, :use].copy()
+        for c in range(1, use):  # shrink the slopes (and curvatures) towards zero, not the value
             M[c, c] += ridge * mass[n]
-        for c in range(dim1):
+        for c in range(use):
             M[c, c] += 1e-12
-        coef[n] = np.linalg.solve(M, yz[n].T.copy()).T
+        coef[n] = 0.0
+        coef[n, :, :use] = np.linalg.solve(M, yz[n, :, :use].T.copy()).T
 
 
-def solve(which, *, ridge, mass, zz, yz, coef) -> None:
-    """Each named neuron's affine model (``coef[id]``: the value at the anchor, then the slopes)
-    from its statistics, in place."""
-    _solve(np.asarray(which, np.int64), float(ridge), mass, zz, yz, coef)
+def solve(which, *, ridge, mass, zz, yz, coef, dim: int | None = None,
+          linear_below: float = 0.0) -> None:
+    """Each named neuron's model (``coef[id]``: the value at the anchor, the slopes, then for a
+    quadratic model the curvature terms) from its statistics, in place.
+
+    Args:
+        dim: the inputs (None: the models are affine, one term more than their inputs).
+        linear_below: a quadratic model whose mass is below this fits its affine part and
+            leaves the curvatures at zero.
+    """
+    dim = zz.shape[1] - 1 if dim is None else int(dim)
+    _solve(np.asarray(which, np.int64), float(ridge), float(linear_below), dim, mass, zz, yz, coef)
 
 
-def solve_reference(which, *, ridge, mass, zz, yz, coef) -> None:
+def solve_reference(which, *, ridge, mass, zz, yz, coef, dim: int | None = None,
+                    linear_below: float = 0.0) -> None:
     """:func:`solve` in numpy."""
+    n_terms = zz.shape[1]
+    dim = n_terms - 1 if dim is None else int(dim)
     for n in which:
-        M = zz[n] + np.diag(np.r_[1e-12, np.full(zz.shape[1] - 1, ridge * mass[n] + 1e-12)])
-        coef[n] = np.linalg.solve(M, yz[n].T).T
+        use = dim + 1 if n_terms > dim + 1 and mass[n] < linear_below else n_terms
+        M = zz[n, :use, :use] + np.diag(np.r_[1e-12, np.full(use - 1, ridge * mass[n] + 1e-12)])
+        coef[n] = 0.0
+        coef[n, :, :use] = np.linalg.solve(M, yz[n, :, :use].T).T
 
 
 @nb.njit(cache=True, nogil=True)
@@ -185,9 +235,10 @@ def _nearest_within(points, x, m, idx, d2, cand, sub, centre, radius):
 def _pooled(anchor, pl, x, idx, d2, out, jac):
     """The affine fit at ``x`` over the statistics of all the neurons ``idx`` (value in ``out``,
     slopes in ``jac``): each one's shifted from its anchor to ``x`` (z' = T z, T = [[1, 0],
-    [anchor - x, I]]), weighted by its Gaussian nearness, the slopes shrunk as :func:`solve`'s."""
+    [anchor - x, I]]), weighted by its Gaussian nearness, the slopes shrunk as :func:`solve`'s.
+    Only the statistics' affine terms take part (a quadratic model's start with them)."""
     mass, zz, yz, ridge, _ = pl
-    dim1 = zz.shape[1]
+    dim1 = x.shape[0] + 1
     g = _weights(d2[0])
     M = np.zeros((dim1, dim1))
     B = np.zeros((yz.shape[1], dim1))
@@ -197,8 +248,8 @@ def _pooled(anchor, pl, x, idx, d2, out, jac):
         s = idx[0, j]
         for c in range(1, dim1):
             T[c, 0] = anchor[s, c - 1] - x[c - 1]
-        M += g[j] * (T @ zz[s] @ T.T)
-        B += g[j] * (yz[s] @ T.T)
+        M += g[j] * (T @ zz[s, :dim1, :dim1] @ T.T)
+        B += g[j] * (yz[s, :, :dim1] @ T.T)
         total += g[j] * mass[s]
     for c in range(1, dim1):
         M[c, c] += ridge * total
@@ -233,12 +284,36 @@ def _blend(coef, anchor, pl, x, m, idx, d2, out, jac):
                 for c in range(x.shape[0]):
                     jac[o, c] += g[j] * pj[o, c]
             continue
+        if coef.shape[2] > x.shape[0] + 1:
+            _add_quadratic(coef[s], anchor[s], x, g[j], out, jac)
+            continue
         for o in range(coef.shape[1]):
             v = coef[s, o, 0]
             for c in range(x.shape[0]):
                 v += coef[s, o, c + 1] * (x[c] - anchor[s, c])
                 jac[o, c] += g[j] * coef[s, o, c + 1]
             out[o] += g[j] * v
+
+
+@nb.njit(cache=True, nogil=True)
+def _add_quadratic(c, a, x, w, out, jac):
+    """Add ``w`` times a quadratic model's value (``c`` its terms, ``a`` its anchor) and
+    Jacobian at ``x`` to ``out`` and ``jac``: d(dx_i dx_j)/dx_k is dx_j (k = i) plus dx_i (k = j)."""
+    d = x.shape[0]
+    dx = x - a
+    for o in range(c.shape[0]):
+        v = c[o, 0]
+        for k in range(d):
+            v += c[o, k + 1] * dx[k]
+            jac[o, k] += w * c[o, k + 1]
+        p = d + 1
+        for i in range(d):
+            for j in range(i, d):
+                v += c[o, p] * dx[i] * dx[j]
+                jac[o, i] += w * c[o, p] * dx[j]
+                jac[o, j] += w * c[o, p] * dx[i]
+                p += 1
+        out[o] += w * v
 
 
 @nb.njit(cache=True, nogil=True)
@@ -440,13 +515,13 @@ def _pooled_reference(points, anchor, pool, x, near):
     """:func:`_pooled` in numpy: the affine fit at ``x`` over the statistics of ``near``."""
     d2 = ((points[near] - x) ** 2).sum(1)
     g = np.exp(-d2 / (2 * max(np.median(d2), 1e-9)))
-    dim1 = pool.zz.shape[1]
+    dim1 = len(x) + 1
     M, B = np.zeros((dim1, dim1)), np.zeros((pool.yz.shape[1], dim1))
     for s, gs in zip(near, g):
         T = np.eye(dim1)
         T[1:, 0] = anchor[s] - x
-        M += gs * T @ pool.zz[s] @ T.T
-        B += gs * pool.yz[s] @ T.T
+        M += gs * T @ pool.zz[s, :dim1, :dim1] @ T.T
+        B += gs * pool.yz[s, :, :dim1] @ T.T
     M += np.diag(np.r_[0.0, np.full(dim1 - 1, pool.ridge * (g * pool.mass[near]).sum())] + 1e-12)
     fit = np.linalg.solve(M, B.T).T
     return fit[:, 0], fit[:, 1:]
@@ -468,9 +543,22 @@ def _blend_reference(points, coef, anchor, x, m, pool=None):
                                            order[:max(m, min(pool.size, len(points)))])
             h, J = h + gj * pooled[0], J + gj * pooled[1]
         else:
-            h = h + gj * (coef[s, :, 0] + coef[s, :, 1:] @ (x - anchor[s]))
-            J = J + gj * coef[s, :, 1:]
+            value, jac = _model_reference(coef[s], x - anchor[s])
+            h, J = h + gj * value, J + gj * jac
     return h, J
+
+
+def _model_reference(c, dx):
+    """One model's value and Jacobian at ``dx`` from its anchor (affine or quadratic)."""
+    z = features_reference(dx, c.shape[1])
+    d = len(dx)
+    dz = np.zeros((len(z), d))  # d z / d x
+    dz[1:d + 1] = np.eye(d)
+    for p, (i, j) in enumerate((i, j) for i in range(d) for j in range(i, d)):
+        if d + 1 + p < len(z):
+            dz[d + 1 + p, i] += dx[j]
+            dz[d + 1 + p, j] += dx[i]
+    return c @ z, c @ dz
 
 
 def _damped_step_reference(J, r):

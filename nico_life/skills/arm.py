@@ -22,6 +22,7 @@ import numpy as np
 
 from nico_life.body import RIGHT_ARM
 from nico_life.gwr import GWRParams
+from nico_life.neuron_models import ModelParams
 from nico_life.kernels.local_fit import blend
 from nico_life.skills.base import Collected, MapPairSkill, Tick, World
 from nico_life.skills.catalog import ARM
@@ -41,6 +42,15 @@ PREDICTED_ROWS = 16  # new rows a step whose hand the remembered ones predict (a
 SHORTFALL_DEG = 1.0  # a joint this far short of its command is commanded again ...
 CORRECTIONS = 2  # ... at most this many times a move (a weak servo; gravity sags a sound one
 # by 0.1-0.2 degrees)
+# The motor neurons' forward models (joints -> hand) are quadratic: the arm's kinematics curve
+# within a neuron's reach, and an affine model leaves that curvature as error. The paper's
+# protocol, seed 0, 300 random poses, median reach: affine over 6000 neurons 0.27 cm, over 3000
+# 0.32; quadratic over 6000 0.09, over 3000 0.12 (30 neighbours learn from each sample, 8 blend).
+# A quadratic neuron's statistics take 120 floats, an affine one's 35: the maps readouts cap the
+# motor map at 3000 neurons, which keeps the memory under half of what it was with rows.
+MODEL_PARAMS = ModelParams(degree=2, neighbours=30, ridge=1e-2, forgetting=0.99, blend=8,
+                           quadratic_mass=15.0)
+MODELLED_MAX_NEURONS = 3000
 
 
 def arm_angles(body) -> np.ndarray:
@@ -57,6 +67,7 @@ class ArmSkill(MapPairSkill):
     sensory_field, motor_field = "hand_cm", "arm_deg"
     sensory_params, motor_params = SENSORY_PARAMS, MOTOR_PARAMS
     modelled = "motor"  # each motor neuron: where the hand is for joints near it
+    model_params, modelled_max_neurons = MODEL_PARAMS, MODELLED_MAX_NEURONS
     surprise_floor = 0.5  # cm: the remembered rows predict a new hand within ~0.1 cm
 
     def __init__(self, **kwargs):

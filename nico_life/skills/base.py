@@ -194,6 +194,7 @@ class MapPairSkill(Skill):
     motor_params: ClassVar[GWRParams]
     modelled: ClassVar[str] = "sensory"
     model_params: ClassVar[ModelParams] = ModelParams()
+    modelled_max_neurons: ClassVar[int | None] = None  # the modelled map's cap when models are read
 
     def __init__(self, *, rng: "Streams | np.random.Generator", epochs: int = 40,
                  readout: Readout = PaperReadout(), experience_capacity: int | None = 50_000,
@@ -202,9 +203,14 @@ class MapPairSkill(Skill):
         width = dict(self.layout.fields)
         motor_params = self.motor_params if motor_activity is None else \
             replace(self.motor_params, activity_threshold=motor_activity)
-        self.sensory = GWR(width[self.sensory_field], replace(self.sensory_params, epochs=epochs),
+        params = {"sensory": replace(self.sensory_params, epochs=epochs),
+                  "motor": replace(motor_params, epochs=epochs)}
+        if readout.uses_models and self.modelled_max_neurons is not None:
+            params[self.modelled] = replace(params[self.modelled],
+                                            max_neurons=self.modelled_max_neurons)
+        self.sensory = GWR(width[self.sensory_field], params["sensory"],
                            rng=streams(f"map:{self.name}_sensory"))
-        self.motor = GWR(width[self.motor_field], replace(motor_params, epochs=epochs),
+        self.motor = GWR(width[self.motor_field], params["motor"],
                          rng=streams(f"map:{self.name}_motor"))
         self.assoc = Association(self.sensory, self.motor)
         modelled, other = (self.sensory, self.motor_field) if self.modelled == "sensory" else \

@@ -14,6 +14,7 @@ from __future__ import annotations
 import os
 import sqlite3
 from contextlib import contextmanager
+from dataclasses import replace
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Iterator
@@ -250,13 +251,15 @@ class MemoryStore:
 
     def load_models(self, map_name: str, into: NeuronModels) -> NeuronModels:
         """Fill the empty models ``into`` with those stored for ``map_name`` (none stored: they
-        stay empty) and track them; load the map first."""
-        stored = ModelRows(self._conn).read(map_name, width=into.row_width)
+        stay empty) and track them; load the map first. They go on with the parameters they
+        were stored with (an older memory's affine models stay affine)."""
+        stored = ModelRows(self._conn).read(map_name, dim=into.gwr.dim)
         if stored is not None:
-            if stored.outputs != into.outputs or stored.params != into.params:
+            if stored.outputs != into.outputs:
                 raise StoreError(f"{self.path}: the models of {map_name!r} were stored with "
-                                 f"{stored.outputs} outputs and {stored.params}, not "
-                                 f"{into.outputs} and {into.params}")
+                                 f"{stored.outputs} outputs, not {into.outputs}")
+            if stored.params != into.params:
+                into.adopt(stored.params)
             into.apply_changes(stored.changes)
             into.drain_changes()
         self.track_models(map_name, into)
@@ -295,6 +298,11 @@ class MemoryStore:
         return stored
 
     def _fill_map(self, name: str, stored, into: GWR) -> GWR:
+        if stored.dim == into.dim and stored.params == replace(into.params,
+                                                               max_neurons=stored.params.max_neurons):
+            # no scenario sets a cap: a map keeps the one it grew under (the maps readouts' arm
+            # was capped at 3000 neurons after memories with 6000 were made)
+            into.set_max_neurons(stored.params.max_neurons)
         if stored.dim != into.dim or stored.params != into.params:
             raise StoreError(f"{self.path}: map {name!r} was stored with dim {stored.dim} and "
                              f"{stored.params}, not dim {into.dim} and {into.params}; resume it "

@@ -8,7 +8,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from nico_life.neuron_models import ModelChanges, ModelParams, NeuronModels
+from nico_life.neuron_models import ModelChanges, ModelParams, NeuronModels, row_width
 from nico_life.store.codec import f4, f4_rows
 from nico_life.store.rows import Rows
 
@@ -43,17 +43,19 @@ class ModelRows(Rows):
                       [(name, i, blob[k * size:(k + 1) * size]) for k, i in enumerate(ch.ids.tolist())])
         return len(ch.removed_ids) + len(ch.ids)
 
-    def read(self, name: str, *, width: int) -> StoredModels | None:
+    def read(self, name: str, *, dim: int) -> StoredModels | None:
+        """One map's models (``dim``: the map's inputs), or None when none are stored."""
         row = self.conn.execute("SELECT outputs, params FROM model_sets WHERE map = ?",
                                 (name,)).fetchone()
         if row is None:
             return None
+        params = ModelParams(**json.loads(row[1]))
+        width = row_width(dim, row[0], params.degree)
         rows = self.conn.execute("SELECT id, stats FROM neuron_models WHERE map = ? ORDER BY id",
                                  (name,)).fetchall()
         ids = np.array([r[0] for r in rows], np.int64)
         stats = f4_rows([r[1] for r in rows], width) if rows else np.zeros((0, width))
-        return StoredModels(row[0], ModelParams(**json.loads(row[1])),
-                            ModelChanges(ids, stats, np.zeros(0, np.int64)))
+        return StoredModels(row[0], params, ModelChanges(ids, stats, np.zeros(0, np.int64)))
 
     def count(self, name: str) -> int:
         return self.conn.execute("SELECT COUNT(*) FROM neuron_models WHERE map = ?",

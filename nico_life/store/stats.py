@@ -5,7 +5,6 @@ from __future__ import annotations
 import sqlite3
 from pathlib import Path
 
-from nico_life.neuron_models import row_width
 from nico_life.store.connection import check_file, connect_reader, memory_bytes
 from nico_life.store.digest import digest
 from nico_life.store.experience_rows import ExperienceRows
@@ -112,7 +111,7 @@ def _models(conn: sqlite3.Connection, dims: dict[str, int]) -> dict[str, tuple]:
         d = dims.get(name)
         if d is None:
             continue
-        stored = rows.read(name, width=row_width(d, outputs))
+        stored = rows.read(name, dim=d)
         out[name] = (stored.changes.ids, stored.changes.rows)
     return out
 

@@ -14,7 +14,7 @@ answer the skills need:
 | ``paper`` | the paper's: the sensory BMU's most strongly linked motor neuron | one |
 | ``local`` | interpolated: a blend of the nearest samples; the arm's, a local forward model around the paper's answer (:mod:`~nico_life.skills.tools.local_fits`) | one |
 | ``stereo`` | ``local``, and the eye-hand skill adds the disparity between the two eyes (:mod:`~nico_life.skills.stereo`) | two |
-| ``maps`` | from the maps alone: the blended affine models of the neurons nearest the query (:mod:`~nico_life.neuron_models`); the arm's, Gauss-Newton on its motor neurons' forward models, keeping the joints its recent moves kept still; the eye sights a ball by its outline | one |
+| ``maps`` | from the maps alone: the blended models of the neurons nearest the query (:mod:`~nico_life.neuron_models`; a data-poor neuron pools its neighbours' statistics); the arm's, Gauss-Newton on its motor neurons' quadratic forward models (3000 neurons), keeping the joints its recent moves kept still; the eye sights a ball by its outline | one |
 | ``maps-stereo`` | ``maps``, with the two eyes of ``stereo`` | two |
 
 A readout that ``uses_models`` has every skill teach its maps' neuron models from each sample
