@@ -471,6 +471,10 @@ def test_the_arm_motor_activity_threshold_is_the_papers_and_a_scenario_sets_it(t
     assert coarse["maps"]["arm_motor"]["neurons"] < 0.5 * ref["maps"]["arm_motor"]["neurons"]
     assert coarse["maps"]["arm_sensory"]["neurons"] > 0
     assert coarse["moves"]["bootstrap"] > 0 and coarse["moves"]["total"] > coarse["moves"]["bootstrap"]
+    # the motions among them: babbling's stops on the way of a motion are one
+    motions = coarse["motions"]
+    assert 0 < motions["bootstrap"] < coarse["moves"]["bootstrap"] / 3
+    assert motions["bootstrap"] < motions["total"] < coarse["moves"]["total"]
 
 
 def test_a_reach_that_teaches_the_map_lowers_the_next_error_at_its_target():

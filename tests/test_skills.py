@@ -192,3 +192,19 @@ def test_the_maps_eye_sights_a_ball_in_the_hand_by_its_outline(trained):
         assert off["maps"] < 0.7 * off["local"], off
     finally:
         gaze.readout = readout_named("paper")
+
+
+def test_a_babbled_motion_is_one_motion_however_many_stops_record_it():
+    """Babbling records each motion at poses on its way, the body settling at each (a move);
+    the motion is one (``NicoBody.motions``): the arm's rest pose and 3 motions of 45 stops,
+    the gaze's 2 motions of 13 stops, each from a start pose of its own."""
+    rng = np.random.default_rng(1)
+    with NicoBody(seed=1) as body:
+        world = World(body, Eye(body, rng=rng), rng)
+        arm, gaze = ArmSkill(rng=rng, epochs=1), GazeSkill(rng=rng, epochs=1)
+        counts = []
+        for skill, iterations in ((arm, 3), (gaze, 2)):
+            moves, motions = body.moves, body.motions
+            skill.collect(world, iterations)
+            counts.append((body.moves - moves, body.motions - motions))
+    assert counts == [(1 + 45, 1 + 3), (2 + 13, 2 + 2)]

@@ -105,6 +105,7 @@ class Agent:
         self.target_region: dict | None = None
         self.step = 0  # the next step to run
         self.moves = 0  # physical moves made learning and reaching (the probe's not counted)
+        self.motions = 0  # the commanded motions among them (a babbled motion's stops are one)
         self.bootstrapped = False
         self.failed_checkpoints = 0  # in a row
         if state is not None:
@@ -168,6 +169,7 @@ class Agent:
             self.target_poses.set_state(state.poses["targets"])
         self.step = int(state.next_step)
         self.moves = int(state.moves or 0)
+        self.motions = int(state.motions or 0)
         self.bootstrapped = True
 
     def _state(self) -> AgentState:
@@ -178,7 +180,7 @@ class Agent:
             target_region=self.target_region,
             poses={"babble": self.world.poses.get_state(), "targets": self.target_poses.get_state()},
             skills={s.name: s.get_state() for s in self.skills}, body_changes=body["changes"],
-            moves=self.moves,
+            moves=self.moves, motions=self.motions,
             adaptation={s.name: {"trusted_from": s.memory.trusted_from,
                                  "surprise": self.surprises[s.name].get_state()}
                         for s in self.skills})
@@ -244,16 +246,22 @@ class Agent:
         t = time.perf_counter()
         label = None if progress is None else \
             (lambda name, n: progress(f"bootstrap: {name.replace('_', '-')} babbling", n))
-        before = self.body.moves
+        before = self.body.moves, self.body.motions
         cancelled = sum(got.cancelled for _, got in curriculum(
             self.skills, self.world, self.scenario.bootstrap.iterations, progress=label))
-        self.moves += self.body.moves - before
-        self.store.record_metric(0, "bootstrap_moves", self.moves)
+        self._count_moves(before, 0, "bootstrap_moves", "bootstrap_motions")
         self.bootstrapped = True
         log.info("bootstrap done in %.1f s (%d eye-hand iterations cancelled); maps: %s",
                  time.perf_counter() - t, cancelled, self.skills.describe())
         self.run_probe()
         self.checkpoint()
+
+    def _count_moves(self, before: tuple[int, int], step: int, moves: str, motions: str) -> None:
+        """Add the body's moves and motions since ``before`` and record both totals."""
+        self.moves += self.body.moves - before[0]
+        self.motions += self.body.motions - before[1]
+        self.store.record_metric(step, moves, self.moves)
+        self.store.record_metric(step, motions, self.motions)
 
     # --------------------------------------------------------------------------------- a step
     def apply_event(self, event: Event) -> None:
@@ -317,7 +325,7 @@ class Agent:
         """Events due now, babbling, reach attempts, learning; a checkpoint when due."""
         t0 = time.perf_counter()
         sc = self.scenario
-        before = self.body.moves
+        before = self.body.moves, self.body.motions
         for skill in self.skills:
             skill.memory.step = self.step  # rows added from here on are stamped with this step
         events = tuple(sc.events_at(self.step))
@@ -330,8 +338,7 @@ class Agent:
         for skill in self.skills if sc.learning else ():
             self._learn(skill, np.vstack([babbled[skill.name], *reached.get(skill.name, [])]))
         step = self.step
-        self.moves += self.body.moves - before
-        self.store.record_metric(step, "moves", self.moves)
+        self._count_moves(before, step, "moves", "motions")
         self.step += 1
         self.run_probe()
         summary = StepSummary(step, success_rate(errors), float(np.median(errors)),

@@ -17,6 +17,7 @@ every memory the same way.
 | ``skills`` | each skill's own state (:meth:`~nico_life.skills.base.Skill.get_state`), by name |
 | ``body_changes`` | what the scenario's events changed in the body and the world besides locks (:class:`~nico_life.body.changes.BodyChanges`); memories from before them have none |
 | ``moves`` | the physical moves the agent has made (babbling, practice, reaches; not the probe's); memories from before the count have none |
+| ``motions`` | the commanded motions among them (a babbled motion, whose stops on the way record its samples, is one); memories from before the count have none |
 | ``adaptation`` | by skill: ``trusted_from`` (the step of its memory's last turnover still in force, or None) and ``surprise`` (its recent prediction errors); memories from before them have none |
 """
 
@@ -49,6 +50,7 @@ class AgentState:
     body_changes: dict | None = None
     adaptation: dict | None = None
     moves: int | None = None
+    motions: int | None = None
 
     def to_rows(self) -> dict[str, Any]:
         """{row key: value} as the store writes them."""
@@ -61,7 +63,7 @@ class AgentState:
         Raises:
             KeyError: a row is missing (the memory was not written by an agent).
         """
-        optional = {"body_changes", "adaptation", "moves"}  # rows a memory from before them lacks
+        optional = {"body_changes", "adaptation", "moves", "motions"}  # rows a memory from before them lacks
         return cls(**{f.name: rows[f.name] for f in fields(cls)
                       if f.name in rows or f.name not in optional})
 

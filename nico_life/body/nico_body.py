@@ -157,6 +157,9 @@ class NicoBody:
         self.last_move_settled = True
         self.last_move_steps = 0
         self.moves = 0  # settled (or given-up) moves since the body was made: what learning costs
+        # commanded motions: a move that goes on along the motion before it (babbling stops at
+        # poses on its way to record them) is no new one
+        self.motions = 0
         # no geom collides (see the entity): skip collision detection
         m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
         self._constrain_locks()
@@ -209,12 +212,17 @@ class NicoBody:
             out[name] = v
         return out
 
-    def move_to(self, targets: Mapping[str, float]) -> dict[str, float]:
+    def move_to(self, targets: Mapping[str, float], *, along: bool = False) -> dict[str, float]:
         """Command joint angles (degrees, clipped to the limits) and step until settled.
 
         Joints not named keep their current command; a locked joint stays at its lock angle.
         Commands are in the encoders' frame (an encoder that reads D degrees more drives its
         joint to the command less D).
+
+        Args:
+            targets: joint name -> degrees.
+            along: this move goes on along the motion the one before began (a stop on its way,
+                where a sample is recorded): it counts in ``moves``, not in ``motions``.
 
         Returns:
             The angles reached. ``last_move_settled`` says whether the joints came to rest within
@@ -228,6 +236,7 @@ class NicoBody:
                                                   self._hi[i]))
         for name, deg in self._locks.items():
             ctrl[self._act[self._index[name]]] = math.radians(deg)
+        self.motions += not along
         self._settle()
         return self.angles()
 

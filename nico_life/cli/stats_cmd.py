@@ -20,6 +20,11 @@ def _print_moves(console: Console, report: dict) -> None:
     if total is not None:
         console.print(f"physical moves: {total} ({moves.get('bootstrap') or 0} in the bootstrap; "
                       "the probe's not counted)")
+    motions = report.get("motions") or {}
+    total = motions.get("total") if motions.get("total") is not None else motions.get("bootstrap")
+    if total is not None:
+        console.print(f"motions: {total} ({motions.get('bootstrap') or 0} in the bootstrap; a "
+                      "babbled motion, stopping on its way to record, is one)")
 
 
 def _print_joints(console: Console, report: dict) -> None:

@@ -102,10 +102,10 @@ class ArmSkill(MapPairSkill):
         start = arm_angles(body)
         for k in spread(samples, iterations):
             goal = rng.uniform(lo, hi)
-            for t in np.arange(1, k + 1) / k:
+            for i, t in enumerate(np.arange(1, k + 1) / k):
                 before = arm_angles(body)
                 command = start + t * (goal - start)
-                body.move_to(dict(zip(RIGHT_ARM, command)))
+                body.move_to(dict(zip(RIGHT_ARM, command)), along=i > 0)  # one motion, k stops
                 H.append(body.hand_position_cm())
                 Q.append(arm_angles(body))
                 self.health.observe(before, command, Q[-1])

@@ -87,8 +87,8 @@ class GazeSkill(MapPairSkill):
             pos, R = body.camera_pose()
             body.place_ball(pos + R @ np.array([0.0, 0.0, -rng.uniform(*BALL_DEPTH_CM)]))
             goal = np.clip(start + rng.uniform(-MAX_CHANGE_DEG, MAX_CHANGE_DEG), lo, hi)
-            for t in np.arange(1, k + 1) / k:
-                reached = body.move_to(dict(zip(HEAD, start + t * (goal - start))))
+            for i, t in enumerate(np.arange(1, k + 1) / k):  # one motion, k stops on its way
+                reached = body.move_to(dict(zip(HEAD, start + t * (goal - start))), along=i > 0)
                 s = eye.look()
                 if s is not None:
                     S.append(s)
