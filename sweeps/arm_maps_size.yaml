@@ -7,4 +7,4 @@ name: arm-maps-size
 scenario: ../scenarios/maps.yaml
 seeds: [1, 2]
 grid:
-  maps.arm_motor_activity_threshold: [1.0e-8, 1.0e-6, 1.0e-4, 0.1]
+  maps.arm_motor_activity_threshold: [1.0e-10, 1.0e-8, 1.0e-6, 0.1]

@@ -22,9 +22,14 @@ def _print_moves(console: Console, report: dict) -> None:
                       "the probe's not counted)")
     motions = report.get("motions") or {}
     total = motions.get("total") if motions.get("total") is not None else motions.get("bootstrap")
-    if total is not None:
-        console.print(f"motions: {total} ({motions.get('bootstrap') or 0} in the bootstrap; a "
-                      "babbled motion, stopping on its way to record, is one)")
+    if total is None:
+        return
+    if motions.get("bootstrap") is None:  # a memory begun before motions were counted
+        console.print(f"motions: {total} since a version that counts them resumed it (a babbled "
+                      "motion, stopping on its way to record, is one)")
+    else:
+        console.print(f"motions: {total} ({motions['bootstrap']} in the bootstrap; a babbled "
+                      "motion, stopping on its way to record, is one)")
 
 
 def _print_joints(console: Console, report: dict) -> None:
