@@ -2,7 +2,7 @@
 
 Run:  python benchmarks/bench_inverse.py [--targets 200] [--runs 10] [--seed 0] [--against DIR]
 
-Teaches a ``maps`` arm the paper's 1000 babbling motions (40 epochs; 6000 motor neurons) and
+Teaches a ``maps`` arm the paper's 1000 babbling motions (40 epochs; 3000 motor neurons) and
 prints the median over ``--runs`` passes of the time ``ArmSkill.command`` takes a target, for
 ``--targets`` reachable hand positions: every joint free, and the shoulder held at 0 as a locked
 arm plans (two sets of descents: from the neurons near the held angle and from those whose hand
