@@ -84,16 +84,21 @@ def test_the_pooling_kernels_match_their_numpy_references():
     np.testing.assert_array_equal(pooled[rich], plain[rich])
     assert not np.allclose(pooled[~rich], plain[~rich])
     outputs = coef[:, :, 0] + np.einsum("nij,nj->ni", coef[:, :, 1:], points - anchor)
-    kw = dict(fixed=np.zeros(4), free=np.array([1.0, 0.0, 1.0, 1.0]), starts=3, m=4, iterations=6,
+    _descents_match_their_references((points, coef, anchor), outputs, Y[:5] + 0.1, Q[:4],
+                                     free=np.array([1.0, 0.0, 1.0, 1.0]), pool=pool)
+
+
+def _descents_match_their_references(models, outputs, targets, starts, *, free, pool) -> None:
+    """The compiled inverse and servo against numpy's on ``models`` (points, coef, anchor)."""
+    kw = dict(fixed=np.zeros(4), free=free, starts=3, m=4, iterations=6,
               lower=np.full(4, -10.0), upper=np.full(4, 10.0), pool=pool)
-    targets = Y[:5] + 0.1
-    np.testing.assert_allclose(K.inverse(points, coef, anchor, outputs, targets, **kw),
-                               K.inverse_reference(points, coef, anchor, outputs, targets, **kw),
+    np.testing.assert_allclose(K.inverse(*models, outputs, targets, **kw),
+                               K.inverse_reference(*models, outputs, targets, **kw),
                                rtol=1e-7, atol=1e-7)
-    step = dict(free=kw["free"], m=4, lower=kw["lower"], upper=kw["upper"], pool=pool)
-    for q, delta in zip(Q[:4], [[0.5, -0.2, 1.0], [3, 3, 3], [-1, 0, 2], [40, 0, 0]]):
-        np.testing.assert_allclose(K.servo(points, coef, anchor, q, delta, **step),
-                                   K.servo_reference(points, coef, anchor, q, delta, **step),
+    step = dict(free=free, m=4, lower=kw["lower"], upper=kw["upper"], pool=pool)
+    for q, delta in zip(starts, [[0.5, -0.2, 1.0], [3, 3, 3], [-1, 0, 2], [40, 0, 0]]):
+        np.testing.assert_allclose(K.servo(*models, q, delta, **step),
+                                   K.servo_reference(*models, q, delta, **step),
                                    rtol=1e-9, atol=1e-9)
 
 
@@ -175,16 +180,8 @@ def test_the_quadratic_kernels_match_their_numpy_references():
         np.testing.assert_allclose(K.predict(points, coef, anchor, Q, m=4, pool=pool),
                                    K.predict_reference(points, coef, anchor, Q, m=4, pool=pool),
                                    rtol=1e-9, atol=1e-9)
-        kw = dict(fixed=np.zeros(4), free=np.array([1.0, 1.0, 0.0, 1.0]), starts=3, m=4,
-                  iterations=6, lower=np.full(4, -10.0), upper=np.full(4, 10.0), pool=pool)
-        np.testing.assert_allclose(K.inverse(points, coef, anchor, outputs, Y[:5] + 0.1, **kw),
-                                   K.inverse_reference(points, coef, anchor, outputs, Y[:5] + 0.1, **kw),
-                                   rtol=1e-7, atol=1e-7)
-        step = dict(free=kw["free"], m=4, lower=kw["lower"], upper=kw["upper"], pool=pool)
-        for q, delta in zip(Q[:4], [[0.5, -0.2, 1.0], [3, 3, 3], [-1, 0, 2], [40, 0, 0]]):
-            np.testing.assert_allclose(K.servo(points, coef, anchor, q, delta, **step),
-                                       K.servo_reference(points, coef, anchor, q, delta, **step),
-                                       rtol=1e-9, atol=1e-9)
+        _descents_match_their_references((points, coef, anchor), outputs, Y[:5] + 0.1, Q[:4],
+                                         free=np.array([1.0, 1.0, 0.0, 1.0]), pool=pool)
 
 
 def test_quadratic_models_learn_a_curved_mapping_exactly_where_affine_ones_cannot():
