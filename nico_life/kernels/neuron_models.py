@@ -262,7 +262,7 @@ def _pooled(anchor, pl, x, idx, d2, out, jac):
 
 @nb.njit(cache=True, nogil=True)
 def _blend(coef, anchor, pl, x, m, idx, d2, out, jac):
-    """The blended affine prediction (``out``) and Jacobian (``jac``) of the ``m`` neurons
+    """The blended prediction (``out``) and Jacobian (``jac``) of the ``m`` neurons
     nearest first in ``idx``; a data-poor one (mass below ``poor``) answers with the fit pooled
     over all of ``idx`` (:func:`_pooled`), computed once; ``pl``: (mass, zz, yz, ridge, poor)."""
     mass, poor = pl[0], pl[4]
@@ -326,7 +326,7 @@ def _predict(points, coef, anchor, pl, X, m, k, out):
 
 
 def predict(points, coef, anchor, X, *, m, pool: Pool | None = None) -> np.ndarray:
-    """The blend of the affine predictions of the ``m`` modelled neurons nearest each query.
+    """The blend of the predictions of the ``m`` modelled neurons nearest each query.
 
     Args:
         points, coef, anchor: the modelled neurons (weights, models, anchors), row for row.

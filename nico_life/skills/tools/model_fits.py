@@ -1,6 +1,6 @@
 """The answers of the ``maps`` readouts, read from the neurons' models (:mod:`nico_life.neuron_models`).
 
-- :class:`ModelMapping`, a one-to-one mapping (gaze, eye-hand): the blend of the affine models of
+- :class:`ModelMapping`, a one-to-one mapping (gaze, eye-hand): the blend of the models of
   the few sensory neurons nearest the input.
 - :class:`ModelInverse`, the redundant arm: damped Gauss-Newton (Levenberg-Marquardt) on the
   blended forward models of the motor neurons (joints -> hand), started from the motor neurons
