@@ -292,9 +292,9 @@ class NeuronModels:
             ids = self.ids
             ids = ids[self.gwr.contains(ids)]
             self._table = (self.gwr.weights_of(ids), self._coef[ids], self._anchor[ids])
-            p = self.params
-            self._pool = K.Pool(self._mass[ids], self._zz[ids], self._yz[ids], p.ridge, p.pool,
-                                p.poor_mass)
+            p, d1 = self.params, self.gwr.dim + 1  # a pool reads the affine terms alone
+            self._pool = K.Pool(self._mass[ids], self._zz[ids, :d1, :d1], self._yz[ids, :, :d1],
+                                p.ridge, p.pool, p.poor_mass)
             self._outputs = None
             self._cache_key = self.version
         return self._table
@@ -320,12 +320,8 @@ class NeuronModels:
         """Each modelled neuron's output at its own weights (the rows of :meth:`table`)."""
         points, coef, anchor = self.table()
         if self._outputs is None:  # computed once per change of the map or the models
-            dx = points - anchor
-            terms = [np.ones(len(dx)), *dx.T]
-            if coef.shape[2] > dx.shape[1] + 1:  # quadratic: the products dx_i dx_j, i <= j
-                d = dx.shape[1]
-                terms += [dx[:, i] * dx[:, j] for i in range(d) for j in range(i, d)]
-            self._outputs = np.einsum("nif,fn->ni", coef, np.array(terms))
+            terms = K.features_reference(points - anchor, coef.shape[2])  # (n, terms)
+            self._outputs = np.einsum("nif,fn->ni", coef, np.ascontiguousarray(terms.T))
         return self._outputs
 
     # --------------------------------------------------------------------------------- journal

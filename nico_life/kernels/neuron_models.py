@@ -13,10 +13,10 @@ affine fit pooled over the statistics of the neurons nearest the query (:class:`
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba as nb
 import numpy as np
-
-from typing import NamedTuple
 
 from nico_life.kernels.nearest import _k_nearest
 
@@ -30,8 +30,9 @@ __all__ = ["Pool", "features_reference", "n_features", "descend", "servo", "serv
 
 
 class Pool(NamedTuple):
-    """The statistics behind the models (row for row with them) and how a data-poor neuron pools
-    them: in a blend, a neuron whose ``mass`` is below ``poor_mass`` (fewer samples than its
+    """The statistics behind the models (row for row with them; their affine terms are enough,
+    ``zz`` (n, d+1, d+1) and ``yz`` (n, m, d+1), though longer rows do too) and how a data-poor
+    neuron pools them: in a blend, a neuron whose ``mass`` is below ``poor_mass`` (fewer samples than its
     model has parameters, near enough) answers with the affine fit at the query over the
     statistics of the ``size`` neurons nearest it, each weighted by its Gaussian nearness and
     shifted to the query. A neuron with enough samples answers from its own model."""
@@ -77,12 +78,13 @@ def _features(dx, z):
 
 
 def features_reference(dx: np.ndarray, n: int) -> np.ndarray:
-    """:func:`_features` in numpy, for ``n`` terms."""
-    d = len(dx)
-    z = [1.0, *dx]
+    """:func:`_features` in numpy, for ``n`` terms: of one ``dx`` (d,), or of each row of (N, d)."""
+    dx = np.asarray(dx, np.float64)
+    d = dx.shape[-1]
+    z = [np.ones(dx.shape[:-1]), *np.moveaxis(dx, -1, 0)]
     if n > d + 1:
-        z += [dx[i] * dx[j] for i in range(d) for j in range(i, d)]
-    return np.array(z)
+        z += [dx[..., i] * dx[..., j] for i in range(d) for j in range(i, d)]
+    return np.stack(z, axis=-1)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -300,18 +302,17 @@ def _add_quadratic(c, a, x, w, out, jac):
     """Add ``w`` times a quadratic model's value (``c`` its terms, ``a`` its anchor) and
     Jacobian at ``x`` to ``out`` and ``jac``: d(dx_i dx_j)/dx_k is dx_j (k = i) plus dx_i (k = j)."""
     d = x.shape[0]
-    dx = x - a
-    for o in range(c.shape[0]):
+    for o in range(c.shape[0]):  # x - a inline: no array a call on the descent's path
         v = c[o, 0]
         for k in range(d):
-            v += c[o, k + 1] * dx[k]
+            v += c[o, k + 1] * (x[k] - a[k])
             jac[o, k] += w * c[o, k + 1]
         p = d + 1
         for i in range(d):
             for j in range(i, d):
-                v += c[o, p] * dx[i] * dx[j]
-                jac[o, i] += w * c[o, p] * dx[j]
-                jac[o, j] += w * c[o, p] * dx[i]
+                v += c[o, p] * (x[i] - a[i]) * (x[j] - a[j])
+                jac[o, i] += w * c[o, p] * (x[j] - a[j])
+                jac[o, j] += w * c[o, p] * (x[i] - a[i])
                 p += 1
         out[o] += w * v
 
