@@ -12,9 +12,10 @@ from typing import Callable
 
 import numpy as np
 
-from nico_life.body import HEAD, RIGHT_ARM, NicoBody
+from nico_life.body import HEAD, RIGHT_ARM, NicoBody, schema
 from nico_life.body.entity import EYE_FOVY_DEG
 from nico_life.readings import DEFAULT_READING, Reading, reading_named
+from nico_life.senses import SIMULATOR, check_sensing
 from nico_life.skills.arm import ARM_SAMPLES, REST_POSE
 from nico_life.skills.base import Collected, World
 from nico_life.skills.gaze import spread
@@ -76,6 +77,9 @@ class Protocol:
     repeats: int = 5
     reading: str = DEFAULT_READING.name
     corrective: bool = False  # also reach with a corrective sub-movement (reported beside)
+    # what the skills know of the hand while they learn and reach (nico_life.senses); the tests
+    # score against the truth either way
+    sensing: str = SIMULATOR
 
 
 PAPER_PROTOCOL = Protocol()
@@ -164,7 +168,10 @@ def _interpolated_arm(arm, world: World, iterations: int, tick) -> Collected:
     hand position and joints alike, the paper's 14,910 samples for 1000 motions in all."""
     body = world.body
     body.move_to(REST_POSE)  # where babbling starts from
-    rest = arm.layout.join(hand_cm=body.hand_position_cm(), arm_deg=body.angles_of(RIGHT_ARM))
+    q = body.angles_of(RIGHT_ARM)
+    # sensing, the first babbling is seeded by the body schema (as ArmSkill.collect's)
+    rest = arm.layout.join(hand_cm=schema.hand_cm(q) if world.senses_only else
+                           body.hand_position_cm(), arm_deg=q)
     recorded = arm.collect(world, iterations, samples=iterations, tick=tick).rows
     points = np.vstack([rest, recorded])
     rows = []
@@ -189,14 +196,14 @@ def _held_out_babbling(world: World, arm, rng, iterations: int) -> np.ndarray:
     return rows
 
 
-def reach_trials(world: World, reacher, targets, tick) -> dict:
+def reach_trials(world: World, reacher, targets, tick, *, truth=None) -> dict:
     """Reach for each target; the hand's error, split into the estimate's (``estimate_median_cm``:
     how far from the ball the eyes put it) and the arm's (``arm_median_cm``: how far from that
     estimate the hand went), and the estimate's error along the line of sight (``depth_*``: the
     median and 90th percentile of its size, and its median sign: the bias)."""
     trials = []
     for p in targets:
-        trials.append(reach_trial(world, reacher, p))
+        trials.append(reach_trial(world, reacher, p, truth=truth))
         tick(1)
     errors = np.array([t.reach.one_shot_error_cm for t in trials])
     out = _rates(errors)
@@ -248,8 +255,11 @@ def run_repeat(seed: int, protocol: Protocol, *, stage: str = "all", workspace: 
     reading = reading_named(p.reading)
     out: dict = {"seed": seed, "seconds": {}, "maps_after": {}}
     with build_nico(seed=seed, workspace=workspace, method=method, epochs=p.epochs,
-                    streams=Streams(seed)) as nico:
+                    streams=Streams(seed), sensing=p.sensing) as nico:
         world, skills = nico.world, nico.skills
+        # the tests' own acts and scores (placing balls, the arm's test poses) read the truth:
+        # the same body and eyes, as the simulator
+        truth = replace(world, body=nico.body, sensing=SIMULATOR)
         skills.reacher.corrective = p.corrective
         t = time.perf_counter()
         collect = {}
@@ -264,13 +274,13 @@ def run_repeat(seed: int, protocol: Protocol, *, stage: str = "all", workspace: 
             out["maps_after"][skill.name] = _stage_maps(skills, skill)
             if _tested_in(stage, skill.name):
                 tick = progress(f"{_label(skill.name)}: testing", p.trials)
-                out[skill.name] = _TESTS[skill.name](world, skills, p, workspace, test_rng, tick,
-                                                     reading, got.rows)
+                out[skill.name] = _TESTS[skill.name](world, truth, skills, p, workspace,
+                                                     test_rng, tick, reading, got.rows)
             out["seconds"][skill.name] = time.perf_counter() - t
             t = time.perf_counter()
         if stage in (ALL, ENV_CHANGE):
-            out["env_change"] = _env_change(world, skills, p, workspace, test_rng, progress,
-                                            reading)
+            out["env_change"] = _env_change(world, truth, skills, p, workspace, test_rng,
+                                            progress, reading)
             out["seconds"]["env_change"] = time.perf_counter() - t
         out["maps"] = _map_info(skills)
         out["links"] = {link.name: {"links": link.assoc.n_links,
@@ -285,44 +295,47 @@ def _label(skill_name: str) -> str:
     return skill_name.replace("_", "-")
 
 
-def _test_reaches(world, skills, p: Protocol, workspace, test_rng, tick, reading: Reading,
-                  rows: np.ndarray) -> dict:
+def _test_reaches(world, truth, skills, p: Protocol, workspace, test_rng, tick,
+                  reading: Reading, rows: np.ndarray) -> dict:
     """Reach for balls where held-out arm poses put the hand in the workspace, or (the reading's
     ``eye_hand_targets``: ``training``) where the training triplets held it."""
     if reading.eye_hand_targets == "training":
         targets = skills.eye_hand.fields(rows)["hand_cm"][_pick(test_rng, len(rows), p.trials)]
     else:
         _, targets, _ = sample_arm_configs(test_rng, p.trials, workspace)
-    return reach_trials(world, skills.reacher, targets, tick)
+    return reach_trials(world, skills.reacher, targets, tick, truth=truth.body)
 
 
-# each skill's test (Table II's rows): (world, skills, protocol, workspace, test rng, tick,
-# reading, the stage's training rows) -> its figures
+# each skill's test (Table II's rows): (the learner's world, the truth's world, skills, protocol,
+# workspace, test rng, tick, reading, the stage's training rows) -> its figures. The gaze's and
+# the arm's tests pose the robot and score from the truth (the skills learn nothing there)
 _TESTS = {
-    GAZE.name: lambda world, skills, p, ws, rng, tick, reading, rows: gaze_trials(
-        world, skills.gaze, rng, p.trials, tick),
-    ARM.name: lambda world, skills, p, ws, rng, tick, reading, rows: arm_trials(
-        world, skills.arm, rng, p.trials, tick, targets=reading.arm_targets, rows=rows,
+    GAZE.name: lambda world, truth, skills, p, ws, rng, tick, reading, rows: gaze_trials(
+        truth, skills.gaze, rng, p.trials, tick),
+    ARM.name: lambda world, truth, skills, p, ws, rng, tick, reading, rows: arm_trials(
+        truth, skills.arm, rng, p.trials, tick, targets=reading.arm_targets, rows=rows,
         corrective=p.corrective),
     EYE_HAND.name: _test_reaches,
 }
 
 
-def _env_change(world, skills, p: Protocol, workspace, test_rng, progress,
+def _env_change(world, truth, skills, p: Protocol, workspace, test_rng, progress,
                 reading: Reading = DEFAULT_READING) -> dict:
     """The locked shoulder: the same targets before and after learning from the damaged body."""
     # the free arm's targets: some are now out of reach (as in the paper); or, the reading's
     # env_change_targets ``reachable``, only targets the locked arm can reach
     locked = {LOCKED_JOINT: LOCK_DEG} if reading.env_change_targets == "reachable" else None
     _, targets, _ = sample_arm_configs(test_rng, p.env_change_trials, workspace, locked=locked)
-    world.body.lock_joint(LOCKED_JOINT, LOCK_DEG)
+    truth.body.lock_joint(LOCKED_JOINT, LOCK_DEG)
     original = reach_trials(world, skills.reacher, targets,
-                            progress("locked shoulder: original model", len(targets)))
-    got = skills.eye_hand.collect(world, p.env_change_iterations,
-                                  tick=progress("locked shoulder: babbling", p.env_change_iterations))
+                            progress("locked shoulder: original model", len(targets)),
+                            truth=truth.body)
+    got = skills.collect(skills.eye_hand, world, p.env_change_iterations,
+                         tick=progress("locked shoulder: babbling", p.env_change_iterations))
     skills.eye_hand.learn(got.rows)
     adapted = reach_trials(world, skills.reacher, targets,
-                           progress("locked shoulder: adapted model", len(targets)))
+                           progress("locked shoulder: adapted model", len(targets)),
+                           truth=truth.body)
     # the share of these targets the locked arm can reach at all (3 cm): what either model's
     # success is bounded by
     bound = ceiling(targets, locked={LOCKED_JOINT: LOCK_DEG})
@@ -364,6 +377,23 @@ def _aggregate(values: list) -> dict | float:
     return {"mean": float(arr.mean()), "std": float(arr.std())}
 
 
+def check_protocol(protocol: Protocol, *, workspace: str, method: str) -> None:
+    """A ValueError that says what to change when the protocol's sensing cannot do what it asks:
+    a corrective sub-movement (it steps by the hand's seen error, which the simulator alone
+    reports of an empty hand), or one eye in free space (no depth off the table)."""
+    check_sensing(protocol.sensing)
+    if protocol.sensing == SIMULATOR:
+        return
+    if protocol.corrective:
+        raise ValueError("--corrective steps by the hand's seen error, which only --sensing "
+                         "simulator gives of an empty hand; drop --corrective or use --sensing "
+                         "simulator")
+    if workspace == "free" and readout_named(method).eyes != 2:
+        raise ValueError(f"--method {method} has one eye, which cannot sense a hand's depth off "
+                         "the table; use a two-eyed method (stereo, maps-stereo) in the free "
+                         "workspace, or --sensing simulator")
+
+
 def evaluate(*, stage: str = "all", workspace: str = "table", method: str = PaperReadout.name,
              protocol: Protocol = PAPER_PROTOCOL, seed: int = 0,
              progress: Progress = _no_progress,
@@ -382,6 +412,7 @@ def evaluate(*, stage: str = "all", workspace: str = "table", method: str = Pape
         raise ValueError(f"unknown workspace {workspace!r}; choose one of {', '.join(WORKSPACES)}")
     readout_named(method)  # a ValueError naming the readouts
     reading_named(protocol.reading)  # a ValueError naming the readings
+    check_protocol(protocol, workspace=workspace, method=method)
     t0 = time.perf_counter()
     repeats = [(seed + r, protocol, stage, workspace, method) for r in range(protocol.repeats)]
     if map_repeats is None:

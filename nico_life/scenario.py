@@ -6,7 +6,8 @@ seed: 7
 steps: 3000            # agent steps; null runs until stopped
 checkpoint_every: 25   # steps
 workspace: table       # where targets lie: table | free
-method: local          # readout: paper | local | stereo (two eyes) | maps | maps-stereo
+method: maps-stereo    # readout: paper | local | stereo (two eyes) | maps | maps-stereo
+sensing: senses        # what the learner knows of its hand: senses | schema | simulator
 bootstrap: {gaze_iterations: 1000, arm_iterations: 1000, eye_hand_iterations: 1000, epochs: 40}
 schedule:
   babble: {gaze: 2, arm: 5, eye_hand: 2}   # babbling iterations per step (0 skips one)
@@ -40,9 +41,9 @@ from typing import Any
 import yaml
 
 from nico_life.events import EVENT_KINDS
-from nico_life.skills.tools.options import METHODS, WORKSPACES
+from nico_life.skills.tools.options import METHODS, SENSES, SENSINGS, SIMULATOR, WORKSPACES
 from nico_life.skills.catalog import SKILLS
-from nico_life.skills.tools.readouts import LocalReadout
+from nico_life.skills.tools.readouts import LocalReadout, MapsStereoReadout, readout_named
 from nico_life.yaml_checks import Checker, describe, foreign_tags, is_null
 
 __all__ = ["Bootstrap", "Event", "FIELDS", "Field", "GRID_FIELDS", "ProbeSchedule", "Scenario",
@@ -129,8 +130,13 @@ FIELDS: tuple[Field, ...] = (
           doc="agent steps (null: until stopped)"),
     Field("checkpoint_every", "integer", 25, minimum=1, doc="steps between checkpoints"),
     Field("workspace", "choice", "table", choices=WORKSPACES, doc="where reach targets lie"),
-    Field("method", "choice", LocalReadout.name, choices=METHODS,
-          doc="the readout every skill is given"),
+    Field("method", "choice", MapsStereoReadout.name, choices=METHODS,
+          doc="the readout every skill is given (memories from before sensing: local)"),
+    Field("sensing", "choice", SENSES, choices=SENSINGS,
+          doc="what the learner knows of where its hand is: senses (the eyes see it, touch "
+              "feels it), schema (forward kinematics of the encoder readings: the baseline the "
+              "eyes are measured against) or simulator (the physics reports it, as the paper's "
+              "simulator did; memories from before sensing: simulator)"),
     *(Field(f"bootstrap.{s.name}_iterations", "integer", s.bootstrap, minimum=1,
             doc=f"babbling iterations of the curriculum's {s.name} stage") for s in SKILLS),
     Field("bootstrap.epochs", "integer", 40, minimum=1,
@@ -218,6 +224,7 @@ class Scenario:
     checkpoint_every: int
     workspace: str
     method: str
+    sensing: str
     bootstrap: Bootstrap
     schedule: Schedule
     experience_capacity: int
@@ -263,8 +270,20 @@ def _tree(paths) -> dict:
 _TREE = _tree(f.path for f in FIELDS)
 
 
-def parse_scenario(text: str, *, source: str = "<scenario>") -> Scenario:
-    """Validate scenario text; raise :class:`ScenarioError` listing every problem."""
+# what a scenario without these fields meant to memories written before the field existed
+LEGACY_DEFAULTS = {"method": LocalReadout.name, "sensing": SIMULATOR}
+
+
+def parse_scenario(text: str, *, source: str = "<scenario>",
+                   defaults: dict[str, Any] | None = None, combined: bool = True) -> Scenario:
+    """Validate scenario text; raise :class:`ScenarioError` listing every problem.
+
+    Args:
+        defaults: {field path: value} for the fields the text leaves out, instead of
+            :data:`FIELDS`' (a memory goes on with what it was started with).
+        combined: also check what the fields ask together (a sensing and what it cannot do);
+            a sweep checks one grid value alone without it, and each grid point with it.
+    """
     ck = Checker(source)
     root = _compose(text, source)
     found: dict[str, Any] = {}  # field path -> its value; a path whose value is wrong is absent
@@ -274,11 +293,40 @@ def parse_scenario(text: str, *, source: str = "<scenario>") -> Scenario:
         if f.default is REQUIRED and f.path not in given and isinstance(root, yaml.MappingNode):
             ck.error(root, f.path, "required" + (" (null runs until stopped)" if f.nullable else ""))
     events = _events(ck, top["events"][1], found.get("steps")) if "events" in top else []
+    values = {f.path: found.get(f.path, (defaults or {}).get(f.path, f.default)) for f in FIELDS}
+    if combined and not ck.problems:
+        _check_sensing(ck, root, values)
     if ck.problems:
         raise ScenarioError(ck.problems)
-    values = {f.path: found.get(f.path, f.default) for f in FIELDS}
     return _assemble(values, events=tuple(sorted(events, key=lambda e: e.at)), text=text,
                      source=source)
+
+
+def _node(root, path: str):
+    """The value node at a dotted ``path`` of the mapping ``root`` (None: not in the file)."""
+    node = root
+    for key in path.split("."):
+        if not isinstance(node, yaml.MappingNode):
+            return None
+        node = next((v for k, v in node.value if k.value == key), None)
+    return node
+
+
+def _check_sensing(ck: Checker, root, values: dict) -> None:
+    """What a sensing other than the simulator cannot do, reported at the field that asks it."""
+    sensing = values["sensing"]
+    if sensing == SIMULATOR:
+        return
+    where = _node(root, "sensing") or root
+    if values["schedule.corrective"]:
+        ck.error(_node(root, "schedule.corrective") or where, "schedule.corrective",
+                 f"a corrective sub-movement steps by the hand's seen error, which sensing "
+                 f"{sensing} does not give of an empty hand; set it false, or sensing: simulator")
+    if values["workspace"] == "free" and readout_named(values["method"]).eyes != 2:
+        ck.error(_node(root, "method") or where, "method",
+                 f"{values['method']} has one eye, which cannot sense a hand's depth off the "
+                 f"table (sensing {sensing}, workspace free); use a two-eyed method (stereo, "
+                 "maps-stereo) or sensing: simulator")
 
 
 def _read(ck: Checker, node, tree: dict, where: str, found: dict, given: set) -> dict:

@@ -112,6 +112,16 @@ def tiny(tmp_path_factory):
     return run_in(tmp_path_factory.mktemp("tiny"), TINY, name="tiny.yaml", db="ref.db")
 
 
+TINY_SIMULATOR = TINY.replace("method: local\n", "method: local\nsensing: simulator\n")
+
+
+@pytest.fixture(scope="session")
+def tiny_simulator(tmp_path_factory):
+    """The tiny scenario as the paper's simulator reports the hand (main's before sensing)."""
+    return run_in(tmp_path_factory.mktemp("tiny_simulator"), TINY_SIMULATOR, name="tiny.yaml",
+                  db="ref.db")
+
+
 @contextmanager
 def restored_agents(scenario_text: str, db: Path, *, steps: int):
     """An agent that bootstrapped, ran ``steps`` steps and checkpointed into ``db``, and a second

@@ -317,6 +317,8 @@ def test_a_frozen_agent_reaches_and_probes_but_learns_nothing(tmp_path):
     assert [p["step"] for p in s["probe"]] == [0, 4, 8], "and probes"
 
 
+# the simulator's learner: its turnover at the change's step needs the rows babbling gives it
+# (a senses learner senses its arm through its put-downs: test_senses's recovery test)
 ADAPTS = """\
 name: adapts
 seed: 2
@@ -324,6 +326,7 @@ steps: 40
 checkpoint_every: 10
 workspace: table
 method: local
+sensing: simulator
 bootstrap: {gaze_iterations: 150, arm_iterations: 150, eye_hand_iterations: 150, epochs: 10}
 schedule:
   babble: {gaze: 1, arm: 3, eye_hand: 1}

@@ -5,7 +5,7 @@ corrective sub-movement."""
 import numpy as np
 import pytest
 
-from conftest import TINY, as_schema_4, cli, run_and_stop_after, stats_json
+from conftest import TINY, TINY_SIMULATOR, as_schema_4, cli, run_and_stop_after, stats_json
 from nico_life.gwr import GWR, GWRParams
 from nico_life.kernels import neuron_models as K
 from nico_life.kernels.nearest import k_nearest
@@ -409,7 +409,7 @@ def test_the_maps_arm_plans_without_a_joint_its_recent_moves_kept_still(taught_a
 def test_maps_without_raw_rows_run_resume_and_show_from_the_cli(tmp_path):
     text = TINY.replace("method: local", "method: maps").replace(
         "experience_capacity: 2000", "experience_capacity: 0").replace(
-        "reach_attempts: 3", "reach_attempts: 3\n  corrective: true")
+        "reach_attempts: 3", "reach_attempts: 3\n  corrective: true\nsensing: simulator")
     scenario = tmp_path / "maps.yaml"
     scenario.write_text(text)
     ref = cli("run", scenario, "--db", tmp_path / "ref.db", "--quiet")
@@ -453,13 +453,14 @@ def test_a_schema_3_memory_upgrades_and_resumes_with_models(tiny, tmp_path):
     assert stats_json(db)["digest"] == ref["digest"]  # a local memory holds no models
 
 
-def test_the_arm_motor_activity_threshold_is_the_papers_and_a_scenario_sets_it(tiny, tmp_path):
+def test_the_arm_motor_activity_threshold_is_the_papers_and_a_scenario_sets_it(tiny_simulator,
+                                                                               tmp_path):
     from nico_life.scenario import parse_scenario
     from nico_life.skills.arm import MOTOR_PARAMS
 
     assert parse_scenario(TINY).maps.arm_motor_activity_threshold == MOTOR_PARAMS.activity_threshold
-    _, _, ref, _ = tiny
-    text = TINY.replace("steps: 16", "steps: 2").split("events:")[0] + \
+    _, _, ref, _ = tiny_simulator
+    text = TINY_SIMULATOR.replace("steps: 16", "steps: 2").split("events:")[0] + \
         "maps: {arm_motor_activity_threshold: 0.005}\n"
     (tmp_path / "coarse.yaml").write_text(text)
     out = cli("run", tmp_path / "coarse.yaml", "--db", tmp_path / "coarse.db", "--quiet")

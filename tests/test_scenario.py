@@ -55,7 +55,8 @@ def test_the_benchmark_of_changes_covers_every_kind_that_changes_the_body():
 
 def test_parsed_values_and_defaults():
     sc = parse_scenario(GOOD, source="good.yaml")
-    assert (sc.steps, sc.checkpoint_every, sc.workspace, sc.method) == (100, 25, "table", "local")
+    assert (sc.steps, sc.checkpoint_every, sc.workspace, sc.method, sc.sensing) == \
+        (100, 25, "table", "maps-stereo", "senses")
     assert sc.events[0].args == {"joint": "r_shoulder_z", "angle_deg": 0.0}
     assert parse_scenario("name: forever\nseed: 0\nsteps: null\n").steps is None
     assert (sc.probe.every, sc.probe.targets) == (100, 100), "the probe is on by default"

@@ -66,6 +66,18 @@ TINY_DIGESTS = {
 }
 
 
-def test_the_tiny_run_learns_what_it_learnt(tiny):
+# the tiny scenario as it reads now, sensing (pinned when senses became the default: issue 37)
+TINY_SENSES_DIGESTS = {
+    "x86_64-v4 blas=Haswell numpy=2.4 mujoco=4.2 cpu=AMD EPYC": "PIN",
+}
+
+
+def test_the_tiny_run_learns_what_it_learnt(tiny_simulator):
+    """sensing: simulator keeps what main learnt before senses came, bit for bit."""
+    _, _, stats, _ = tiny_simulator
+    assert_pinned(stats["digest"], TINY_DIGESTS, what="the tiny run (simulator)")
+
+
+def test_the_tiny_senses_run_learns_what_it_learnt(tiny):
     _, _, stats, _ = tiny
-    assert_pinned(stats["digest"], TINY_DIGESTS, what="the tiny run")
+    assert_pinned(stats["digest"], TINY_SENSES_DIGESTS, what="the tiny run (senses)")

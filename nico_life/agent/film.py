@@ -175,7 +175,7 @@ def _reach_clip(agent, cam: _Camera, target, label: str, frames: int, fps: float
 
     cam.caption = f"{label}: look, then reach"
     with body.observed(capture):
-        trial = reach_trial(agent.world, agent.skills.reacher, target)
+        trial = reach_trial(agent.world, agent.skills.reacher, target, truth=agent.body)
     r, hit = trial.reach, trial.success
     cam.caption = (f"{label}: {'hit' if hit else 'miss'}, the hand {r.error_cm:.1f} cm from the "
                    "ball" + ("" if r.seen else " (ball not seen)"))

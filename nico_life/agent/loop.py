@@ -92,7 +92,8 @@ class Agent:
         self.nico = nico = build_nico(seed=sc.seed, workspace=sc.workspace, method=sc.method,
                                       epochs=sc.bootstrap.epochs,
                                       experience_capacity=sc.experience_capacity, streams=streams,
-                                      arm_motor_activity=sc.maps.arm_motor_activity_threshold)
+                                      arm_motor_activity=sc.maps.arm_motor_activity_threshold,
+                                      sensing=sc.sensing)
         self.streams, self.body, self.eye, self.world = nico.streams, nico.body, nico.eye, nico.world
         self.skills = nico.skills
         self.surprises = {s.name: Surprise(floor=s.surprise_floor) for s in self.skills}
@@ -100,8 +101,8 @@ class Agent:
         self.skills.reacher.corrective = sc.schedule.corrective
         # reach targets: anywhere the whole arm reaches (a locked joint does not move them)
         self.target_poses = nico.target_poses
-        self.probe = Probe(seed=sc.seed, workspace=sc.workspace, targets=sc.probe.targets) \
-            if sc.probe.every else None
+        self.probe = Probe(seed=sc.seed, workspace=sc.workspace, targets=sc.probe.targets,
+                           sensing=sc.sensing) if sc.probe.every else None
         self.target_region: dict | None = None
         self.step = 0  # the next step to run
         self.moves = 0  # physical moves made learning and reaching (the probe's not counted)
@@ -180,7 +181,8 @@ class Agent:
             target_region=self.target_region,
             poses={"babble": self.world.poses.get_state(), "targets": self.target_poses.get_state()},
             skills={s.name: s.get_state() for s in self.skills}, body_changes=body["changes"],
-            moves=self.moves, motions=self.motions,
+            moves=self.moves, motions=self.motions, sensing=self.scenario.sensing,
+            method=self.scenario.method,
             adaptation={s.name: {"trusted_from": s.memory.trusted_from,
                                  "surprise": self.surprises[s.name].get_state()}
                         for s in self.skills})
@@ -279,7 +281,7 @@ class Agent:
         arm, eye_hand = skills.arm, skills.eye_hand
         errors, rows = [], {arm.name: [], eye_hand.name: []}
         for target in self._targets(self.scenario.schedule.reach_attempts):
-            r = reach_trial(self.world, skills.reacher, target).reach
+            r = reach_trial(self.world, skills.reacher, target, truth=self.body).reach
             errors.append(r.error_cm)
             self.store.record_metric(self.step, "reach_error_cm", r.error_cm)
             if r.look is None:
@@ -289,7 +291,9 @@ class Agent:
             if not self.scenario.learning:  # frozen: nothing of the reach is kept
                 continue
             arm.health.observe(look.before_deg, look.command_deg, look.reached_deg)
-            rows[arm.name].append(arm.layout.join(hand_cm=look.hand_cm, arm_deg=look.reached_deg))
+            if look.hand_cm is not None:  # sensing: the empty hand is not located, no row
+                rows[arm.name].append(arm.layout.join(hand_cm=look.hand_cm,
+                                                      arm_deg=look.reached_deg))
             rows[eye_hand.name].append(skills.practice.after_reach(self.world, r))
         return np.array(errors), rows
 
@@ -310,11 +314,24 @@ class Agent:
             log.info("step %d: %s's predictions failed; its memory turns over (%d rows stale)",
                      self.step, skill.name, skill.memory.stale)
 
-    def _learn(self, skill: Skill, new: np.ndarray) -> None:
-        """Test the predictions, online update on the new rows (remembered), then replay from
-        the skill's memory."""
+    def _evidence(self, skill: Skill, new: dict[str, np.ndarray]) -> np.ndarray | None:
+        """What tests ``skill``'s predictions this step (None: its own new rows). Sensing, the
+        arm's too are the eye-hand rows' hands and joints (which it learns from by transfer):
+        where the eyes see the hand is most of what the arm senses of itself."""
+        arm, eye_hand = self.skills.arm, self.skills.eye_hand
+        if skill is not arm or not self.world.senses_only or not len(new[eye_hand.name]):
+            return None
+        f = eye_hand.fields(new[eye_hand.name])
+        return np.vstack([new[arm.name], arm.layout.join(hand_cm=f["hand_cm"],
+                                                         arm_deg=f["arm_deg"])])
+
+    def _learn(self, skill: Skill, new: np.ndarray, evidence: np.ndarray | None = None) -> None:
+        """Test the predictions on ``evidence`` (default: the new rows), online update on the
+        new rows (remembered), then replay from the skill's memory."""
+        evidence = new if evidence is None else evidence
+        if len(evidence):
+            self._notice(skill, evidence)
         if len(new):
-            self._notice(skill, new)
             skill.learn(new, epochs=1)
         epochs = self.scenario.schedule.replay_epochs
         if epochs and len(skill.memory):
@@ -335,8 +352,10 @@ class Agent:
         babbled = {s.name: self.skills.practise(s, self.world, sc.schedule.babble[s.name]).rows
                    for s in self.skills} if sc.learning else {}
         errors, reached = self._reach_attempts()
+        new = {s.name: np.vstack([babbled[s.name], *reached.get(s.name, [])])
+               for s in self.skills} if sc.learning else {}
         for skill in self.skills if sc.learning else ():
-            self._learn(skill, np.vstack([babbled[skill.name], *reached.get(skill.name, [])]))
+            self._learn(skill, new[skill.name], self._evidence(skill, new))
         step = self.step
         self._count_moves(before, step, "moves", "motions")
         self.step += 1

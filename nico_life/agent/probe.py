@@ -20,6 +20,7 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
+from nico_life.senses import SIMULATOR
 from nico_life.skills.nico import make_world
 from nico_life.skills.tools.perception import Eye
 from nico_life.skills.tools.reachability import ceiling
@@ -72,11 +73,13 @@ class Probe:
         seed: the scenario's seed.
         workspace: where the targets lie (``table`` or ``free``).
         targets: how many.
+        sensing: what the skills may know while they reach (the scorer knows the truth).
     """
 
-    def __init__(self, *, seed: int, workspace: str, targets: int):
+    def __init__(self, *, seed: int, workspace: str, targets: int, sensing: str = SIMULATOR):
         self.seed = int(seed)
         self.workspace = workspace
+        self.sensing = sensing  # the skills reach as they learn: from the senses, or not
         rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(_PROBE_KEY,)))
         self.targets_cm = sample_arm_configs(rng, targets, workspace)[1]
         self._ceilings: dict[tuple, float] = {}
@@ -108,11 +111,11 @@ class Probe:
         state = body.get_state()
         rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(_PROBE_KEY, step)))
         world = make_world(body, Eye(body, rng=rng, noise_px=noise_px), SingleStream(rng),
-                           self.workspace)
+                           self.workspace, sensing=self.sensing)
         out = np.full((len(self.targets_cm), 3), np.nan)
         try:
             for i, target in enumerate(self.targets_cm):
-                t = reach_trial(world, skills.reacher, target)
+                t = reach_trial(world, skills.reacher, target, truth=body)
                 out[i] = t.error_cm, t.estimate_error_cm, t.arm_error_cm
         finally:
             body.set_state(state)

@@ -7,12 +7,13 @@ from pathlib import Path
 import numpy as np
 
 from nico_life.agent.probe_report import probe_adaptation, probe_curve
+from nico_life.agent.state import stored_scenario
 from nico_life.body import RIGHT_ARM
 from nico_life.scenario import Event
 from nico_life.skills.catalog import ARM
 from nico_life.skills.tools.health import JointHealth
 from nico_life.skills.tools.trial import CLOSE_CM, succeeded, success_rate
-from nico_life.store import MemoryStore, stats
+from nico_life.store import MemoryStore, StoreError, stats
 
 __all__ = ["adaptation", "joint_health", "memory_report", "rolling", "success_percent", "write_plots",
            "write_report"]
@@ -81,13 +82,19 @@ def adaptation(events: list[tuple[int, str, dict]], attempts: list[tuple[int, fl
 def memory_report(path) -> dict:
     """:func:`nico_life.store.stats` plus ``adaptation`` (the per-step success around each
     scenario event), ``probe`` (the probe curve), ``probe_adaptation`` (the lifelong-learning
-    metrics of :mod:`~nico_life.agent.probe_report`), ``turnovers`` (each surprise that turned
+    metrics of :mod:`~nico_life.agent.probe_report`), ``learner`` (the run's ``method`` and
+    ``sensing``: what its learner knew of its hand), ``turnovers`` (each surprise that turned
     a skill's memory over: its step, the skill and the rows it made stale) and ``joints`` (what
     the arm's proprioception says at the last checkpoint: :func:`joint_health`)."""
     report = stats(path)
     with MemoryStore.open(path, writer=False) as st:
         with st.snapshot():
             report["joints"] = joint_health(st.state())
+            try:
+                run = stored_scenario(st)
+                report["learner"] = {"method": run.method, "sensing": run.sensing}
+            except StoreError:  # its scenario no longer parses: the rest of the report stands
+                report["learner"] = None
             events = st.events()
             attempts = [(s, v) for s, _, v in st.metrics("reach_error_cm")]
             probes = probe_curve(st.metrics(prefix="probe:"))

@@ -18,6 +18,7 @@ every memory the same way.
 | ``body_changes`` | what the scenario's events changed in the body and the world besides locks (:class:`~nico_life.body.changes.BodyChanges`); memories from before them have none |
 | ``moves`` | the physical moves the agent has made (babbling, practice, reaches; not the probe's); memories from before the count have none |
 | ``motions`` | the commanded motions among them (a babbled motion, whose stops on the way record its samples, is one); memories from before the count have none |
+| ``sensing``, ``method`` | what the learner knew of its hand and the readout it answered with, as the run resolved them (memories from before them: ``simulator`` and, unless their scenario names one, ``local``) |
 | ``adaptation`` | by skill: ``trusted_from`` (the step of its memory's last turnover still in force, or None) and ``surprise`` (its recent prediction errors); memories from before them have none |
 """
 
@@ -28,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from nico_life.scenario import Scenario, ScenarioError, parse_scenario
+from nico_life.scenario import LEGACY_DEFAULTS, Scenario, ScenarioError, parse_scenario
 from nico_life.store import MemoryStore, StoreError
 
 __all__ = ["AgentState", "stored_scenario"]
@@ -51,6 +52,8 @@ class AgentState:
     adaptation: dict | None = None
     moves: int | None = None
     motions: int | None = None
+    sensing: str | None = None
+    method: str | None = None
 
     def to_rows(self) -> dict[str, Any]:
         """{row key: value} as the store writes them."""
@@ -63,7 +66,8 @@ class AgentState:
         Raises:
             KeyError: a row is missing (the memory was not written by an agent).
         """
-        optional = {"body_changes", "adaptation", "moves", "motions"}  # rows a memory from before them lacks
+        # rows a memory from before them lacks
+        optional = {"body_changes", "adaptation", "moves", "motions", "sensing", "method"}
         return cls(**{f.name: rows[f.name] for f in fields(cls)
                       if f.name in rows or f.name not in optional})
 
@@ -79,7 +83,13 @@ def stored_scenario(store: MemoryStore) -> Scenario:
     Raises:
         StoreError: it no longer parses (its first problem, naming the file).
     """
+    state = store.state() if store.last_step() is not None else None
+    # the fields its text leaves out mean what they meant to the run: the run's own record, or
+    # (a memory from before the record) what they meant then
+    defaults = None if state is None else \
+        {k: state.get(k) or v for k, v in LEGACY_DEFAULTS.items()}
     try:
-        return parse_scenario(store.run_info()["scenario"], source=f"{store.path} (its scenario)")
+        return parse_scenario(store.run_info()["scenario"], source=f"{store.path} (its scenario)",
+                              defaults=defaults)
     except ScenarioError as exc:
         raise StoreError(exc.problems[0]) from None

@@ -40,6 +40,12 @@ EYES = ("right", "left")
 EYE_SLICES, EYE_STACKS = 16, 8  # facets of the round shapes an eye sees (MuJoCo's default: 28, 16)
 
 
+HAND_GEOMS = ("r_palm", "r_index", "r_ring", "r_thumb")
+# Touch: two surfaces this close (or closer: MuJoCo's geoms here pass through each other, as
+# contacts are off) touch; about a contact margin
+TOUCH_MARGIN_CM = 0.2
+
+
 class NotSettledWarning(RuntimeWarning):
     """A move ended at the step limit before the joints came to rest."""
 
@@ -135,6 +141,11 @@ class NicoBody:
         self._observer: Callable[[], None] | None = None  # called as moves run (videos)
         self._ball = m.body("ball").mocapid[0]
         self._ball_geom = m.geom("ball").id
+        # touch: the hand's geoms (and a held tool) against the ball, the ball against the table
+        self._hand_geoms = [m.geom(PREFIX + g).id for g in HAND_GEOMS]
+        self._table_geom = m.geom("table").id if table else None
+        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        self._eye_option, self._scene_option = self._scene_options()
         self._tool_site, self._tool_geom = m.site(PREFIX + "r_tool_tip").id, m.geom(PREFIX + "r_tool").id
         self._effector = self._sites["r_grasp"]  # what reaches: the grasp point, or a tool's tip
         self._mount_quat = {eye: m.cam_quat[c].copy() for eye, c in self._cameras.items()}
@@ -149,11 +160,6 @@ class NicoBody:
         self._hi = np.array([JOINTS[j].upper_deg for j in ALL_JOINTS])
         self._locks: dict[str, float] = {}
         self._ball_in_hand = False
-        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
-        # the eyes skip the geoms no eye ever sees (see the entity)
-        self._eye_option = mujoco.MjvOption()
-        self._eye_option.geomgroup[OUT_OF_SIGHT_GROUP] = 0
-        self._scene_option = mujoco.MjvOption()
         self.last_move_settled = True
         self.last_move_steps = 0
         self.moves = 0  # settled (or given-up) moves since the body was made: what learning costs
@@ -165,6 +171,14 @@ class NicoBody:
         self._constrain_locks()
         mujoco.mj_forward(m, self.data)
         self.move_to({})
+
+    @staticmethod
+    def _scene_options() -> tuple[mujoco.MjvOption, mujoco.MjvOption]:
+        """What the eyes draw (no geom that no eye ever sees: see the entity), and the scene
+        camera (everything)."""
+        eye = mujoco.MjvOption()
+        eye.geomgroup[OUT_OF_SIGHT_GROUP] = 0
+        return eye, mujoco.MjvOption()
 
     # ------------------------------------------------------------------------------ motor API
     def limits(self) -> dict[str, tuple[float, float]]:
@@ -442,6 +456,28 @@ class NicoBody:
         if self._ball_in_hand:
             self.data.mocap_pos[self._ball] = self.data.site_xpos[self._effector]
             mujoco.mj_kinematics(self.model, self.data)
+
+    # ------------------------------------------------------------------------------- touch
+    def touches(self, what: str) -> bool:
+        """Touch: whether two surfaces are in contact (within :data:`TOUCH_MARGIN_CM`), from
+        MuJoCo's collision functions.
+
+        Args:
+            what: ``hand-ball`` (the palm, a finger or the thumb, or a held tool, against the
+                ball) or ``ball-table``.
+        """
+        if what == "hand-ball":
+            geoms = self._hand_geoms + ([self._tool_geom] if self.changes.tool_cm > 0 else [])
+        elif what == "ball-table":
+            if self._table_geom is None:
+                return False
+            geoms = [self._table_geom]
+        else:
+            raise ValueError(f"touches: unknown contact {what!r}; known: hand-ball, ball-table")
+        margin = TOUCH_MARGIN_CM / 100.0
+        # mj_geomDistance returns the distance, or distmax when they are further apart than it
+        return any(mujoco.mj_geomDistance(self.model, self.data, g, self._ball_geom, 2 * margin,
+                                          None) < margin for g in geoms)
 
     @property
     def ball_radius_cm(self) -> float:

@@ -63,21 +63,42 @@ def _evaluate_on_pool(jobs: int, ray: str | None, quiet: bool, **kw) -> dict:
 
 
 def _protocol(*, quick: bool, trials: int | None, repeats: int | None, reading: str,
-              corrective: bool = False):
-    """The paper's protocol (or the quick one) with the sizes and the reading asked for."""
+              corrective: bool = False, sensing: str = "simulator", workspace: str = "table",
+              method: str = PaperReadout.name):
+    """The paper's protocol (or the quick one) with the sizes, the reading and the sensing asked
+    for; exit 2 with one line when the sensing cannot do what the rest asks."""
     from dataclasses import replace
 
-    from nico_life.evaluation import PAPER_PROTOCOL, QUICK_PROTOCOL
+    from nico_life.evaluation import PAPER_PROTOCOL, QUICK_PROTOCOL, check_protocol
 
     protocol = replace(QUICK_PROTOCOL if quick else PAPER_PROTOCOL, reading=reading,
-                       corrective=corrective)
+                       corrective=corrective, sensing=sensing)
     if trials is not None:
         protocol = replace(protocol, trials=trials, env_change_trials=max(1, trials // 2))
     if repeats is not None:
         protocol = replace(protocol, repeats=repeats)
+    try:  # a corrective move from a seen error, or one eye off the table
+        check_protocol(protocol, workspace=workspace, method=method)
+    except ValueError as exc:
+        fail(str(exc))
     return protocol
 
 
+def _check_options(**given: str) -> None:
+    """Exit 2 with one line naming the option whose value is not one of its choices."""
+    from nico_life.evaluation import STAGES
+    from nico_life.skills.tools.options import METHODS, SENSINGS, WORKSPACES
+
+    allowed = {"stage": STAGES, "workspace": WORKSPACES, "method": METHODS, "reading": READINGS,
+               "sensing": SENSINGS}
+    for name, value in given.items():
+        if value not in allowed[name]:
+            fail(f"--{name}: {value!r} is not one of {', '.join(allowed[name])}")
+
+
+SENSING_HELP = ("What the skills know of the hand: simulator (the physics reports it, as the "
+                "paper's did; the default here, the reproduction) | senses (the eyes and touch) | "
+                "schema (forward kinematics of the encoder readings).")
 METHOD_HELP = ("Readout: paper (the reference) | local | stereo (local, and depth from two eyes) | "
                "maps (the neurons' models alone) | maps-stereo (maps, two eyes).")
 
@@ -88,6 +109,7 @@ def eval_command(
     method: str = typer.Option(PaperReadout.name, help=METHOD_HELP),
     corrective: bool = typer.Option(False, "--corrective", help="Also reach with a corrective "
                                     "sub-movement, reported beside the one-shot reach."),
+    sensing: str = typer.Option("simulator", help=SENSING_HELP),
     trials: Optional[int] = typer.Option(None, min=1, help="Test trials per stage (paper: 1000; "
                                          "env-change gets half)."),
     repeats: Optional[int] = typer.Option(None, min=1, help="Repeats, each from scratch (paper: 5)."),
@@ -107,19 +129,16 @@ def eval_command(
     ray: Optional[str] = RAY_OPTION,
 ) -> None:
     """Train the curriculum and test every stage as the paper does; print Table II."""
-    from nico_life.evaluation import STAGES, evaluate, format_table
+    from nico_life.evaluation import evaluate, format_table
     from nico_life.readings import describe_readings
-    from nico_life.skills.tools.options import METHODS, WORKSPACES
 
     if readings:
         typer.echo(describe_readings())
         return
-    for name, value, allowed in (("--stage", stage, STAGES), ("--workspace", workspace, WORKSPACES),
-                                 ("--method", method, METHODS), ("--reading", reading, READINGS)):
-        if value not in allowed:
-            fail(f"{name}: {value!r} is not one of {', '.join(allowed)}")
+    _check_options(stage=stage, workspace=workspace, method=method, reading=reading,
+                   sensing=sensing)
     protocol = _protocol(quick=quick, trials=trials, repeats=repeats, reading=reading,
-                         corrective=corrective)
+                         corrective=corrective, sensing=sensing, workspace=workspace, method=method)
     if jobs == 1 and ray is None:
         with progress_bars(not quiet) as task:
             result = evaluate(stage=stage, workspace=workspace, method=method, protocol=protocol,

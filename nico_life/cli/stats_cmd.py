@@ -32,6 +32,19 @@ def _print_moves(console: Console, report: dict) -> None:
                       "motion, stopping on its way to record, is one)")
 
 
+_SENSING = {"senses": "the eyes and touch: no learning path reads the simulator's truth",
+            "schema": "forward kinematics of the encoder readings, never looked at",
+            "simulator": "the simulator reports the hand, as the paper's did"}
+
+
+def _print_learner(console: Console, report: dict) -> None:
+    """The readout and what the learner knew of its hand (the run's ``sensing``)."""
+    learner = report.get("learner")
+    if learner:
+        console.print(f"learner: method {learner['method']}, sensing {learner['sensing']} "
+                      f"({_SENSING.get(learner['sensing'], '?')})", highlight=False)
+
+
 def _print_joints(console: Console, report: dict) -> None:
     """Which arm joints proprioception takes to be stuck or held, when the memory says."""
     joints = report.get("joints")
@@ -74,6 +87,7 @@ def stats_command(
                       else TABLE_COLUMNS)
     console.print(f"[bold]{path}[/bold]: step {report['step']}, {report['file_bytes'] / 1e6:.2f} MB, "
                   f"schema {report['schema_version']}, digest {report['digest'][:16]}")
+    _print_learner(console, report)
     _print_moves(console, report)
     _print_joints(console, report)
     console.print(_maps_table(report))

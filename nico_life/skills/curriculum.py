@@ -36,6 +36,6 @@ def curriculum(skills: Repertoire, world: World, iterations: Mapping[str, int], 
             continue
         tick = progress(skill.name, n) if progress else None
         own = (collect or {}).get(skill.name)
-        got = own(world, n, tick) if own else skill.collect(world, n, tick=tick)
+        got = own(world, n, tick) if own else skills.collect(skill, world, n, tick=tick)
         skill.learn(got.rows)
         yield skill, got

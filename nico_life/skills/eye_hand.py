@@ -42,7 +42,7 @@ from typing import Callable
 
 import numpy as np
 
-from nico_life.body import HEAD
+from nico_life.body import HEAD, RIGHT_ARM
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
 from nico_life.neuron_models import MAPPING_PARAMS, NeuronModels
@@ -51,6 +51,7 @@ from nico_life.skills.base import Collected, Link, Skill, Tick, World
 from nico_life.skills.catalog import EYE_HAND
 from nico_life.skills.gaze import GazeSkill
 from nico_life.skills.tools.readouts import PaperReadout, Readout
+from nico_life.skills.tools.sight import held_ball_cm
 from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
 from nico_life.streams import Streams, as_streams
 
@@ -86,10 +87,11 @@ def head_angles(body) -> np.ndarray:
 
 
 def babble_with_ball(skill: "EyeHandSkill", world: World, iterations: int,
-                     look: Callable[[World], np.ndarray | None], *, tick: Tick = None,
+                     look: Callable[[World, np.ndarray], np.ndarray | None], *, tick: Tick = None,
                      aim: Callable[[np.ndarray], np.ndarray] | None = None) -> Collected:
     """Carry the ball in the hand to ``iterations`` poses of the world's pool and ``look`` after
-    each (a row, or None: cancelled); what babbling and the table practice share.
+    each (``look(world, the pose's hand position)``: a row, or None: cancelled); what babbling
+    and the table practice share.
 
     Args:
         aim: the joints that put the hand at a pose's hand position (the arm's own readout:
@@ -99,10 +101,13 @@ def babble_with_ball(skill: "EyeHandSkill", world: World, iterations: int,
         return Collected(skill.layout.empty())
     body = world.body
     rows, cancelled = [], 0
-    poses, hands, _ = world.poses.draw(iterations, locked=body.locked())
+    # the joints known locked: the simulator's, or those proprioception finds stuck
+    locked = {RIGHT_ARM[j]: deg for j, deg in skill.arm.health.stuck().items()} \
+        if world.senses_only else body.locked()
+    poses, hands, _ = world.poses.draw(iterations, locked=locked)
     for q, hand in zip(poses, hands):
         skill.carry_ball_to(body, q if aim is None else aim(hand))
-        row = look(world)
+        row = look(world, hand)
         if row is None:
             cancelled += 1
         else:
@@ -164,12 +169,20 @@ class EyeHandSkill(Skill):
         rows (hand_cm, arm_deg, head_deg) of the iterations not cancelled."""
         return babble_with_ball(self, world, iterations, self._look_at_hand, tick=tick)
 
-    def _look_at_hand(self, world: World) -> np.ndarray | None:
+    def _look_at_hand(self, world: World, aimed_cm: np.ndarray | None = None) -> np.ndarray | None:
+        """Centre the ball in the hand; the row, or None when the eyes cannot centre it (or,
+        sensing, cannot place it: :func:`~nico_life.skills.tools.sight.held_ball_cm`)."""
         body = world.body
         view = self.centred_view(world)
-        return None if view is None else \
-            self.layout.join(hand_cm=body.hand_position_cm(), arm_deg=arm_angles(body),
-                             **view.fields())
+        if view is None:
+            return None
+        if world.senses_only:
+            hand = held_ball_cm(world, eyes=self.readout.eyes, fresh=False)
+            if hand is None:
+                return None
+        else:  # the paper's simulator reports the hand
+            hand = body.hand_position_cm()
+        return self.layout.join(hand_cm=hand, arm_deg=arm_angles(body), **view.fields())
 
     def carry_ball_to(self, body, command: np.ndarray) -> None:
         """Hold the ball in the open hand and move the arm to ``command`` (degrees); the move is

@@ -84,8 +84,11 @@ class GazeSkill(MapPairSkill):
         for k in spread(samples, iterations):
             reached = body.move_to(dict(zip(HEAD, rng.uniform(lo, hi))))
             start = np.array([reached[j] for j in HEAD])
-            pos, R = body.camera_pose()
-            body.place_ball(pos + R @ np.array([0.0, 0.0, -rng.uniform(*BALL_DEPTH_CM)]))
+            if world.senses_only:  # the experimenter holds the ball up before the eye
+                body.show_ball(rng.uniform(*BALL_DEPTH_CM))
+            else:
+                pos, R = body.camera_pose()
+                body.place_ball(pos + R @ np.array([0.0, 0.0, -rng.uniform(*BALL_DEPTH_CM)]))
             goal = np.clip(start + rng.uniform(-MAX_CHANGE_DEG, MAX_CHANGE_DEG), lo, hi)
             for i, t in enumerate(np.arange(1, k + 1) / k):  # one motion, k stops on its way
                 reached = body.move_to(dict(zip(HEAD, start + t * (goal - start))), along=i > 0)

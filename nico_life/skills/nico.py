@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from nico_life.body import NicoBody
+from nico_life.senses import SIMULATOR, Senses, check_sensing
 from nico_life.skills.base import World
 from nico_life.skills.repertoire import Repertoire
 from nico_life.skills.tools.perception import Eye
@@ -51,16 +52,21 @@ class Nico:
         self.close()
 
 
-def make_world(body: NicoBody, eye: Eye, streams: Streams, workspace: str) -> World:
+def make_world(body: NicoBody, eye: Eye, streams: Streams, workspace: str, *,
+               sensing: str = SIMULATOR) -> World:
     """The world of ``body`` and ``eye``: babbling draws from ``streams``' ``babbling``, its poses
-    from ``poses:babble``."""
-    return World(body, eye, streams("babbling"), workspace,
-                 PosePool(streams("poses:babble"), workspace))
+    from ``poses:babble``. With a ``sensing`` other than ``simulator`` the skills get the body's
+    :class:`~nico_life.senses.Senses` (``eye`` must render through it: :func:`eyes_of`)."""
+    learner = body if sensing == SIMULATOR else Senses(body)
+    if sensing != SIMULATOR and not isinstance(eye.body, Senses):
+        eye = Eye(learner, rng=eye.rng, fast=eye.fast, noise_px=eye.noise_px)
+    return World(learner, eye, streams("babbling"), workspace,
+                 PosePool(streams("poses:babble"), workspace), check_sensing(sensing))
 
 
 def build_nico(*, seed: int, workspace: str, method: str, epochs: int,
                experience_capacity: int = 50_000, streams: Streams | None = None,
-               arm_motor_activity: float | None = None) -> Nico:
+               arm_motor_activity: float | None = None, sensing: str = SIMULATOR) -> Nico:
     """A fresh NICO.
 
     Args:
@@ -72,9 +78,11 @@ def build_nico(*, seed: int, workspace: str, method: str, epochs: int,
         experience_capacity: samples each skill remembers.
         streams: the random streams (default: ``Streams(seed)``).
         arm_motor_activity: the arm's motor map's activity threshold (None: the paper's).
+        sensing: what the skills know of where the hand is (:data:`~nico_life.senses.SENSINGS`):
+            other than ``simulator``, the world hands them the body's senses, no truth.
 
     Raises:
-        ValueError: ``method`` names no readout.
+        ValueError: ``method`` names no readout, or ``sensing`` no sensing.
     """
     readout = readout_named(method)
     streams = Streams(seed) if streams is None else streams
@@ -83,5 +91,6 @@ def build_nico(*, seed: int, workspace: str, method: str, epochs: int,
     skills = Repertoire(rng=streams, epochs=epochs, readout=readout,
                         experience_capacity=experience_capacity,
                         arm_motor_activity=arm_motor_activity)
-    return Nico(body, eye, make_world(body, eye, streams, workspace), skills,
-                PosePool(streams("poses:targets"), workspace), streams)
+    world = make_world(body, eye, streams, workspace, sensing=sensing)
+    return Nico(body, world.eye, world, skills, PosePool(streams("poses:targets"), workspace),
+                streams)

@@ -1,8 +1,10 @@
 """The reach: look for the ball, centre it, estimate where it is, send the hand there.
 
 What the eye-hand skill knows (its estimate from a view), the gaze (centring) and the arm (the
-joints for a hand position) together; the arm starts from its rest pose. A reach's record
-(:class:`Reach`):
+joints for a hand position) together; the arm starts from its rest pose. The controller acts on
+what the learner senses (:meth:`ReachController.attempt`); the scorer
+(:func:`~nico_life.skills.tools.trial.score_reach`) measures the attempt against the truth. A
+reach's record (:class:`Reach`, the scorer's):
 
 | field | unit | what |
 |---|---|---|
@@ -10,8 +12,9 @@ joints for a hand position) together; the arm starts from its rest pose. A reach
 | ``gaze_error_px`` | px of the 80 x 60 image | how far from the centre the ball was after gazing (NaN: not seen) |
 | ``look`` | | what the reach saw and did, or None when the eye did not find and centre the ball |
 | ``one_shot_error_cm`` | cm | the hand's distance from the ball after the first sub-movement (equals ``error_cm`` without a corrective one) |
+| ``hand_cm`` | cm, torso frame | where the hand truly ended (None: not measured) |
 
-and its look (:class:`ReachLook`):
+and its look (:class:`ReachLook`, what the learner knows of it):
 
 | field | unit | what |
 |---|---|---|
@@ -19,25 +22,29 @@ and its look (:class:`ReachLook`):
 | ``complete`` | | whether the view is the skill's whole view (False: a two-eyed skill whose left eye missed the ball reached from the right eye's head angles) |
 | ``estimate_cm`` | cm, torso frame | where the estimate put the ball |
 | ``before_deg``, ``command_deg``, ``reached_deg`` | degrees, the arm's joints | the arm before, as commanded, as reached |
-| ``hand_cm`` | cm, torso frame | where the hand ended |
+| ``hand_cm`` | cm, torso frame | where the learner knows the hand ended: the simulator's hand, the schema's (``sensing: schema``), or None (``senses``: the empty hand is not located) |
+| ``touched`` | | the hand felt the ball (None under ``sensing: simulator``, which decides by distance) |
 
 With :attr:`ReachController.corrective` a reach makes a second, corrective sub-movement from the
-seen error (:meth:`~nico_life.skills.arm.ArmSkill.correct`); the look records where it ended.
+seen error (:meth:`~nico_life.skills.arm.ArmSkill.correct`; ``sensing: simulator`` only); the look
+records where it ended.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
+from nico_life.body import schema
 from nico_life.skills.arm import REST_POSE, arm_angles
 from nico_life.skills.base import World
 from nico_life.skills.eye_hand import EyeHandSkill, View
-from nico_life.skills.tools.perception import CENTRE_PX
-from nico_life.skills.tools.trial import succeeded
+from nico_life.skills.tools.trial import score_reach, succeeded
+from nico_life.senses import SCHEMA
 
-__all__ = ["Reach", "ReachController", "ReachLook"]
+__all__ = ["Attempt", "Reach", "ReachController", "ReachLook"]
 
 
 @dataclass(frozen=True)
@@ -50,17 +57,28 @@ class ReachLook:
     before_deg: np.ndarray
     command_deg: np.ndarray
     reached_deg: np.ndarray
-    hand_cm: np.ndarray
+    hand_cm: np.ndarray | None
+    touched: bool | None = None
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """A reach as the learner made it: the ball's centroid after gazing (None: not found or not
+    centred) and the look (None with it)."""
+
+    seen_px: np.ndarray | None
+    look: ReachLook | None
 
 
 @dataclass(frozen=True)
 class Reach:
-    """One reach attempt (fields in the module's table)."""
+    """One reach attempt, scored (fields in the module's table)."""
 
     error_cm: float
     gaze_error_px: float
     look: ReachLook | None = None
     one_shot_error_cm: float | None = None
+    hand_cm: np.ndarray | None = None
 
     def __post_init__(self):
         if self.one_shot_error_cm is None:
@@ -88,14 +106,23 @@ class ReachController:
         self.eye_hand = eye_hand
         self.corrective = corrective
 
-    def reach(self, world: World) -> Reach:
-        """Look for the ball, centre it, reach for it (the arm starts from its rest pose)."""
+    def reach(self, world: World, *, truth=None) -> Reach:
+        """Look for the ball, centre it, reach for it (the arm starts from its rest pose), and
+        score the attempt against ``truth`` (the simulated body; default: the world's body,
+        which is it under ``sensing: simulator``)."""
+        return score_reach(world, self, truth=truth)
+
+    def attempt(self, world: World, *, after_first: Callable[[], None] | None = None) -> Attempt:
+        """Look for the ball, centre it, reach for it, from what the learner senses.
+
+        Args:
+            after_first: called after the first sub-movement (the scorer measures it there).
+        """
         eh, body = self.eye_hand, world.body
         body.move_to(REST_POSE)
-        ball = body.ball_position_cm()
         s = eh.gaze.centre(world)
         if s is None:
-            return Reach(float(np.linalg.norm(body.hand_position_cm() - ball)), float("nan"))
+            return Attempt(None, None)
         view = eh.view(world, s)  # None: a second eye did not see it; one eye's estimate then
         complete = view is not None
         view = view if complete else View(eh.looked_at(world, s))
@@ -103,10 +130,18 @@ class ReachController:
         estimate = eh.estimate(view)
         command = eh.arm.command(estimate)
         reached = eh.arm.move(body, command)
-        one_shot = float(np.linalg.norm(body.hand_position_cm() - ball))
+        if after_first is not None:
+            after_first()
         if self.corrective:
+            if world.senses_only:
+                raise ValueError("a corrective sub-movement steps by the hand's seen error, which "
+                                 "only sensing: simulator gives; set schedule.corrective: false "
+                                 "or sensing: simulator")
             reached = eh.arm.correct(body, estimate)
-        hand = body.hand_position_cm()
-        look = ReachLook(view, complete, estimate, before, command, reached, hand)
-        return Reach(float(np.linalg.norm(hand - ball)), float(np.linalg.norm(s - CENTRE_PX)), look,
-                     one_shot)
+        if not world.senses_only:  # the paper's simulator reports the hand
+            hand, touched = body.hand_position_cm(), None
+        else:
+            hand = schema.hand_cm(reached) if world.sensing == SCHEMA else None
+            touched = body.touching_ball()
+        return Attempt(s, ReachLook(view, complete, estimate, before, command, reached, hand,
+                                    touched))

@@ -47,7 +47,9 @@ class Repertoire:
         # what the skills do together: reach, and the eye-hand skill's lifelong practice
         self.reacher = ReachController(self.eye_hand)
         self.practice = TablePractice(self.eye_hand)
-        self._practise = {self.eye_hand.name: self.practice.practise}
+        self._practise = {self.eye_hand.name: self.practice.practise,
+                          self.arm.name: self.practice.arm_practise}
+        self._collect = {self.eye_hand.name: self.practice.collect}
 
     def __iter__(self) -> Iterator[Skill]:
         return iter(self._skills)
@@ -57,6 +59,11 @@ class Repertoire:
             if skill.name == name:
                 return skill
         raise KeyError(f"no skill named {name!r}; skills: {', '.join(self.names)}")
+
+    def collect(self, skill: Skill, world, iterations: int, *, tick=None) -> Collected:
+        """The curriculum's babbling of ``skill``: its own, but for the eye-hand skill's on a
+        table under a sensing (:meth:`~nico_life.skills.practice.TablePractice.collect`)."""
+        return self._collect.get(skill.name, skill.collect)(world, iterations, tick=tick)
 
     def practise(self, skill: Skill, world, iterations: int) -> Collected:
         """Lifelong practice of ``skill``: its own policy where it has one (the eye-hand

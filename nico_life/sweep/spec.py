@@ -143,7 +143,17 @@ def parse_sweep(text: str, *, source: str = "<sweep>", base_dir: Path = Path("."
             for seed in seeds:
                 run_id = _run_id(point, seed)
                 scenario = _with(base, point[len(named):], seed, run_id)
-                runs.append(RunSpec(run_id, point, seed, scenario, parse_scenario(scenario).steps))
+                try:
+                    steps = parse_scenario(scenario).steps
+                except ScenarioError as exc:  # the point's values together (say, a sensing)
+                    where = top["grid"][1] if "grid" in top else root
+                    for problem in exc.problems:
+                        ck.error(where, "grid", f"the point {dict(point)}: "
+                                 f"{problem.split(': ', 2)[-1]}")
+                    continue
+                runs.append(RunSpec(run_id, point, seed, scenario, steps))
+    if ck.problems:
+        raise SweepError(list(dict.fromkeys(ck.problems)))
     if len(bases) > 1:
         grid = {"scenario": list(bases), **grid}
     if fork_from is not None:
@@ -289,7 +299,8 @@ def _event_field(base: dict, key: str) -> bool:
 def _check_value(ck: Checker, node, where: str, base: dict, key: str, value) -> None:
     """Report, at the value's line, what the scenario says of it."""
     try:
-        parse_scenario(_with(base, ((key, value),), int(base.get("seed", 0) or 0), "check"))
+        parse_scenario(_with(base, ((key, value),), int(base.get("seed", 0) or 0), "check"),
+                       combined=False)  # with the other grid values: each point, below
     except ScenarioError as exc:
         for problem in exc.problems:
             ck.error(node, where, problem.split(": ", 2)[-1])  # its own file:line: field is ours

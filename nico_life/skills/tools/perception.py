@@ -44,6 +44,7 @@ class Eye:
         self.noise_px = float(noise_px)
         self.frames = 0  # images rendered, both eyes
         self._last: dict[str, np.ndarray] = {}  # each eye's last image
+        self._area: dict[str, float] = {}  # the ball's area in it, pixels of 80 x 60 (0: none)
 
     def look(self, *, eye: str = "right") -> np.ndarray | None:
         """The ball's centroid (x, y) at 80 x 60 in ``eye``'s image, or None when it is not in
@@ -53,7 +54,16 @@ class Eye:
         self.frames += 1
         self._last[eye] = image
         obs = find_ball(image)
+        self._area[eye] = 0.0 if obs is None else obs.area
         return None if obs is None else self._noisy(obs.xy)
+
+    def area_px(self, *, eye: str = "right") -> float:
+        """How much of ``eye``'s last image the ball covers, pixels of the 80 x 60 image (its
+        pixels above half the peak redness; 0: not in view)."""
+        if eye not in self._area:
+            raise RuntimeError(f"Eye.area_px: the {eye} eye has not looked yet; call look(eye="
+                               f"{eye!r}) first")
+        return self._area[eye]
 
     def outline(self, *, eye: str = "right") -> np.ndarray | None:
         """The centre of the ball's outline (see :func:`~nico_life.vision.ball_outline_centre`)

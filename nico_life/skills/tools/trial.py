@@ -22,10 +22,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
+    from nico_life.body.nico_body import NicoBody
     from nico_life.skills.base import World
     from nico_life.skills.reaching import Reach, ReachController
 
-__all__ = ["SUCCESS_CM", "CLOSE_CM", "Trial", "reach_trial", "succeeded", "success_rate"]
+__all__ = ["SUCCESS_CM", "CLOSE_CM", "Trial", "reach_trial", "score_reach", "succeeded",
+           "success_rate"]
 
 SUCCESS_CM = 3.0  # graspable: the hand within 3 cm of the ball (the paper's criterion)
 CLOSE_CM = 1.0  # reported beside it (``success_1cm_rate``): 3 cm is loose for a 5 cm ball
@@ -73,22 +75,59 @@ class Trial:
     @property
     def arm_error_cm(self) -> float:
         look = self.reach.look
-        return float("nan") if look is None else float(np.linalg.norm(look.hand_cm -
+        return float("nan") if look is None else float(np.linalg.norm(self.reach.hand_cm -
                                                                        look.estimate_cm))
 
 
-def reach_trial(world: "World", reacher: "ReachController", target_cm) -> Trial:
+def _truth_of(world: "World", truth) -> "NicoBody":
+    body = world.body if truth is None else truth
+    if not hasattr(body, "hand_position_cm"):
+        raise TypeError("scoring a reach needs the simulated body: the world's learner has only "
+                        "its senses; pass truth=the NicoBody")
+    return body
+
+
+def score_reach(world: "World", reacher: "ReachController", *, truth=None) -> "Reach":
+    """Let ``reacher`` look and reach from what it senses, and measure the attempt against the
+    truth (the scorer: nothing here is handed to the learner).
+
+    Args:
+        world: what the skills act in and sense with.
+        reacher: the reach controller.
+        truth: the simulated body (default: the world's body, which is it under ``sensing:
+            simulator``).
+    """
+    from nico_life.skills.reaching import Reach  # the reach imports this module
+
+    body = _truth_of(world, truth)
+    ball = body.ball_position_cm()
+    first: list[float] = []
+    attempt = reacher.attempt(world, after_first=lambda: first.append(
+        float(np.linalg.norm(body.hand_position_cm() - ball))))
+    hand = body.hand_position_cm()
+    error = float(np.linalg.norm(hand - ball))
+    if attempt.look is None:
+        return Reach(error, float("nan"), hand_cm=hand)
+    from nico_life.skills.tools.perception import CENTRE_PX
+
+    return Reach(error, float(np.linalg.norm(attempt.seen_px - CENTRE_PX)), attempt.look,
+                 first[0], hand_cm=hand)
+
+
+def reach_trial(world: "World", reacher: "ReachController", target_cm, *, truth=None) -> Trial:
     """Put the ball at ``target_cm``, let ``reacher`` look and reach, and score it.
 
     Args:
         world: the body and eye the skills act in.
         reacher: the reach controller (a repertoire's ``reacher``).
         target_cm: the ball's centre, torso frame.
+        truth: the simulated body (default: the world's body, which is it under ``sensing:
+            simulator``): the world's act of placing the ball, and the scorer, read it.
     """
-    body = world.body
+    body = _truth_of(world, truth)
     target = np.asarray(target_cm, np.float64)
     body.place_ball(target)
-    r = reacher.reach(world)
+    r = score_reach(world, reacher, truth=body)
     depth = float("nan")
     if r.look is not None:
         sight = target - body.point_cm("right_eye")

@@ -1,0 +1,91 @@
+"""Where the learner knows its hand to be: seen by its eyes, given by its body schema, or (the
+paper's simulator) reported by the physics, as its world's ``sensing`` says
+(:mod:`nico_life.senses`).
+
+What reaches is the grasp point, or a held tool's tip; the ball sits there when the hand holds
+it. Under ``senses`` the eyes locate it: both eyes see the ball's outline and the body schema's
+cameras triangulate it (:func:`~nico_life.body.schema.triangulate_cm`); one eye knows only a line
+of sight, which gives a place only for a ball resting on the table (the plane of its centre).
+A ball the eyes do not see well enough gives None: no row, never a guess. That is a ball out of
+view, one with too little outline to fit, and one mostly hidden: less than :data:`MIN_VISIBLE`
+of the disc the ball's size would cover at the depth it was placed at (the fingers hide part of a
+held ball, and the outline of what is left pulls its centre; measured with two eyes over 367
+free-space poses with the ball in the hand, the triangulated centre is 0.54 cm from the grasp
+point at the median and 2.8 cm at the 90th percentile; of those with half the disc visible, 60 %,
+0.36 and 0.80 cm).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from nico_life.body.kinematics import HEAD, RIGHT_ARM
+from nico_life.body.schema import FOCAL_PX, eye_rays, hand_cm, on_plane_cm, triangulate_cm
+from nico_life.senses import SCHEMA, SENSES, SIMULATOR
+from nico_life.skills.tools.workspace import TABLE_BALL_Z_CM
+
+if TYPE_CHECKING:
+    from nico_life.skills.base import World
+
+__all__ = ["MIN_VISIBLE", "held_ball_cm", "resting_ball_cm", "seen_ball_cm"]
+
+MIN_VISIBLE = 0.5  # of the ball's disc, in each eye that places it
+# the ball's radius as the learner knows it (the paper's ball: a prior, like the URDF)
+_KNOWN_RADIUS_CM = 2.5
+
+
+def seen_ball_cm(world: "World", *, eyes: int, fresh: bool, on_table: bool = False
+                 ) -> np.ndarray | None:
+    """Where the eyes see the ball (cm, torso frame, by the body schema), or None.
+
+    Args:
+        eyes: 2 triangulates the two eyes' outline centres; 1 puts the right eye's line of
+            sight on the plane of a resting ball's centre (only with ``on_table``).
+        fresh: look now (renders); False reads the eyes' last images (taken with the head as it
+            is now, e.g. right after centring).
+        on_table: the ball rests on the table (touch said so).
+    """
+    eye, head = world.eye, world.body.angles_of(HEAD)
+    names = ("right", "left") if eyes == 2 else ("right",)
+    if eyes != 2 and not on_table:
+        return None  # one line of sight: no depth off the table
+    px = {}
+    for name in names:
+        if fresh and eye.look(eye=name) is None:
+            return None
+        px[name] = eye.outline(eye=name)
+        if px[name] is None:
+            return None
+    where = triangulate_cm(head, px["right"], px["left"]) if eyes == 2 else \
+        on_plane_cm(head, px["right"], z_cm=TABLE_BALL_Z_CM)
+    if where is None:
+        return None
+    for name, (centre, _) in eye_rays(head, {n: px[n] for n in names}).items():
+        disc = np.pi * (FOCAL_PX * _KNOWN_RADIUS_CM / np.linalg.norm(where - centre)) ** 2
+        if eye.area_px(eye=name) < MIN_VISIBLE * disc:
+            return None
+    return where
+
+
+def held_ball_cm(world: "World", *, eyes: int, fresh: bool = True) -> np.ndarray | None:
+    """Where the ball the hand holds is, as the world's sensing knows it: the eyes' sighting
+    (two eyes; one cannot place a held ball), the schema's forward kinematics of the arm's
+    readings, or the simulator's hand."""
+    if world.sensing == SENSES:
+        return seen_ball_cm(world, eyes=eyes, fresh=fresh)
+    if world.sensing == SCHEMA:
+        return hand_cm(world.body.angles_of(RIGHT_ARM))
+    return world.body.hand_position_cm()  # SIMULATOR: the paper's simulator reports it
+
+
+def resting_ball_cm(world: "World", *, eyes: int, released_deg: np.ndarray) -> np.ndarray | None:
+    """Where a ball the hand has just put down on the table lies, looked at after centring (the
+    eyes' last images): two eyes triangulate it, one eye's line of sight meets the table's
+    plane; under ``schema``, the forward kinematics of the joints that let it go."""
+    if world.sensing == SENSES:
+        return seen_ball_cm(world, eyes=eyes, fresh=False, on_table=True)
+    if world.sensing == SCHEMA:
+        return hand_cm(released_deg)
+    raise ValueError(f"resting_ball_cm: sensing {SIMULATOR!r} knows the hand itself")

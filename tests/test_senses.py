@@ -1,0 +1,201 @@
+"""The learner's boundary (issue 37): under ``sensing: senses`` no learning path reads the
+simulator's truth; the eyes locate the hand, touch decides, the body schema is a prior."""
+
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import TINY, cli, one_error_line
+
+from nico_life.body import HEAD, RIGHT_ARM, NicoBody, schema
+from nico_life.senses import Senses
+from nico_life.skills.arm import REST_POSE
+from nico_life.skills.base import World
+from nico_life.skills.tools.perception import Eye
+from nico_life.skills.tools.sight import held_ball_cm, seen_ball_cm
+from nico_life.skills.tools.workspace import PosePool, sample_arm_configs
+
+TRUTH = ("hand_position_cm", "ball_position_cm", "point_cm", "camera_pose", "locked",
+         "reach_limits")
+# who may read the truth: the world's acts and the scorer (and the body itself)
+ALLOWED = ("nico_life.senses", "nico_life.body.", "nico_life.skills.tools.trial",
+           "nico_life.skills.tools.reachability", "nico_life.agent.probe", "nico_life.events.")
+
+
+class TruthRead(AssertionError):
+    """A learning path read the simulator's truth."""
+
+
+@pytest.fixture
+def tripwire(monkeypatch):
+    """Every truth accessor of the body raises when a module outside :data:`ALLOWED` calls it;
+    yields the list of (accessor, caller) reads that were let through."""
+    seen = []
+    for name in TRUTH:
+        original = getattr(NicoBody, name)
+
+        def guarded(self, *a, __original=original, __name=name, **kw):
+            caller = sys._getframe(1).f_globals.get("__name__", "?")
+            if not caller.startswith(ALLOWED) and caller.startswith("nico_life"):
+                raise TruthRead(f"{caller} read NicoBody.{__name}")
+            seen.append((__name, caller))
+            return __original(self, *a, **kw)
+
+        monkeypatch.setattr(NicoBody, name, guarded)
+    return seen
+
+
+def _agent_steps(text: str, tmp_path, steps: int = 3) -> None:
+    from nico_life.agent import Agent
+    from nico_life.scenario import parse_scenario
+    from nico_life.store import MemoryStore
+
+    sc = parse_scenario(text)
+    with MemoryStore.create(tmp_path / "m.db", scenario=sc.text, seed=sc.seed) as store:
+        agent = Agent(sc, store)
+        try:
+            agent.bootstrap()
+            for _ in range(steps):
+                agent.run_step()
+        finally:
+            agent.close()
+
+
+SMALL = TINY.replace("gaze_iterations: 40, arm_iterations: 40, eye_hand_iterations: 40",
+                     "gaze_iterations: 30, arm_iterations: 30, eye_hand_iterations: 30")
+
+
+@pytest.mark.parametrize("method", ["local", "maps-stereo"])
+def test_no_learning_path_reads_the_truth(tripwire, tmp_path, method):
+    """A bootstrap and lifelong steps (practice, reaches, learning, a probe) under senses: only
+    the world's acts and the scorer read the truth."""
+    _agent_steps(SMALL.replace("method: local", f"method: {method}\nsensing: senses"), tmp_path)
+    callers = {c for _, c in tripwire}
+    assert "nico_life.skills.tools.trial" in callers  # the scorer did score
+    assert not any(c.startswith("nico_life.skills.") and not c.endswith(("trial", "reachability"))
+                   for c in callers)
+
+
+def test_the_tripwire_catches_the_simulators_learner(tripwire, tmp_path):
+    """The same agent with sensing: simulator reads the hand from its skills: the test above
+    can fail."""
+    with pytest.raises(TruthRead, match=r"nico_life\.skills\.\w+ read NicoBody\.\w+"):
+        _agent_steps(SMALL.replace("method: local", "method: local\nsensing: simulator"),
+                     tmp_path, steps=0)
+
+
+def test_senses_hand_no_truth():
+    with NicoBody(seed=0) as body:
+        senses = Senses(body)
+        for name in TRUTH + ("model", "data", "changes", "body"):
+            assert not hasattr(senses, name), name
+        assert isinstance(Eye(senses, rng=np.random.default_rng(0)).look(), (np.ndarray, type(None)))
+
+
+def test_the_schema_is_the_simulators_body_as_built():
+    """Before any change the URDF's forward kinematics and cameras are the simulator's."""
+    with NicoBody(seed=0) as body:
+        rng = np.random.default_rng(3)
+        for _ in range(5):
+            body.move_to({**body.random_angles(RIGHT_ARM, rng=rng), **body.random_angles(HEAD, rng=rng)})
+            assert np.abs(schema.hand_cm(body.angles_of(RIGHT_ARM)) - body.hand_position_cm()).max() < 1e-6
+            centre, _ = schema.eye_rays(body.angles_of(HEAD), {"right": (0, 0)})["right"]
+            assert np.linalg.norm(centre - body.camera_pose()[0]) < 0.01
+        body.set_encoder_offset("r_elbow_y", 6.0)  # an offset moves the schema's hand, not the hand
+        gap = np.linalg.norm(schema.hand_cm(body.angles_of(RIGHT_ARM)) - body.hand_position_cm())
+        assert 1.5 < gap < 4.0
+
+
+def _world(body, workspace="table"):
+    senses = Senses(body)
+    rng = np.random.default_rng(1)
+    return World(senses, Eye(senses, rng=rng), rng, workspace, sensing="senses")
+
+
+def test_the_eyes_locate_the_ball_and_the_held_hand():
+    """Two eyes triangulate a whole ball to a few millimetres and a ball held in the hand (the
+    grasp point) to under a centimetre at the median; the figures are the note's."""
+    with NicoBody(seed=0, table=False) as body:
+        world = _world(body, "free")
+        q, hands, heads = sample_arm_configs(np.random.default_rng(5), 60, "free")
+        whole, held, placed = [], [], 0
+        for qi, hand, head in zip(q, hands, heads):
+            body.move_to({**dict(zip(RIGHT_ARM, qi)), **dict(zip(HEAD, head))})
+            body.place_ball_in_hand()
+            seen = held_ball_cm(world, eyes=2)
+            if seen is not None:
+                held.append(np.linalg.norm(seen - body.hand_position_cm()))
+            body.place_ball(hand)
+            body.move_to(REST_POSE)
+            seen = seen_ball_cm(world, eyes=2, fresh=True)
+            placed += seen is not None
+            if seen is not None:
+                whole.append(np.linalg.norm(seen - hand))
+        assert placed >= 55 and np.median(whole) < 0.4 and np.percentile(whole, 90) < 0.8
+        assert len(held) >= 20 and np.median(held) < 0.6 and np.percentile(held, 90) < 1.5
+
+
+def test_a_hidden_hand_gives_no_row():
+    """The hand out of view (hanging at rest, the head turned away) is not placed; one eye
+    places no held ball; the arm's practice then records nothing of that motion."""
+    with NicoBody(seed=0) as body:
+        world = _world(body)
+        body.move_to({**REST_POSE, "head_z": 60.0, "head_y": 20.0})
+        body.place_ball_in_hand()
+        assert held_ball_cm(world, eyes=2) is None
+        body.move_to({"r_shoulder_z": 0.0, "r_shoulder_y": 60.0, "r_arm_x": 0.0,
+                      "r_elbow_y": -60.0, "head_z": 0.0, "head_y": -20.0})
+        assert seen_ball_cm(world, eyes=1, fresh=True) is None  # one eye: no depth in the air
+
+
+def test_touch_from_contacts():
+    with NicoBody(seed=0) as body:
+        senses = Senses(body)
+        pose = sample_arm_configs(np.random.default_rng(2), 1, "table")[0][0]
+        body.move_to(dict(zip(RIGHT_ARM, pose)))
+        hand = body.hand_position_cm()
+        body.place_ball(hand)
+        assert senses.touching_ball() and not senses.ball_in_hand
+        body.place_ball(hand + (0, 0, 8.0))
+        assert not senses.touching_ball()
+        assert senses.grasp_ball() is False  # nothing to grasp
+        body.place_ball(hand)
+        assert senses.grasp_ball() and senses.ball_in_hand
+        assert senses.ball_on_table()  # the table pose holds it at the table's height
+        body.move_to({"r_shoulder_y": pose[1] + 15.0})  # lifted off the table
+        assert not senses.ball_on_table()
+        senses.release_ball()
+        assert not senses.ball_in_hand
+
+
+@pytest.mark.parametrize("text, field, line", [
+    ("sensing: eyes\n", "sensing", 2),
+    ("sensing: senses\nschedule: {corrective: true}\n", "schedule.corrective", 3),
+    ("sensing: senses\nworkspace: free\nmethod: local\n", "method", 4),
+])
+def test_sensing_is_checked(tmp_path, text, field, line):
+    path = tmp_path / "bad.yaml"
+    path.write_text("name: bad\nseed: 1\nsteps: 2\n".replace("steps: 2\n", "steps: 2\n") + text)
+    out = cli("scenario", "validate", path)
+    assert out.returncode == 2
+    error = one_error_line(out.stderr)
+    assert f"bad.yaml:{line + 2}: {field}:" in error, error
+
+
+def test_old_memories_keep_the_simulator(tmp_path):
+    """A scenario without sensing senses; a memory whose state predates the field goes on with
+    the simulator and the local readout (what it was made with)."""
+    from nico_life.agent.state import stored_scenario
+    from nico_life.scenario import parse_scenario
+    from nico_life.store import MemoryStore
+
+    text = "name: x\nseed: 1\nsteps: 4\n"
+    sc = parse_scenario(text)
+    assert (sc.sensing, sc.method) == ("senses", "maps-stereo")
+    with MemoryStore.create(tmp_path / "old.db", scenario=text, seed=1) as store:
+        store.checkpoint(0, state={"next_step": 1})
+        assert (stored_scenario(store).sensing, stored_scenario(store).method) == ("simulator", "local")
+    with MemoryStore.create(tmp_path / "new.db", scenario=text, seed=1) as store:
+        store.checkpoint(0, state={"next_step": 1, "sensing": "senses", "method": "maps-stereo"})
+        assert stored_scenario(store).sensing == "senses"
