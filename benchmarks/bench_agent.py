@@ -2,6 +2,7 @@
 
 Run:  python benchmarks/bench_agent.py [--steps 100] [--watch SECONDS] [--probe-every N]
                                        [--method local|paper|stereo|maps|maps-stereo]
+                                       [--sensing senses|schema|simulator]
                                        [--workspace table|free] [--experience-capacity N]
       python benchmarks/bench_agent.py --against DIR [--runs 3] [--baseline-method M] [...]
 ``--against DIR`` times the code in DIR (e.g. an older commit checked out there) and this code,
@@ -89,14 +90,17 @@ class Watcher:
 
 
 def run(steps: int, watch: float | None, probe_every: int | None, *, method: str = "local",
-        workspace: str = "table", capacity: int | None = None) -> tuple[float, list, int, tuple | None]:
+        workspace: str = "table", capacity: int | None = None,
+        sensing: str | None = None) -> tuple[float, list, int, tuple | None]:
     """The agent's steps (after a small bootstrap): total time, step times, frames, watch CPU."""
     probe = "" if probe_every is None else f"probe: {{every: {probe_every}}}\n"
     if capacity is not None:  # only when asked for: older code parses the scenario too
         probe += f"experience_capacity: {capacity}\n"
-    # method and workspace only when asked for: code from before they existed parses it too
-    options = "".join(f"{k}: {v}\n" for k, v in (("method", method), ("workspace", workspace))
-                      if v != {"method": "local", "workspace": "table"}[k])
+    if sensing is not None:  # likewise (code from before it: the simulator's hand)
+        probe += f"sensing: {sensing}\n"
+    # the method always (a scenario without one now reads maps-stereo), the workspace when asked
+    # for: code from before it parses the scenario too
+    options = f"method: {method}\n" + ("" if workspace == "table" else f"workspace: {workspace}\n")
     sc = parse_scenario(f"""name: bench
 seed: 2
 {options}
@@ -155,6 +159,12 @@ def main() -> None:
     ap.add_argument("--workspace", default="table")
     ap.add_argument("--experience-capacity", type=int, default=None,
                     help="rows each skill remembers (default: the scenario's; 0 with --method maps)")
+    ap.add_argument("--sensing", default=None,
+                    help="what the learner knows of its hand (senses, schema, simulator; default: "
+                         "the scenario's, senses; with --against, this code's only)")
+    ap.add_argument("--baseline-sensing", default=None,
+                    help="the baseline's, with --against (default: none given: code from before "
+                         "sensing reports the simulator's hand)")
     ap.add_argument("--baseline-capacity", type=int, default=None,
                     help="the baseline's, with --against (default: the scenario's)")
     ap.add_argument("--against", type=Path, default=None,
@@ -174,6 +184,10 @@ def main() -> None:
             mine += ["--experience-capacity", str(args.experience_capacity)]
         if args.baseline_capacity is not None:
             base += ["--experience-capacity", str(args.baseline_capacity)]
+        if args.sensing is not None:
+            mine += ["--sensing", args.sensing]
+        if args.baseline_sensing is not None:
+            base += ["--sensing", args.baseline_sensing]
         against(args.against, args.runs, argv + mine, argv + base)
         return
     timed(NicoBody, "render_eye", "rendering")
@@ -198,9 +212,10 @@ def main() -> None:
         pass
     total, per_step, frames, cpu = run(args.steps, args.watch, args.probe_every,
                                        method=args.method, workspace=args.workspace,
-                                       capacity=args.experience_capacity)
+                                       capacity=args.experience_capacity, sensing=args.sensing)
     watching = "" if args.watch is None else f", watched every {args.watch:g} s"
-    print(f"{args.method}, {args.workspace}: {args.steps} steps{watching} in {total:.1f} s: "
+    sensed = "" if args.sensing is None else f", sensing {args.sensing}"
+    print(f"{args.method}, {args.workspace}{sensed}: {args.steps} steps{watching} in {total:.1f} s: "
           f"{args.steps / total:.2f} steps/s (median step {1e3 * np.median(per_step):.0f} ms)")
     # nested calls (a GWR fit inside a readout refresh) do not happen: the buckets are disjoint
     other = total - sum(v for k, v in SPENT.items() if k != "probe")

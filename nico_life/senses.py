@@ -113,10 +113,10 @@ class Senses:
         return True
 
     def release_ball(self) -> None:
-        """Let the ball go where the hand holds it."""
-        body = self.__body
-        if body.ball_in_hand:
-            body.place_ball(body.ball_position_cm())
+        """Open the hand: on the table the ball rests where the hand set it down; elsewhere it
+        stays where the hand held it (see :meth:`NicoBody.let_go_ball
+        <nico_life.body.nico_body.NicoBody.let_go_ball>`)."""
+        self.__body.let_go_ball()
 
     def show_ball(self, depth_cm: float) -> None:
         """The experimenter holds the ball ``depth_cm`` in front of the right eye, on its line

@@ -6,7 +6,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import TINY, cli, one_error_line
+from conftest import TINY, cli, one_error_line, stats_json
 
 from nico_life.body import HEAD, RIGHT_ARM, NicoBody, schema
 from nico_life.senses import Senses
@@ -199,3 +199,43 @@ def test_old_memories_keep_the_simulator(tmp_path):
     with MemoryStore.create(tmp_path / "new.db", scenario=text, seed=1) as store:
         store.checkpoint(0, state={"next_step": 1, "sensing": "senses", "method": "maps-stereo"})
         assert stored_scenario(store).sensing == "senses"
+
+
+RECOVERS = """\
+name: recovers
+seed: 4
+steps: 41
+checkpoint_every: 20
+workspace: table
+method: maps-stereo
+experience_capacity: 0
+bootstrap: {gaze_iterations: 100, arm_iterations: 100, eye_hand_iterations: 100, epochs: 10}
+schedule:
+  babble: {gaze: 1, arm: 5, eye_hand: 2}
+  replay_epochs: 1
+  reach_attempts: 5
+probe: {every: 20, targets: 40}
+snapshots: {every: 0}
+events:
+  - at: 12
+    encoder_offset: {joint: r_elbow_y, degrees: 6}
+"""
+
+
+@pytest.mark.slow
+def test_an_encoder_offset_is_recovered_through_the_eyes(tmp_path):
+    """Under senses the eyes see where the hand puts the ball, and the arm relearns; with the
+    hand placed by forward kinematics of the readings (schema) the arm stays off by the offset
+    (2.4 cm): the recovery is the eyes'."""
+    probe = {}
+    for sensing in ("senses", "schema"):
+        path = tmp_path / f"{sensing}.yaml"
+        path.write_text(RECOVERS.replace("method: maps-stereo", f"method: maps-stereo\nsensing: {sensing}"))
+        out = cli("run", path, "--db", tmp_path / f"{sensing}.db", "--quiet")
+        assert out.returncode == 0, out.stderr
+        probe[sensing] = {p["step"]: p for p in stats_json(tmp_path / f"{sensing}.db")["probe"]}
+    senses, schema_ = probe["senses"], probe["schema"]
+    print({k: {s: (round(p["arm_cm"], 2), p["success_1cm_rate"]) for s, p in v.items()}
+           for k, v in probe.items()})
+    assert schema_[40]["arm_cm"] > 2.0 and senses[40]["arm_cm"] < 0.8, (senses, schema_)
+    assert senses[40]["success_1cm_rate"] > schema_[40]["success_1cm_rate"] + 0.2

@@ -43,7 +43,7 @@ EYE_SLICES, EYE_STACKS = 16, 8  # facets of the round shapes an eye sees (MuJoCo
 HAND_GEOMS = ("r_palm", "r_index", "r_ring", "r_thumb")
 # Touch: two surfaces this close (or closer: MuJoCo's geoms here pass through each other, as
 # contacts are off) touch; about a contact margin
-TOUCH_MARGIN_CM = 0.2
+TOUCH_MARGIN_CM = 0.1
 
 
 class NotSettledWarning(RuntimeWarning):
@@ -444,6 +444,19 @@ class NicoBody:
         """Put the ball in the open hand; from now on it follows the hand."""
         self._ball_in_hand = True
         self._sync_ball()
+
+    def let_go_ball(self) -> None:
+        """The hand opens: a ball that touches the table comes to rest on its top (the table,
+        not the hand, holds it now); elsewhere it stays where the hand held it (a ball on a
+        stand, or held there for NICO, as the paper's experimenter puts it in the hand)."""
+        if not self._ball_in_hand:
+            return
+        p = self.ball_position_cm()
+        if self.touches("ball-table"):
+            g = self._table_geom
+            p[2] = 100.0 * (self.data.geom_xpos[g, 2] + self.model.geom_size[g, 2]) + \
+                self.ball_radius_cm
+        self.place_ball(p)
 
     @property
     def ball_in_hand(self) -> bool:

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nico_life.body import HEAD, RIGHT_ARM, schema
+from nico_life.body import RIGHT_ARM, schema
 from nico_life.gwr import GWRParams
 from nico_life.neuron_models import ModelParams
 from nico_life.kernels.local_fit import blend
@@ -29,9 +29,7 @@ from nico_life.skills.catalog import ARM
 from nico_life.skills.gaze import spread
 from nico_life.skills.tools.health import JointHealth
 from nico_life.skills.tools.readouts import Readout
-from nico_life.senses import SENSES
-from nico_life.skills.tools.sight import held_ball_cm
-from nico_life.skills.tools.workspace import centring_head_angles, joint_bounds
+from nico_life.skills.tools.workspace import joint_bounds
 from nico_life.store.experience import ExperienceLayout
 
 __all__ = ["ArmSkill", "SENSORY_PARAMS", "MOTOR_PARAMS", "ARM_SAMPLES", "REST_POSE", "arm_angles"]
@@ -118,37 +116,6 @@ class ArmSkill(MapPairSkill):
         if world.senses_only:  # a first babbling seeds the maps with the body schema's hand
             H = schema.hand_cm(np.reshape(Q, (-1, 4)))
         return Collected(self.layout.join(hand_cm=H, arm_deg=Q))
-
-    def practise(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
-        """Lifelong babbling. Under ``sensing: senses`` the hand holds the ball, the head looks
-        where the body schema says the hand will be, and the eyes locate the ball at the end of
-        each motion (:func:`~nico_life.skills.tools.sight.held_ball_cm`): a row when both eyes
-        see it (one eye cannot place a hand in the air: its moves are proprioception alone).
-        Otherwise the babbling of :meth:`collect` (``schema``: its hand the schema's)."""
-        if world.sensing != SENSES:
-            return self.collect(world, iterations, tick=tick)
-        body, rng = world.body, world.rng
-        body.move_to(REST_POSE)
-        lo, hi = joint_bounds(RIGHT_ARM)
-        head_lo, head_hi = joint_bounds(HEAD)
-        H, Q = [], []
-        for _ in range(max(iterations, 0)):
-            goal = rng.uniform(lo, hi)
-            body.place_ball_in_hand()
-            head, ok = centring_head_angles(schema.hand_cm(goal)[None])
-            look = dict(zip(HEAD, np.clip(head[0], head_lo, head_hi))) if ok[0] else {}
-            before = arm_angles(body)
-            body.move_to({**dict(zip(RIGHT_ARM, goal)), **look})  # the eyes follow the hand
-            reached = arm_angles(body)
-            self.health.observe(before, goal, reached)
-            seen = held_ball_cm(world, eyes=self.readout.eyes) if self.readout.eyes == 2 else None
-            if seen is not None:
-                H.append(seen)
-                Q.append(reached)
-            if tick:
-                tick(1)
-        return Collected(self.layout.join(hand_cm=np.reshape(H, (-1, 3)),
-                                          arm_deg=np.reshape(Q, (-1, 4))))
 
     def prediction_errors(self, rows: np.ndarray) -> np.ndarray:
         """How far from each new row's hand the remembered rows put it (a local linear fit over

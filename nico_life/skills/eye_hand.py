@@ -88,7 +88,8 @@ def head_angles(body) -> np.ndarray:
 
 def babble_with_ball(skill: "EyeHandSkill", world: World, iterations: int,
                      look: Callable[[World, np.ndarray], np.ndarray | None], *, tick: Tick = None,
-                     aim: Callable[[np.ndarray], np.ndarray] | None = None) -> Collected:
+                     aim: Callable[[np.ndarray], np.ndarray] | None = None,
+                     layout: ExperienceLayout | None = None) -> Collected:
     """Carry the ball in the hand to ``iterations`` poses of the world's pool and ``look`` after
     each (``look(world, the pose's hand position)``: a row, or None: cancelled); what babbling
     and the table practice share.
@@ -96,9 +97,12 @@ def babble_with_ball(skill: "EyeHandSkill", world: World, iterations: int,
     Args:
         aim: the joints that put the hand at a pose's hand position (the arm's own readout:
             practice where the skill means to act, whatever the body has become); None: the
-            pool's joints (babbling)."""
+            pool's joints (babbling).
+        layout: the rows' layout (default: the skill's; the arm's practice on a table gives
+            arm rows)."""
+    layout = skill.layout if layout is None else layout
     if iterations <= 0:
-        return Collected(skill.layout.empty())
+        return Collected(layout.empty())
     body = world.body
     rows, cancelled = [], 0
     # the joints known locked: the simulator's, or those proprioception finds stuck
@@ -114,7 +118,7 @@ def babble_with_ball(skill: "EyeHandSkill", world: World, iterations: int,
             rows.append(row)
         if tick:
             tick(1)
-    return Collected(np.vstack([skill.layout.empty(), *rows]), cancelled)
+    return Collected(np.vstack([layout.empty(), *rows]), cancelled)
 
 
 class EyeHandSkill(Skill):

@@ -9,27 +9,30 @@ the grasp point) and does the same. In free space a ball cannot be put down: pra
 paper's babbling, and a reach that touches the ball (within :data:`TOUCH_CM`) is a sample at the
 hand.
 
-Under ``sensing: senses`` (and ``schema``) nothing here reads the truth: the ball is let go when
-touch says it presses on the table (the hand comes down onto it from above:
-:meth:`TablePractice.set_down`), the row's hand is where the eyes then see the ball
+Under ``sensing: senses`` (and ``schema``) nothing here reads the truth. Every row's hand is a
+ball the hand has let go, seen whole by the eyes
 (:func:`~nico_life.skills.tools.sight.resting_ball_cm`; ``schema``: the forward kinematics of the
-joints that let it go), a reach succeeded when the hand touches the ball, and on a table the eyes'
-put-down samples are the bootstrap's eye-hand stage too (:meth:`TablePractice.collect`).
+joints that let it go): on a table the ball is let go when touch says it presses on the table
+(the hand comes down onto it from above: :meth:`TablePractice.set_down`); in free space it stays
+where the hand let it go (a ball on a stand, or held there by the experimenter, as the paper's
+experimenter puts it in the hand), and two eyes triangulate it. A reach succeeded when the hand
+touches the ball. The same let-go samples are the bootstrap's eye-hand stage
+(:meth:`TablePractice.collect`) and the arm's lifelong practice (:meth:`TablePractice.arm_practise`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from nico_life.body import HEAD, RIGHT_ARM
+from nico_life.body import HEAD, RIGHT_ARM, schema
 from nico_life.skills.arm import REST_POSE, arm_angles
 from nico_life.skills.base import Collected, Tick, World
 from nico_life.skills.eye_hand import EyeHandSkill, babble_with_ball
 from nico_life.skills.reaching import Reach
-from nico_life.skills.tools.sight import held_ball_cm, resting_ball_cm
-from nico_life.skills.tools.workspace import TABLE_BALL_Z_CM
+from nico_life.skills.tools.sight import resting_ball_cm
+from nico_life.skills.tools.workspace import TABLE_BALL_Z_CM, centring_head_angles, joint_bounds
 
-__all__ = ["ABOVE_CM", "LOWER_STEP_CM", "MAX_BELOW_CM", "TOUCH_CM", "TablePractice"]
+__all__ = ["ABOVE_CM", "LOWER_STEP_CM", "MAX_BELOW_CM", "TOUCH_CM", "TOUCH_HALVINGS", "TablePractice"]
 
 TOUCH_CM = 1.0  # a reach this close counts as the hand being where the eye looked
 # A ball is let go only this close to the table's height: one let go higher would fall and roll,
@@ -39,9 +42,10 @@ PUT_DOWN_CM = 1.0
 # sensing: a put-down comes down onto the table from ABOVE_CM above the spot, LOWER_STEP_CM a stop
 # (one guarded motion), until touch says the ball presses on it, at most MAX_BELOW_CM below the
 # spot; a stop presses the ball at most a step deep (the eyes then see a little less of it)
-ABOVE_CM = 3.0
+ABOVE_CM = 1.2
 LOWER_STEP_CM = 0.4
 MAX_BELOW_CM = 3.0
+TOUCH_HALVINGS = 3  # the stop that met the table, halved: the hand stops within 0.05 cm of it
 
 
 class TablePractice:
@@ -57,35 +61,43 @@ class TablePractice:
     def practise(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
         """On a table: carry the ball to random spots on it with the arm's own readout (what it
         would do to put a ball there, so the practice follows a changed body), put it down, look
-        at it (see :meth:`put_down_and_look`); elsewhere the skill's babbling."""
+        at it (see :meth:`put_down_and_look`); elsewhere the skill's babbling. Sensing, in free
+        space too: the ball is let go where the hand holds it, and the eyes place it."""
+        if world.senses_only:  # on a table carried to above the spot, set down from there
+            return babble_with_ball(self.eye_hand, world, iterations, self._carried_down,
+                                    tick=tick, aim=self._aim(world))
         if world.workspace != "table":
             return self.eye_hand.collect(world, iterations, tick=tick)
-        if world.senses_only:  # carried to above the spot, then set down from there
-            return babble_with_ball(self.eye_hand, world, iterations, self._carried_down,
-                                    tick=tick, aim=self.aim_above)
         return babble_with_ball(self.eye_hand, world, iterations, self.put_down_and_look,
                                 tick=tick, aim=self.eye_hand.arm.command)
+
+    def _aim(self, world: World):
+        """Sensing: where a practice carries the ball for a spot (above it, on a table)."""
+        return self.aim_above if world.workspace == "table" else self.eye_hand.arm.command
 
     def _carried_down(self, world: World, aimed_cm: np.ndarray) -> np.ndarray | None:
         return self.put_down_and_look(world, aimed_cm, carried=True)
 
     def arm_practise(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
         """The arm's lifelong practice: its babbling (:meth:`~nico_life.skills.arm.ArmSkill.
-        practise`), but sensing on a table, where the eyes place best what the hand has put
-        down (and one eye places nothing else): the table practice's put-downs, as arm rows."""
+        practise`); sensing, the eyes place a ball the hand has let go (whole, where a held
+        one's fingers hide part of it: the median sighting is 0.23 cm from the truth against
+        0.54, and one eye places a ball only on the table), so the arm practises as the table
+        practice does and keeps the arm's part of each row, seen without centring."""
         arm = self.eye_hand.arm
-        if world.workspace != "table" or not world.senses_only:
+        if not world.senses_only:
             return arm.practise(world, iterations, tick=tick)
-        got = self.practise(world, iterations, tick=tick)
-        f = self.eye_hand.fields(got.rows)
-        return Collected(arm.layout.join(hand_cm=f["hand_cm"], arm_deg=f["arm_deg"]),
-                         got.cancelled)
+        return babble_with_ball(self.eye_hand, world, iterations, self._arm_put_down, tick=tick,
+                                aim=self._aim(world), layout=arm.layout)
+
+    def _arm_put_down(self, world: World, aimed_cm: np.ndarray) -> np.ndarray | None:
+        return self._put_down_sensed(world, aimed_cm, carried=True, centre=False)
 
     def collect(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
-        """The eye-hand stage of the bootstrap: the skill's babbling; sensing on a table, the
-        pool's poses put the ball down and the eyes look at it (a held ball's place is what the
-        eyes see worst, one eye's not at all)."""
-        if world.workspace == "table" and world.senses_only:
+        """The eye-hand stage of the bootstrap: the skill's babbling; sensing, the pool's poses
+        put the ball down (or, in free space, let it go) and the eyes look at it (a held ball's
+        place is what the eyes see worst, one eye's not at all)."""
+        if world.senses_only:
             return babble_with_ball(self.eye_hand, world, iterations, self.put_down_and_look,
                                     tick=tick)
         return self.eye_hand.collect(world, iterations, tick=tick)
@@ -122,9 +134,10 @@ class TablePractice:
     def set_down(self, world: World, aimed_cm: np.ndarray, *, carried: bool = False) -> bool:
         """Sensing: bring the ball the hand holds down onto the table at ``aimed_cm``, as a
         robot does without knowing the table's height to the millimetre: from
-        :data:`ABOVE_CM` above it, down in stops of :data:`LOWER_STEP_CM` (one guarded motion)
-        until touch says the ball presses on the table. A ball that presses at the first stop
-        may press deep (the arm that put it there is off): once more from twice as high.
+        :data:`ABOVE_CM` above it, down in stops of about :data:`LOWER_STEP_CM` (one guarded
+        motion) until touch says the ball presses on the table, at most :data:`MAX_BELOW_CM`
+        below the spot. A ball that presses at the first stop may press deep (the arm that put
+        it there is off): once more from four times as high.
 
         Args:
             carried: the hand was carried to above the spot (the descent goes on along that
@@ -135,19 +148,39 @@ class TablePractice:
         """
         body, arm = world.body, self.eye_hand.arm
         aimed = np.asarray(aimed_cm, np.float64)
-        for k, above in enumerate((ABOVE_CM, 2 * ABOVE_CM)):
-            drops = np.arange(0.0, above + MAX_BELOW_CM + 1e-9, LOWER_STEP_CM)
-            for i, drop in enumerate(drops):
-                target = aimed + (0.0, 0.0, above - drop)
-                body.move_to(dict(zip(RIGHT_ARM, arm.command(target))),
-                             along=i > 0 or (carried and k == 0))
+        bottom = arm.command(aimed - (0.0, 0.0, MAX_BELOW_CM))
+        for k, above in enumerate((ABOVE_CM, 4 * ABOVE_CM)):
+            # a straight descent in joint space from above the spot (where a carry there left
+            # the hand) to below it: over a few centimetres the hand goes down nearly straight
+            top = arm_angles(body) if carried and k == 0 else \
+                arm.command(aimed + (0.0, 0.0, above))
+            stops = int(np.ceil((above + MAX_BELOW_CM) / LOWER_STEP_CM))
+            path = lambda t: dict(zip(RIGHT_ARM, top + t * (bottom - top)))
+            for i in range(stops + 1):
+                body.move_to(path(i / stops), along=i > 0 or (carried and k == 0))
                 if body.ball_on_table():
                     if i > 0:
+                        self._first_touch(body, path, (i - 1) / stops, i / stops)
                         return True
                     break  # it pressed at once: from higher
             else:
                 return False  # it never met the table
         return False
+
+    @staticmethod
+    def _first_touch(body, path, free: float, touching: float) -> None:
+        """Halve the last stop of a descent :data:`TOUCH_HALVINGS` times (stops on the same
+        motion), ending where the ball touches the table: a hand stopped by the table, not one
+        pressed a stop deep into it (the simulated table lets the hand through)."""
+        for _ in range(TOUCH_HALVINGS):
+            mid = 0.5 * (free + touching)
+            body.move_to(path(mid), along=True)
+            if body.ball_on_table():
+                touching = mid
+            else:
+                free = mid
+        if not body.ball_on_table():
+            body.move_to(path(touching), along=True)
 
     def aim_above(self, hand_cm: np.ndarray) -> np.ndarray:
         """The joints that carry the ball to :data:`ABOVE_CM` above ``hand_cm`` (sensing: a
@@ -155,40 +188,48 @@ class TablePractice:
         return self.eye_hand.arm.command(np.asarray(hand_cm, np.float64) + (0.0, 0.0, ABOVE_CM))
 
     def _put_down_sensed(self, world: World, aimed_cm: np.ndarray | None, *,
-                         carried: bool = False) -> np.ndarray | None:
-        """:meth:`put_down_and_look` from the senses: touch decides, the eyes place the ball."""
+                         carried: bool = False, centre: bool = True) -> np.ndarray | None:
+        """:meth:`put_down_and_look` from the senses: touch decides, the eyes place the ball.
+        With ``centre`` False the eyes place it without centring it (a look each, the head
+        turned to where the hand let it go): an arm row, (hand_cm, arm_deg)."""
         eh, body = self.eye_hand, world.body
-        if aimed_cm is None or not self.set_down(world, aimed_cm, carried=carried):
+        if world.workspace == "table" and (aimed_cm is None or
+                                           not self.set_down(world, aimed_cm, carried=carried)):
             return None
         q = arm_angles(body)
         body.release_ball()
-        body.move_to(REST_POSE)
-        if len(eh.memory):  # look as the remembered look with the nearest joints did
-            heads, arms = eh.remembered("head_deg", "arm_deg")
-            body.move_to(dict(zip(HEAD, heads[np.argmin(((arms - q) ** 2).sum(1))])))
+        body.move_to({**REST_POSE, **self._look_towards(world, q)})  # withdraw, and look there
+        if not centre:
+            hand = resting_ball_cm(world, eyes=eh.readout.eyes, released_deg=q, fresh=True)
+            return None if hand is None else eh.arm.layout.join(hand_cm=hand, arm_deg=q)
         view = eh.centred_view(world)
         if view is None:
             return None
         hand = resting_ball_cm(world, eyes=eh.readout.eyes, released_deg=q)
         return None if hand is None else eh.layout.join(hand_cm=hand, arm_deg=q, **view.fields())
 
+    def _look_towards(self, world: World, released_deg: np.ndarray) -> dict[str, float]:
+        """The head angles to look where the hand let the ball go: those of the remembered look
+        with the nearest joints, or (no rows remembered) those that centre where the body
+        schema puts the hand ({}: it cannot be centred)."""
+        eh = self.eye_hand
+        if len(eh.memory):
+            heads, arms = eh.remembered("head_deg", "arm_deg")
+            return dict(zip(HEAD, heads[np.argmin(((arms - released_deg) ** 2).sum(1))]))
+        head, ok = centring_head_angles(schema.hand_cm(released_deg)[None])
+        lo, hi = joint_bounds(HEAD)
+        return dict(zip(HEAD, np.clip(head[0], lo, hi))) if ok[0] else {}
+
     def _after_reach_sensed(self, world: World, reach: Reach) -> np.ndarray:
         """:meth:`after_reach` from the senses: the hand touched the ball or nothing is learnt;
-        on a table it grasps the ball and puts it down; in free space it grasps it, centres it
-        in the hand and the eyes place it (a sample at the hand, as babbling's)."""
+        it grasps the ball (the ball comes to the grasp point) and puts it down where it was (in
+        free space lets it go there), and the eyes place it."""
         eh, look, body = self.eye_hand, reach.look, world.body
         if not look.touched or not body.grasp_ball():
             return eh.layout.empty()
-        if world.workspace == "table":  # from above where the eyes saw it lie
-            row = self._put_down_sensed(world, look.estimate_cm)
-            return eh.layout.empty() if row is None else row
-        if not look.complete:
-            return eh.layout.empty()
-        view = eh.centred_view(world)
-        hand = None if view is None else held_ball_cm(world, eyes=eh.readout.eyes, fresh=False)
-        if hand is None:
-            return eh.layout.empty()
-        return eh.layout.join(hand_cm=hand, arm_deg=arm_angles(body), **view.fields())
+        # on a table set down from above where the eyes saw it lie; in free space let go there
+        row = self._put_down_sensed(world, look.estimate_cm)
+        return eh.layout.empty() if row is None else row
 
     def after_reach(self, world: World, reach: Reach) -> np.ndarray:
         """The experience a reach gives, as rows (none, or one).

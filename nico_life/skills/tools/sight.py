@@ -80,12 +80,14 @@ def held_ball_cm(world: "World", *, eyes: int, fresh: bool = True) -> np.ndarray
     return world.body.hand_position_cm()  # SIMULATOR: the paper's simulator reports it
 
 
-def resting_ball_cm(world: "World", *, eyes: int, released_deg: np.ndarray) -> np.ndarray | None:
-    """Where a ball the hand has just put down on the table lies, looked at after centring (the
-    eyes' last images): two eyes triangulate it, one eye's line of sight meets the table's
-    plane; under ``schema``, the forward kinematics of the joints that let it go."""
+def resting_ball_cm(world: "World", *, eyes: int, released_deg: np.ndarray,
+                    fresh: bool = False) -> np.ndarray | None:
+    """Where a ball the hand has just put down on the table lies, as the eyes see it (their
+    last images, after centring it; ``fresh``: a look now): two eyes triangulate it, one eye's
+    line of sight meets the table's plane; under ``schema``, the forward kinematics of the
+    joints that let it go."""
     if world.sensing == SENSES:
-        return seen_ball_cm(world, eyes=eyes, fresh=False, on_table=True)
+        return seen_ball_cm(world, eyes=eyes, fresh=fresh, on_table=True)
     if world.sensing == SCHEMA:
         return hand_cm(released_deg)
     raise ValueError(f"resting_ball_cm: sensing {SIMULATOR!r} knows the hand itself")
