@@ -7,12 +7,13 @@ it. Under ``senses`` the eyes locate it: both eyes see the ball's outline and th
 cameras triangulate it (:func:`~nico_life.body.schema.triangulate_cm`); one eye knows only a line
 of sight, which gives a place only for a ball resting on the table (the plane of its centre).
 A ball the eyes do not see well enough gives None: no row, never a guess. That is a ball out of
-view, one with too little outline to fit, and one mostly hidden: less than :data:`MIN_VISIBLE`
-of the disc the ball's size would cover at the depth it was placed at (the fingers hide part of a
-held ball, and the outline of what is left pulls its centre; measured with two eyes over 367
-free-space poses with the ball in the hand, the triangulated centre is 0.54 cm from the grasp
-point at the median and 2.8 cm at the 90th percentile; of those with half the disc visible, 60 %,
-0.36 and 0.80 cm).
+view, one with too little outline to fit, and a held one mostly hidden: less than
+:data:`MIN_VISIBLE` of the disc the ball's size would cover at the depth it was placed at (the
+fingers hide part of a held ball, and the outline of what is left pulls its centre; measured with
+two eyes over 367 free-space poses with the ball in the hand, the triangulated centre is 0.54 cm
+from the grasp point at the median and 2.8 cm at the 90th percentile; of those with half the disc
+visible, 60 %, 0.36 and 0.80 cm). The agent's rows come from balls the hand has let go, seen
+whole: 0.23 cm from the truth at the median, 0.42 at the 90th percentile (120 free-space poses).
 """
 
 from __future__ import annotations
@@ -36,8 +37,8 @@ MIN_VISIBLE = 0.5  # of the ball's disc, in each eye that places it
 _KNOWN_RADIUS_CM = 2.5
 
 
-def seen_ball_cm(world: "World", *, eyes: int, fresh: bool, on_table: bool = False
-                 ) -> np.ndarray | None:
+def seen_ball_cm(world: "World", *, eyes: int, fresh: bool, on_table: bool = False,
+                 whole: bool = False) -> np.ndarray | None:
     """Where the eyes see the ball (cm, torso frame, by the body schema), or None.
 
     Args:
@@ -46,6 +47,9 @@ def seen_ball_cm(world: "World", *, eyes: int, fresh: bool, on_table: bool = Fal
         fresh: look now (renders); False reads the eyes' last images (taken with the head as it
             is now, e.g. right after centring).
         on_table: the ball rests on the table (touch said so).
+        whole: nothing but the image's edge can hide it (a ball the hand has let go): no
+            :data:`MIN_VISIBLE` test, which knows the ball's size only as the paper's (a
+            smaller ball, as the ``ball`` event makes, would fail it).
     """
     eye, head = world.eye, world.body.angles_of(HEAD)
     names = ("right", "left") if eyes == 2 else ("right",)
@@ -60,8 +64,8 @@ def seen_ball_cm(world: "World", *, eyes: int, fresh: bool, on_table: bool = Fal
             return None
     where = triangulate_cm(head, px["right"], px["left"]) if eyes == 2 else \
         on_plane_cm(head, px["right"], z_cm=TABLE_BALL_Z_CM)
-    if where is None:
-        return None
+    if where is None or whole:
+        return where
     for name, (centre, _) in eye_rays(head, {n: px[n] for n in names}).items():
         disc = np.pi * (FOCAL_PX * _KNOWN_RADIUS_CM / np.linalg.norm(where - centre)) ** 2
         if eye.area_px(eye=name) < MIN_VISIBLE * disc:
@@ -87,7 +91,7 @@ def resting_ball_cm(world: "World", *, eyes: int, released_deg: np.ndarray,
     line of sight meets the table's plane; under ``schema``, the forward kinematics of the
     joints that let it go."""
     if world.sensing == SENSES:
-        return seen_ball_cm(world, eyes=eyes, fresh=fresh, on_table=True)
+        return seen_ball_cm(world, eyes=eyes, fresh=fresh, on_table=True, whole=True)
     if world.sensing == SCHEMA:
         return hand_cm(released_deg)
     raise ValueError(f"resting_ball_cm: sensing {SIMULATOR!r} knows the hand itself")
