@@ -1,6 +1,6 @@
 """The README's "What you get": Table II side by side, the lifelong probe curve, a still of NICO.
 
-Run:  python benchmarks/readme_figures.py [--out docs] [--quick] [--jobs N]
+Run:  python benchmarks/readme_figures.py [--out docs] [--quick] [--jobs N] [--life-only]
 
 Every figure comes from a seeded run of the shipped code, so the README can be regenerated and
 stays true:
@@ -134,11 +134,19 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="small runs (about a minute)")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                         help="evaluation repeats at once")
+    parser.add_argument("--life-only", action="store_true",
+                        help="only the lifelong run (its table, probe.png and scene.png); Table II "
+                             "stays as OUT/results.md has it (the evaluations' defaults did not "
+                             "change: sensing simulator)")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
-        tables = table_ii(evaluations(work, quick=args.quick, jobs=args.jobs))
+        if args.life_only:
+            kept = (args.out / "results.md").read_text().split("\n\n")[0]
+            tables = kept.splitlines()
+        else:
+            tables = table_ii(evaluations(work, quick=args.quick, jobs=args.jobs))
         tables += [""] + lifelong(work, args.out, quick=args.quick)
     command = "python benchmarks/readme_figures.py" + (" --quick" if args.quick else "")
     text = "\n".join(tables + ["", f"Made by `{command}`."]) + "\n"

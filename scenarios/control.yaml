@@ -5,7 +5,6 @@ seed: 7
 steps: 1500
 checkpoint_every: 25
 workspace: table
-method: local
 bootstrap: {gaze_iterations: 1000, arm_iterations: 1000, eye_hand_iterations: 1000, epochs: 40}
 schedule:
   babble: {gaze: 2, arm: 5, eye_hand: 2}

@@ -5,7 +5,6 @@ seed: 11
 steps: 4000
 checkpoint_every: 50
 workspace: table
-method: local
 bootstrap: {gaze_iterations: 1000, arm_iterations: 1000, eye_hand_iterations: 1000, epochs: 40}
 schedule:
   babble: {gaze: 2, arm: 5, eye_hand: 2}

@@ -6,7 +6,6 @@ seed: 1
 steps: 60
 checkpoint_every: 10
 workspace: table
-method: local
 bootstrap: {gaze_iterations: 150, arm_iterations: 150, eye_hand_iterations: 150, epochs: 10}
 schedule:
   babble: {gaze: 1, arm: 3, eye_hand: 1}

@@ -9,7 +9,7 @@ Experience rows (:data:`ArmSkill.layout`):
 
 | field | width | unit | what |
 |---|---|---|---|
-| ``hand_cm`` | 3 | cm, torso frame (x forward, y left, z up) | the grasp point |
+| ``hand_cm`` | 3 | cm, torso frame (x forward, y left, z up) | the grasp point, as the world's sensing knows it: the physics' (``simulator``), the body schema's forward kinematics of the readings (``schema``; and every sensing's first babbling), the eyes' place of the ball the hand let go (``senses``: :mod:`nico_life.skills.practice`) |
 | ``arm_deg`` | 4 | degrees (r_shoulder_z, r_shoulder_y, r_arm_x, r_elbow_y) | the joints reached |
 
 Maps: ``arm_sensory`` (hand_cm; a_T 0.5, h_T 0.7) and ``arm_motor`` (arm_deg; a_T 0.1, h_T 0.5),

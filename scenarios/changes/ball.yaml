@@ -6,7 +6,7 @@ seed: 1
 steps: 1000
 checkpoint_every: 50
 workspace: table
-method: local
+experience_capacity: 0
 bootstrap: {gaze_iterations: 1000, arm_iterations: 1000, eye_hand_iterations: 1000, epochs: 40}
 schedule:
   babble: {gaze: 2, arm: 5, eye_hand: 2}
