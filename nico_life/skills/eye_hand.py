@@ -89,7 +89,8 @@ def head_angles(body) -> np.ndarray:
 def babble_with_ball(skill: "EyeHandSkill", world: World, iterations: int,
                      look: Callable[[World, np.ndarray], np.ndarray | None], *, tick: Tick = None,
                      aim: Callable[[np.ndarray], np.ndarray] | None = None,
-                     layout: ExperienceLayout | None = None) -> Collected:
+                     layout: ExperienceLayout | None = None, every_joint: bool = False
+                     ) -> Collected:
     """Carry the ball in the hand to ``iterations`` poses of the world's pool and ``look`` after
     each (``look(world, the pose's hand position)``: a row, or None: cancelled); what babbling
     and the table practice share.
@@ -99,14 +100,17 @@ def babble_with_ball(skill: "EyeHandSkill", world: World, iterations: int,
             practice where the skill means to act, whatever the body has become); None: the
             pool's joints (babbling).
         layout: the rows' layout (default: the skill's; the arm's practice on a table gives
-            arm rows)."""
+            arm rows).
+        every_joint: sensing, draw poses that move every joint, the stuck ones too (how
+            proprioception sees a joint freed); otherwise those it finds stuck stay."""
     layout = skill.layout if layout is None else layout
     if iterations <= 0:
         return Collected(layout.empty())
     body = world.body
     rows, cancelled = [], 0
     # the joints known locked: the simulator's, or those proprioception finds stuck
-    locked = {RIGHT_ARM[j]: deg for j, deg in skill.arm.health.stuck().items()} \
+    locked = ({} if every_joint else
+              {RIGHT_ARM[j]: deg for j, deg in skill.arm.health.stuck().items()}) \
         if world.senses_only else body.locked()
     poses, hands, _ = world.poses.draw(iterations, locked=locked)
     for q, hand in zip(poses, hands):

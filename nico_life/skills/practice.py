@@ -82,16 +82,20 @@ class TablePractice:
         """The arm's lifelong practice: its babbling (:meth:`~nico_life.skills.arm.ArmSkill.
         practise`); sensing, the eyes place a ball the hand has let go (whole, where a held
         one's fingers hide part of it: the median sighting is 0.23 cm from the truth against
-        0.54, and one eye places a ball only on the table), so the arm practises as the table
-        practice does and keeps the arm's part of each row, seen without centring."""
+        0.54, and one eye places a ball only on the table), so the arm carries the ball to one
+        of the pool's postures (all its joints commanded), lets it go as the table practice does
+        and keeps the arm's part of each row, seen without centring."""
         arm = self.eye_hand.arm
         if not world.senses_only:
             return arm.practise(world, iterations, tick=tick)
+        # carried by the pool's own postures, every joint commanded as babbling does (a joint
+        # proprioception found stuck, or the readout's plans keep still, would else never be
+        # commanded again once it is freed, and never be seen free), then set down from above
         return babble_with_ball(self.eye_hand, world, iterations, self._arm_put_down, tick=tick,
-                                aim=self._aim(world), layout=arm.layout)
+                                layout=arm.layout, every_joint=True)
 
     def _arm_put_down(self, world: World, aimed_cm: np.ndarray) -> np.ndarray | None:
-        return self._put_down_sensed(world, aimed_cm, carried=True, centre=False)
+        return self._put_down_sensed(world, aimed_cm, centre=False)
 
     def collect(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
         """The eye-hand stage of the bootstrap: the skill's babbling; sensing, the pool's poses
