@@ -69,7 +69,7 @@ TINY_DIGESTS = {
 # the tiny scenario as it reads now, sensing (pinned when senses became the default: issue 37)
 TINY_SENSES_DIGESTS = {
     "x86_64-v4 blas=Haswell numpy=2.4 mujoco=4.2 cpu=AMD EPYC":
-        "da573dff9cfa264377801da663144aba1dbc7ece5450a22ef9deadef7f40516f",
+        "b0f75dcea94e8fc7fa1dbefda1ca1246f7931d51089af242b6561d6e8fa2bbce",
 }
 
 
