@@ -1,5 +1,5 @@
-# A first run in under two minutes: a small curriculum, then 60 steps of lifelong learning with a
-# shoulder lock half-way, probed every 15 steps. `nico-life stats` and `nico-life report` show
+# A first run in about two minutes (the first compiles the kernels): a small curriculum, then 60 steps of lifelong learning with a
+# shoulder lock half-way, probed every 15 steps, learning from what NICO senses (the defaults: maps-stereo, senses). `nico-life stats` and `nico-life report` show
 # what happened.
 name: quickstart
 seed: 1
