@@ -38,7 +38,7 @@ def estimate_bias(agent, targets: np.ndarray) -> dict:
     along, across, total = [], [], []
     for t in targets:
         body.place_ball(t)
-        r = reacher.reach(world)  # the agent's own reach: its estimate as the agent makes it
+        r = reacher.reach(world, truth=body)  # the agent's own reach: its estimate as it makes it
         if r.look is None:
             continue
         eye = body.camera_pose()[0]  # the head stays where it centred the ball
