@@ -13,7 +13,7 @@ from nico_life.senses import Senses
 from nico_life.skills.arm import REST_POSE
 from nico_life.skills.base import World
 from nico_life.skills.tools.perception import Eye
-from nico_life.skills.tools.sight import held_ball_cm, seen_ball_cm
+from nico_life.skills.tools.sight import held_ball_cm, resting_ball_cm, seen_ball_cm
 from nico_life.skills.tools.workspace import PosePool, sample_arm_configs
 
 TRUTH = ("hand_position_cm", "ball_position_cm", "point_cm", "camera_pose", "locked",
@@ -147,6 +147,9 @@ def test_a_hidden_hand_gives_no_row():
         body.move_to({"r_shoulder_z": 0.0, "r_shoulder_y": 60.0, "r_arm_x": 0.0,
                       "r_elbow_y": -60.0, "head_z": 0.0, "head_y": -20.0})
         assert seen_ball_cm(world, eyes=1, fresh=True) is None  # one eye: no depth in the air
+        body.let_go_ball()  # let go in free space: one eye still has no plane to put it on
+        assert resting_ball_cm(_world(body, "free"), eyes=1, released_deg=np.zeros(4),
+                               fresh=True) is None
 
 
 def test_touch_from_contacts():

@@ -56,7 +56,7 @@ def make_world(body: NicoBody, eye: Eye, streams: Streams, workspace: str, *,
                sensing: str = SIMULATOR) -> World:
     """The world of ``body`` and ``eye``: babbling draws from ``streams``' ``babbling``, its poses
     from ``poses:babble``. With a ``sensing`` other than ``simulator`` the skills get the body's
-    :class:`~nico_life.senses.Senses` (``eye`` must render through it: :func:`eyes_of`)."""
+    :class:`~nico_life.senses.Senses`, and an eye like ``eye`` that renders through it."""
     learner = body if sensing == SIMULATOR else Senses(body)
     if sensing != SIMULATOR and not isinstance(eye.body, Senses):
         eye = Eye(learner, rng=eye.rng, fast=eye.fast, noise_px=eye.noise_px)

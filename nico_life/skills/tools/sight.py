@@ -9,11 +9,11 @@ of sight, which gives a place only for a ball resting on the table (the plane of
 A ball the eyes do not see well enough gives None: no row, never a guess. That is a ball out of
 view, one with too little outline to fit, and a held one mostly hidden: less than
 :data:`MIN_VISIBLE` of the disc the ball's size would cover at the depth it was placed at (the
-fingers hide part of a held ball, and the outline of what is left pulls its centre; measured with
-two eyes over 367 free-space poses with the ball in the hand, the triangulated centre is 0.54 cm
-from the grasp point at the median and 2.8 cm at the 90th percentile; of those with half the disc
-visible, 60 %, 0.36 and 0.80 cm). The agent's rows come from balls the hand has let go, seen
-whole: 0.23 cm from the truth at the median, 0.42 at the 90th percentile (120 free-space poses).
+fingers hide part of a held ball, and the outline of what is left pulls its centre). Measured
+by ``python benchmarks/bench_sight.py`` (150 free-space poses, two eyes): a held ball 0.54 cm from
+the grasp point at the median, 2.11 at the 90th percentile; the 71 of those with half the disc in
+view, 0.35 and 0.64. The agent's rows come from balls the hand has let go, seen whole: 0.23 cm
+at the median, 0.41 at the 90th percentile.
 """
 
 from __future__ import annotations
@@ -75,23 +75,24 @@ def seen_ball_cm(world: "World", *, eyes: int, fresh: bool, on_table: bool = Fal
 
 def held_ball_cm(world: "World", *, eyes: int, fresh: bool = True) -> np.ndarray | None:
     """Where the ball the hand holds is, as the world's sensing knows it: the eyes' sighting
-    (two eyes; one cannot place a held ball), the schema's forward kinematics of the arm's
-    readings, or the simulator's hand."""
+    (two eyes; one cannot place a held ball), or the schema's forward kinematics of the arm's
+    readings."""
     if world.sensing == SENSES:
         return seen_ball_cm(world, eyes=eyes, fresh=fresh)
     if world.sensing == SCHEMA:
         return hand_cm(world.body.angles_of(RIGHT_ARM))
-    return world.body.hand_position_cm()  # SIMULATOR: the paper's simulator reports it
+    raise ValueError(f"held_ball_cm: sensing {SIMULATOR!r} knows the hand itself")
 
 
 def resting_ball_cm(world: "World", *, eyes: int, released_deg: np.ndarray,
                     fresh: bool = False) -> np.ndarray | None:
-    """Where a ball the hand has just put down on the table lies, as the eyes see it (their
-    last images, after centring it; ``fresh``: a look now): two eyes triangulate it, one eye's
-    line of sight meets the table's plane; under ``schema``, the forward kinematics of the
-    joints that let it go."""
+    """Where a ball the hand has just let go lies, as the eyes see it (their last images, after
+    centring it; ``fresh``: a look now): two eyes triangulate it, one eye's line of sight meets
+    the table's plane (on a table only); under ``schema``, the forward kinematics of the joints
+    that let it go."""
     if world.sensing == SENSES:
-        return seen_ball_cm(world, eyes=eyes, fresh=fresh, on_table=True, whole=True)
+        return seen_ball_cm(world, eyes=eyes, fresh=fresh, on_table=world.workspace == "table",
+                            whole=True)
     if world.sensing == SCHEMA:
         return hand_cm(released_deg)
     raise ValueError(f"resting_ball_cm: sensing {SIMULATOR!r} knows the hand itself")
