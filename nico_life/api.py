@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Iterator
 
 from nico_life.agent.probe import PROBE_FIELDS
-from nico_life.agent.probe_report import probe_curve
+from nico_life.agent.probe_report import COSTS, stored_probe_curve
 from nico_life.agent.signals import stop_on_signals
 from nico_life.agent.state import stored_scenario
 from nico_life.scenario import Event, Scenario, load_scenario
@@ -82,10 +82,11 @@ class Memory:
     def probe(self) -> "pd.DataFrame":
         """One row per probe: ``step`` and a column per figure (``success_rate``,
         ``success_1cm_rate``, ``median_cm``, ``estimate_cm``, ``arm_cm``, ``seen_rate``,
-        ``ceiling``); empty when none ran."""
+        ``ceiling``), and what the robot had done before it: ``motions`` and ``clock_s`` (the
+        robot's clock, seconds); empty when none ran."""
         with self._store() as st:
-            rows = probe_curve(st.metrics(prefix="probe:"))
-        return _pandas().DataFrame(rows, columns=["step", *PROBE_FIELDS])
+            rows = stored_probe_curve(st)
+        return _pandas().DataFrame(rows, columns=["step", *PROBE_FIELDS, *COSTS])
 
     def metrics(self, name: str | None = None) -> "pd.DataFrame":
         """Every metric row (``step``, ``name``, ``value``) in the order written, or one name's

@@ -9,8 +9,10 @@ workspace: table       # where targets lie: table | free
 method: maps-stereo    # readout: paper | local | stereo (two eyes) | maps | maps-stereo
 sensing: senses        # what the learner knows of its hand: senses | schema | simulator
 bootstrap: {gaze_iterations: 1000, arm_iterations: 1000, eye_hand_iterations: 1000, epochs: 40}
+                       # or `bootstrap: none`: no curriculum, learning from the first motion
 schedule:
   babble: {gaze: 2, arm: 5, eye_hand: 2}   # babbling iterations per step (0 skips one)
+  goals: none                              # practice: none (babbling) | random | interest
   replay_epochs: 1                         # passes over replayed experience per step (0: none)
   reach_attempts: 5                        # per step
   corrective: false                        # a corrective sub-movement after each reach
@@ -41,6 +43,7 @@ from typing import Any
 import yaml
 
 from nico_life.events import EVENT_KINDS
+from nico_life.skills.tools.interest import GOALS
 from nico_life.skills.tools.options import METHODS, SENSES, SENSINGS, SIMULATOR, WORKSPACES
 from nico_life.skills.catalog import SKILLS
 from nico_life.skills.tools.readouts import LocalReadout, MapsStereoReadout, readout_named
@@ -143,6 +146,10 @@ FIELDS: tuple[Field, ...] = (
           doc="GWR epochs per learning call of the curriculum"),
     *(Field(f"schedule.babble.{s.name}", "integer", s.babble, minimum=0,
             doc=f"{s.name} practice iterations per step (0 skips it)") for s in SKILLS),
+    Field("schedule.goals", "choice", GOALS[0], choices=GOALS,
+          doc="how the gaze and eye-hand skills practise: none (the paper's babbling, and on a "
+              "table the put-downs), or goal babbling with goals drawn uniformly (random) or by "
+              "the learning progress of regions of the sensed space (interest)"),
     Field("schedule.replay_epochs", "integer", 1, minimum=0,
           doc="passes over replayed experience per step (0: none)"),
     Field("schedule.reach_attempts", "integer", 5, minimum=1, doc="reach attempts per step"),
@@ -180,6 +187,11 @@ class Bootstrap:
     iterations: dict[str, int]
     epochs: int
 
+    @property
+    def none(self) -> bool:
+        """``bootstrap: none``: no curriculum; the agent learns from its first motion."""
+        return not any(self.iterations.values())
+
 
 @dataclass(frozen=True)
 class Schedule:
@@ -189,6 +201,7 @@ class Schedule:
     replay_epochs: int
     reach_attempts: int
     corrective: bool = False
+    goals: str = GOALS[0]
 
 
 @dataclass(frozen=True)
@@ -249,7 +262,7 @@ def _assemble(values: dict[str, Any], **rest) -> Scenario:
                             v["bootstrap.epochs"]),
         schedule=Schedule({s.name: v[f"schedule.babble.{s.name}"] for s in SKILLS},
                           v["schedule.replay_epochs"], v["schedule.reach_attempts"],
-                          v["schedule.corrective"]),
+                          v["schedule.corrective"], v["schedule.goals"]),
         probe=ProbeSchedule(v["probe.every"], v["probe.targets"]),
         snapshots=SnapshotSchedule(v["snapshots.every"], v["snapshots.keep"]),
         maps=MapSettings(v["maps.arm_motor_activity_threshold"]), **rest)
@@ -286,6 +299,7 @@ def parse_scenario(text: str, *, source: str = "<scenario>",
     """
     ck = Checker(source)
     root = _compose(text, source)
+    root, no_bootstrap = _without_bootstrap(ck, root)
     found: dict[str, Any] = {}  # field path -> its value; a path whose value is wrong is absent
     given: set[str] = set()  # the paths the file gives, right or wrong
     top = _read(ck, root, {**_TREE, "events": None}, "", found, given)
@@ -294,12 +308,34 @@ def parse_scenario(text: str, *, source: str = "<scenario>",
             ck.error(root, f.path, "required" + (" (null runs until stopped)" if f.nullable else ""))
     events = _events(ck, top["events"][1], found.get("steps")) if "events" in top else []
     values = {f.path: found.get(f.path, (defaults or {}).get(f.path, f.default)) for f in FIELDS}
+    if no_bootstrap:
+        values.update({f"bootstrap.{s.name}_iterations": 0 for s in SKILLS})
     if combined and not ck.problems:
         _check_sensing(ck, root, values)
     if ck.problems:
         raise ScenarioError(ck.problems)
     return _assemble(values, events=tuple(sorted(events, key=lambda e: e.at)), text=text,
                      source=source)
+
+
+NO_BOOTSTRAP = "none"  # `bootstrap: none`
+
+
+def _without_bootstrap(ck: Checker, root):
+    """``root`` without a ``bootstrap: none`` (a start from nothing), and whether it had one; a
+    bootstrap that is neither a mapping nor ``none`` is reported."""
+    if not isinstance(root, yaml.MappingNode):
+        return root, False
+    node = next((v for k, v in root.value if k.value == "bootstrap"), None)
+    if not isinstance(node, yaml.ScalarNode):
+        return root, False
+    if node.value != NO_BOOTSTRAP:
+        ck.error(node, "bootstrap", f"expected a mapping of the curriculum's sizes "
+                 f"({', '.join(f'{s.name}_iterations' for s in SKILLS)}, epochs) or "
+                 f"{NO_BOOTSTRAP} (a start from nothing), got {describe(node)}")
+    rest = yaml.MappingNode(root.tag, [(k, v) for k, v in root.value if k.value != "bootstrap"],
+                            start_mark=root.start_mark, end_mark=root.end_mark)
+    return rest, node.value == NO_BOOTSTRAP
 
 
 def _node(root, path: str):

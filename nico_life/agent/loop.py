@@ -96,6 +96,7 @@ class Agent:
                                       sensing=sc.sensing)
         self.streams, self.body, self.eye, self.world = nico.streams, nico.body, nico.eye, nico.world
         self.skills = nico.skills
+        self.skills.explore(sc.schedule.goals, workspace=sc.workspace)
         self.surprises = {s.name: Surprise(floor=s.surprise_floor) for s in self.skills}
         self.skills.arm.corrects = sc.learning  # the frozen model reaches as it was made
         self.skills.reacher.corrective = sc.schedule.corrective
@@ -107,6 +108,7 @@ class Agent:
         self.step = 0  # the next step to run
         self.moves = 0  # physical moves made learning and reaching (the probe's not counted)
         self.motions = 0  # the commanded motions among them (a babbled motion's stops are one)
+        self.clock_us = 0  # the robot's clock: the microseconds those moves take NICO
         self.bootstrapped = False
         self.failed_checkpoints = 0  # in a row
         if state is not None:
@@ -158,6 +160,8 @@ class Agent:
         for skill in self.skills:
             st.load_experience(skill.name, into=skill.memory)
             skill.set_state(state.skills.get(skill.name, {}))
+        self.skills.set_state(state.repertoire or {})
+        for skill in self.skills:
             kept = (state.adaptation or {}).get(skill.name, {})
             skill.memory.restore_turnover(kept.get("trusted_from"))
             self.surprises[skill.name].set_state(kept.get("surprise", []))
@@ -171,6 +175,7 @@ class Agent:
         self.step = int(state.next_step)
         self.moves = int(state.moves or 0)
         self.motions = int(state.motions or 0)
+        self.clock_us = round(1e6 * (state.clock_s or 0.0))
         self.bootstrapped = True
 
     def _state(self) -> AgentState:
@@ -181,7 +186,8 @@ class Agent:
             target_region=self.target_region,
             poses={"babble": self.world.poses.get_state(), "targets": self.target_poses.get_state()},
             skills={s.name: s.get_state() for s in self.skills}, body_changes=body["changes"],
-            moves=self.moves, motions=self.motions, sensing=self.scenario.sensing,
+            repertoire=self.skills.get_state() or None,
+            moves=self.moves, motions=self.motions, clock_s=self.clock_us / 1e6, sensing=self.scenario.sensing,
             method=self.scenario.method,
             adaptation={s.name: {"trusted_from": s.memory.trusted_from,
                                  "surprise": self.surprises[s.name].get_state()}
@@ -244,26 +250,33 @@ class Agent:
 
     # ---------------------------------------------------------------------------- bootstrap
     def bootstrap(self, progress: Callable[[str, int], Callable[[int], None]] | None = None) -> None:
-        """The paper's curriculum (gaze, then arm, then eye-hand) at the scenario's sizes."""
+        """The paper's curriculum (gaze, then arm, then eye-hand) at the scenario's sizes; with
+        ``bootstrap: none`` nothing (the first probe and checkpoint, of empty maps)."""
         t = time.perf_counter()
         label = None if progress is None else \
             (lambda name, n: progress(f"bootstrap: {name.replace('_', '-')} babbling", n))
-        before = self.body.moves, self.body.motions
+        before = self.body.moves, self.body.motions, self.body.clock_us
         cancelled = sum(got.cancelled for _, got in curriculum(
             self.skills, self.world, self.scenario.bootstrap.iterations, progress=label))
-        self._count_moves(before, 0, "bootstrap_moves", "bootstrap_motions")
+        self._count_moves(before, 0, "bootstrap_")
         self.bootstrapped = True
-        log.info("bootstrap done in %.1f s (%d eye-hand iterations cancelled); maps: %s",
-                 time.perf_counter() - t, cancelled, self.skills.describe())
+        if self.scenario.bootstrap.none:
+            log.info("no bootstrap: the agent learns from its first motion")
+        else:
+            log.info("bootstrap done in %.1f s (%d eye-hand iterations cancelled); maps: %s",
+                     time.perf_counter() - t, cancelled, self.skills.describe())
         self.run_probe()
         self.checkpoint()
 
-    def _count_moves(self, before: tuple[int, int], step: int, moves: str, motions: str) -> None:
-        """Add the body's moves and motions since ``before`` and record both totals."""
+    def _count_moves(self, before: tuple[int, int, int], step: int, prefix: str = "") -> None:
+        """Add the body's moves, motions and clock since ``before`` and record the totals
+        (metrics ``moves``, ``motions``, ``clock_s``, each with ``prefix``)."""
         self.moves += self.body.moves - before[0]
         self.motions += self.body.motions - before[1]
-        self.store.record_metric(step, moves, self.moves)
-        self.store.record_metric(step, motions, self.motions)
+        self.clock_us += self.body.clock_us - before[2]
+        self.store.record_metric(step, f"{prefix}moves", self.moves)
+        self.store.record_metric(step, f"{prefix}motions", self.motions)
+        self.store.record_metric(step, f"{prefix}clock_s", self.clock_us / 1e6)
 
     # --------------------------------------------------------------------------------- a step
     def apply_event(self, event: Event) -> None:
@@ -342,7 +355,7 @@ class Agent:
         """Events due now, babbling, reach attempts, learning; a checkpoint when due."""
         t0 = time.perf_counter()
         sc = self.scenario
-        before = self.body.moves, self.body.motions
+        before = self.body.moves, self.body.motions, self.body.clock_us
         for skill in self.skills:
             skill.memory.step = self.step  # rows added from here on are stamped with this step
         events = tuple(sc.events_at(self.step))
@@ -357,7 +370,7 @@ class Agent:
         for skill in self.skills if sc.learning else ():
             self._learn(skill, new[skill.name], self._evidence(skill, new))
         step = self.step
-        self._count_moves(before, step, "moves", "motions")
+        self._count_moves(before, step)
         self.step += 1
         self.run_probe()
         summary = StepSummary(step, success_rate(errors), float(np.median(errors)),

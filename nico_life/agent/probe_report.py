@@ -20,27 +20,61 @@ event are its segment):
 
 from __future__ import annotations
 
+import bisect
+
 import numpy as np
 
 from nico_life.agent.probe import PROBE_FIELDS
 from nico_life.events import event_kind
 from nico_life.scenario import Event
 
-__all__ = ["CEILING_SHARE", "PLATEAU_PROBES", "probe_adaptation", "probe_curve"]
+__all__ = ["CEILING_SHARE", "COSTS", "PLATEAU_PROBES", "probe_adaptation", "probe_curve",
+           "stored_probe_curve"]
 
 PLATEAU_PROBES = 3
 CEILING_SHARE = 0.95  # "close to the ceiling" (issue 20: within 300 steps of a change)
+COSTS = ("motions", "clock_s")  # what learning cost the robot before a probe: beside its step
 
 
-def probe_curve(metrics: list[tuple[int, str, float]]) -> list[dict]:
+def probe_curve(metrics: list[tuple[int, str, float]],
+                costs: list[tuple[int, str, float]] = ()) -> list[dict]:
     """``[{step, success_rate, median_cm, ...}]`` from stored ``probe:*`` metrics, by step (None
-    where a figure is undefined: the estimate's error of a probe that saw no target)."""
+    where a figure is undefined: the estimate's error of a probe that saw no target).
+
+    Args:
+        costs: the stored ``motions`` and ``clock_s`` metrics (and their ``bootstrap_`` ones):
+            each point then has ``motions`` and ``clock_s``, what the robot had done before the
+            probe (the bootstrap's at step 0; None in a memory from before they were counted).
+    """
     by_step: dict[int, dict] = {}
     for step, name, value in metrics:
         if name.startswith("probe:") and name[6:] in PROBE_FIELDS:
             point = by_step.setdefault(int(step), {"step": int(step), **dict.fromkeys(PROBE_FIELDS)})
             point[name[6:]] = float(value)
-    return [by_step[s] for s in sorted(by_step)]
+    points = [by_step[s] for s in sorted(by_step)]
+    if costs:
+        for name in COSTS:
+            _attach(points, name, costs)
+    return points
+
+
+def _attach(points: list[dict], name: str, costs) -> None:
+    """Each point's ``name``: the total recorded after the last step before the probe's (a
+    step's total is recorded at that step, its probe at the next), else the bootstrap's."""
+    ran = sorted((int(s), v) for s, n, v in costs if n == name)
+    steps = [s for s, _ in ran]
+    boot = [v for _, n, v in costs if n == f"bootstrap_{name}"]
+    for p in points:
+        i = bisect.bisect_left(steps, p["step"])
+        value = ran[i - 1][1] if i else (boot[-1] if boot else None)
+        p[name] = None if value is None else (int(value) if name == "motions" else float(value))
+
+
+def stored_probe_curve(store) -> list[dict]:
+    """:func:`probe_curve` of an open memory, with the motions and the robot's clock."""
+    costs = [m for name in COSTS for prefix in ("", "bootstrap_")
+             for m in store.metrics(f"{prefix}{name}")]
+    return probe_curve(store.metrics(prefix="probe:"), costs)
 
 
 def _point(p: dict | None) -> dict | None:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nico_life.agent.probe_report import probe_adaptation, probe_curve
+from nico_life.agent.probe_report import probe_adaptation, probe_curve, stored_probe_curve
 from nico_life.agent.state import stored_scenario
 from nico_life.body import RIGHT_ARM
 from nico_life.scenario import Event
@@ -97,7 +97,7 @@ def memory_report(path) -> dict:
                 report["learner"] = None
             events = st.events()
             attempts = [(s, v) for s, _, v in st.metrics("reach_error_cm")]
-            probes = probe_curve(st.metrics(prefix="probe:"))
+            probes = stored_probe_curve(st)
             turnovers = [{"step": int(s), "skill": n.split(":", 1)[1], "stale_rows": int(v)}
                          for s, n, v in st.metrics(prefix="turnover:")]
     last = report["step"] if report["step"] is not None else 0

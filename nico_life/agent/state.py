@@ -15,9 +15,11 @@ every memory the same way.
 | ``target_region`` | ``{center_cm, radius_cm}`` reach targets are drawn from, or None |
 | ``poses`` | the pose pools' states (``babble``, ``targets``); None: as the seed makes them (memories from before the pools) |
 | ``skills`` | each skill's own state (:meth:`~nico_life.skills.base.Skill.get_state`), by name |
+| ``repertoire`` | what the skills keep together: the goals' interest (:mod:`~nico_life.skills.goal_babbling`) of a run with ``schedule.goals``; None otherwise |
 | ``body_changes`` | what the scenario's events changed in the body and the world besides locks (:class:`~nico_life.body.changes.BodyChanges`); memories from before them have none |
 | ``moves`` | the physical moves the agent has made (babbling, practice, reaches; not the probe's); memories from before the count have none |
 | ``motions`` | the commanded motions among them (a babbled motion, whose stops on the way record its samples, is one); memories from before the count have none |
+| ``clock_s`` | the robot's clock: the seconds those moves take NICO at the speed its own software commands (:data:`~nico_life.body.mechanics.ROBOT_SPEED_DEG_S`); memories from before the clock have none |
 | ``sensing``, ``method`` | what the learner knew of its hand and the readout it answered with, as the run resolved them (memories from before them: ``simulator`` and, unless their scenario names one, ``local``) |
 | ``adaptation`` | by skill: ``trusted_from`` (the step of its memory's last turnover still in force, or None) and ``surprise`` (its recent prediction errors); memories from before them have none |
 """
@@ -49,9 +51,11 @@ class AgentState:
     poses: dict[str, dict] | None
     skills: dict[str, dict]
     body_changes: dict | None = None
+    repertoire: dict | None = None
     adaptation: dict | None = None
     moves: int | None = None
     motions: int | None = None
+    clock_s: float | None = None
     sensing: str | None = None
     method: str | None = None
 
@@ -67,7 +71,8 @@ class AgentState:
             KeyError: a row is missing (the memory was not written by an agent).
         """
         # rows a memory from before them lacks
-        optional = {"body_changes", "adaptation", "moves", "motions", "sensing", "method"}
+        optional = {"body_changes", "adaptation", "moves", "motions", "clock_s", "sensing",
+                    "method", "repertoire"}
         return cls(**{f.name: rows[f.name] for f in fields(cls)
                       if f.name in rows or f.name not in optional})
 

@@ -12,8 +12,16 @@ import numpy as np
 
 from nico_life.body.kinematics import JOINTS, frames
 
-__all__ = ["LINK_INERTIA", "SERVO_DAMPING", "SERVO_FORCE_NM", "SERVO_KP", "gravity_torque_nm",
+__all__ = ["LINK_INERTIA", "ROBOT_SPEED_DEG_S", "ROBOT_SPEED_FRACTION", "SERVO_DAMPING",
+           "SERVO_FORCE_NM", "SERVO_KP", "gravity_torque_nm",
            "holdable"]
+
+# The robot's clock: NICO's own software (nicomotion's setAngle) moves its MX-64 servos at a
+# fraction of full speed, moving_speed = 1000 x fraction in pypot's deg/s, and its examples use
+# fractions 0.05-0.1 (a 40-degree swing at 0.05 with 2 s waits). A move (NicoBody's clock_s) lasts its longest joint's
+# travel at 0.05's 50 deg/s: a lower bound of the robot's time (no acceleration, no waits)
+ROBOT_SPEED_FRACTION = 0.05
+ROBOT_SPEED_DEG_S = 1000.0 * ROBOT_SPEED_FRACTION
 
 # (mass kg, centre of mass in the link frame m) from NICO's robot description
 LINK_INERTIA = {

@@ -23,6 +23,7 @@ from nico_life.body.changes import PAPER_BALL_RADIUS_CM, BodyChanges
 from nico_life.body.entity import (ALL_JOINTS, EYE_HEIGHT, EYE_WIDTH, OUT_OF_SIGHT_GROUP,
                                    TOOL_GROUP, TOOL_RADIUS_M)
 from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM, tool_tip_in_palm
+from nico_life.body.mechanics import ROBOT_SPEED_DEG_S
 
 __all__ = ["EYES", "NicoBody", "NotSettledWarning", "RenderingUnavailable", "gl_backend"]
 
@@ -162,10 +163,10 @@ class NicoBody:
         self._ball_in_hand = False
         self.last_move_settled = True
         self.last_move_steps = 0
-        self.moves = 0  # settled (or given-up) moves since the body was made: what learning costs
-        # commanded motions: a move that goes on along the motion before it (babbling stops at
-        # poses on its way to record them) is no new one
-        self.motions = 0
+        # what learning costs: settled (or given-up) moves; commanded motions (a move that goes
+        # on along the motion before it, a stop on its way, is no new one); the robot's clock,
+        # microseconds at ROBOT_SPEED_DEG_S, whole so that totals add up alike in any process
+        self.moves, self.motions, self.clock_us = 0, 0, 0
         # no geom collides (see the entity): skip collision detection
         m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
         self._constrain_locks()
@@ -251,8 +252,17 @@ class NicoBody:
         for name, deg in self._locks.items():
             ctrl[self._act[self._index[name]]] = math.radians(deg)
         self.motions += not along
+        before = self.data.qpos[self._qadr].copy()
         self._settle()
+        # radians moved by the joint that moved furthest, at the robot's speed
+        travel = float(np.abs(self.data.qpos[self._qadr] - before).max())
+        self.clock_us += round(1e6 * math.degrees(travel) / ROBOT_SPEED_DEG_S)
         return self.angles()
+
+    @property
+    def clock_s(self) -> float:
+        """The robot's clock: the seconds the moves since the body was made take NICO."""
+        return self.clock_us / 1e6
 
     def change_angles(self, deltas: Mapping[str, float]) -> dict[str, float]:
         """Move joints by ``deltas`` degrees from where they are now (NICO's changeAngle)."""

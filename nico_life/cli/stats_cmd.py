@@ -10,6 +10,7 @@ from rich import box
 from rich.console import Console
 from rich.table import Table
 
+from nico_life.body.mechanics import ROBOT_SPEED_DEG_S
 from nico_life.cli.errors import fail
 
 
@@ -30,6 +31,13 @@ def _print_moves(console: Console, report: dict) -> None:
     else:
         console.print(f"motions: {total} ({motions['bootstrap']} in the bootstrap; a babbled "
                       "motion, stopping on its way to record, is one)")
+    clock = report.get("clock_s") or {}
+    total = clock.get("total") if clock.get("total") is not None else clock.get("bootstrap")
+    if total is not None:
+        console.print(f"the robot's clock: {total / 60:.1f} min of NICO's motion "
+                      f"({(clock.get('bootstrap') or 0) / 60:.1f} in the bootstrap; every joint "
+                      f"at {ROBOT_SPEED_DEG_S:.0f} deg/s, NICO's own software's speed)",
+                      highlight=False)
 
 
 _SENSING = {"senses": "the eyes and touch: no learning path reads the simulator's truth",
@@ -153,12 +161,14 @@ def _print_probes(console, report: dict, rows: int = 12) -> None:
     if probes:
         shown = probes[:: max(1, -(-len(probes) // rows))]
         shown += [] if shown[-1] is probes[-1] else [probes[-1]]
-        t = _table("step", "success (3 cm)", "within 1 cm", "median", "estimate error",
-                   "arm error", "ceiling",
+        t = _table("step", "motions", "clock", "success (3 cm)", "within 1 cm", "median",
+                   "estimate error", "arm error", "ceiling",
                    title=f"probe: held-out targets, no learning ({len(probes)} probes)")
         cm = lambda v: "-" if v is None else f"{v:.2f} cm"
         for p in shown:
-            t.add_row(str(p["step"]), _pct(p["success_rate"]), _pct(p.get("success_1cm_rate")),
+            clock = p.get("clock_s")
+            t.add_row(str(p["step"]), _value(p.get("motions")),
+                      "-" if clock is None else f"{clock / 60:.1f} min", _pct(p["success_rate"]), _pct(p.get("success_1cm_rate")),
                       cm(p["median_cm"]),
                       cm(p["estimate_cm"]), cm(p["arm_cm"]), _pct(p["ceiling"]))
         console.print(t)

@@ -145,6 +145,19 @@ class Skill(ABC):
     def replay(self, rows: np.ndarray, *, epochs: int) -> None:
         """Train the maps again on remembered ``rows`` (the links keep what they learnt)."""
 
+    @property
+    def knows_nothing(self) -> bool:
+        """Whether the skill's readout has nothing to answer from yet (a start from nothing
+        before its maps started): no link (what the paper's and the local readouts start
+        from) and no neuron model (what the maps readouts read)."""
+        return not any(link.assoc.n_links for link in self.links()) and \
+            not any(m.n_models for m in self.models().values())
+
+    def starts(self, rows: np.ndarray) -> bool:
+        """Whether ``rows`` can train the skill's maps: an empty GWR map starts from two samples
+        at once (a start from nothing's first single row is only remembered, for replay)."""
+        return len(rows) >= 2 or all(g.n_neurons for g in self.maps().values())
+
     def prediction_errors(self, rows: np.ndarray) -> np.ndarray:
         """How wrong the skill's readout is about new ``rows`` before it learns them (NaN: no
         prediction), in the unit of :attr:`surprise_floor`: its evidence that something changed."""
@@ -247,8 +260,11 @@ class MapPairSkill(Skill):
 
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
         """Train both maps on the rows (continuing them), link the pairs, remember the rows
-        (a readout that reads no links leaves the links and the unmodelled map alone)."""
-        if len(rows):
+        (a readout that reads no links leaves the links and the unmodelled map alone; an empty
+        map's first single row is only remembered: :meth:`starts`)."""
+        if len(rows) and not self.starts(rows):
+            self.memory.add(rows)
+        elif len(rows):
             S, M = self._pair(rows)
             self._fit_maps(S, M, epochs)
             self.teach_links(self.assoc, S, M)
@@ -256,7 +272,8 @@ class MapPairSkill(Skill):
             self.memory.add(rows)
 
     def replay(self, rows: np.ndarray, *, epochs: int) -> None:
-        self._fit_maps(*self._pair(rows), epochs)
+        if self.starts(rows):
+            self._fit_maps(*self._pair(rows), epochs)
 
     def _fit_maps(self, S: np.ndarray, M: np.ndarray, epochs: int | None) -> None:
         for gwr, X in ((self.sensory, S), (self.motor, M)):

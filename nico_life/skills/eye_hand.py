@@ -177,11 +177,13 @@ class EyeHandSkill(Skill):
         rows (hand_cm, arm_deg, head_deg) of the iterations not cancelled."""
         return babble_with_ball(self, world, iterations, self._look_at_hand, tick=tick)
 
-    def _look_at_hand(self, world: World, aimed_cm: np.ndarray | None = None) -> np.ndarray | None:
-        """Centre the ball in the hand; the row, or None when the eyes cannot centre it (or,
-        sensing, cannot place it: :func:`~nico_life.skills.tools.sight.held_ball_cm`)."""
+    def _look_at_hand(self, world: World, aimed_cm: np.ndarray | None = None, *,
+                      search: bool = True) -> np.ndarray | None:
+        """Centre the ball in the hand (``search``: searching the scene when it is out of view);
+        the row, or None when the eyes cannot centre it (or, sensing, cannot place it:
+        :func:`~nico_life.skills.tools.sight.held_ball_cm`)."""
         body = world.body
-        view = self.centred_view(world)
+        view = self.centred_view(world, search=search)
         if view is None:
             return None
         if world.senses_only:
@@ -217,19 +219,23 @@ class EyeHandSkill(Skill):
             s = s if outline is None else outline
         return View(self.looked_at(world, s))
 
-    def centred_view(self, world: World) -> View | None:
-        """Centre the ball with the gaze skill and take the view; None when either fails."""
-        s = self.gaze.centre(world)
+    def centred_view(self, world: World, *, search: bool = True) -> View | None:
+        """Centre the ball with the gaze skill (``search``: :meth:`~nico_life.skills.gaze.
+        GazeSkill.centre`'s) and take the view; None when either fails."""
+        s = self.gaze.centre(world, search=search)
         return None if s is None else self.view(world, s)
 
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
         """Transfer: the arm learns the hand positions and joints; the head map learns the gaze
         directions; then the head -> hand links (when the readout reads links); the rows are
-        remembered."""
+        remembered (an empty head map's first single row is only remembered: :meth:`starts`)."""
         if len(rows):
             f = self.fields(rows)
             self.arm.learn(self.arm.layout.join(hand_cm=f["hand_cm"], arm_deg=f["arm_deg"]),
                            epochs=epochs)
+            if not self.starts(rows):
+                self.memory.add(rows)
+                return
             self.head.fit(f["head_deg"], epochs)
             self.teach_links(self.assoc, f["head_deg"], f["hand_cm"])
             self.teach_models(self.head_model, f["head_deg"], f["hand_cm"])
@@ -237,7 +243,8 @@ class EyeHandSkill(Skill):
 
     def replay(self, rows: np.ndarray, *, epochs: int) -> None:
         """The head map replays; the arm replays its own memory (which holds these poses)."""
-        self.head.fit(self.fields(rows)["head_deg"], epochs)
+        if self.starts(rows):
+            self.head.fit(self.fields(rows)["head_deg"], epochs)
 
     def prediction_errors(self, rows: np.ndarray) -> np.ndarray:
         """How far the estimate of each new row's view is from where its ball lay, cm."""

@@ -110,8 +110,11 @@ class GazeSkill(MapPairSkill):
         """Saccade until the ball is centred; search the scene when it is out of view.
 
         Returns:
-            The ball's final centroid, or None when it could not be found or centred.
+            The ball's final centroid, or None when it could not be found or centred (a skill
+            that knows nothing yet centres nothing).
         """
+        if self.knows_nothing:
+            return None
         body, eye = world.body, world.eye
         s = eye.look()
         if s is None and search:

@@ -71,6 +71,29 @@ class TablePractice:
         return babble_with_ball(self.eye_hand, world, iterations, self.put_down_and_look,
                                 tick=tick, aim=self.eye_hand.arm.command)
 
+    def goal_aim(self, world: World):
+        """Goal babbling: where the arm's inverse carries the ball for a goal (sensing on a
+        table: above it, where a put-down starts)."""
+        return self._aim(world) if world.senses_only else self.eye_hand.arm.command
+
+    def goal_look(self, world: World):
+        """Goal babbling: the row of the ball the hand carried to a goal (sensing: put down
+        there or let go, and seen whole; the simulator: the hand holding it, centred)."""
+        if world.senses_only:
+            return self._goal_put_down
+        return lambda world, goal: self.eye_hand._look_at_hand(world)
+
+    def _goal_put_down(self, world: World, goal_cm: np.ndarray) -> np.ndarray | None:
+        """Put the ball down at a goal (:meth:`put_down_and_look`); where the descent never met
+        the table (an inverse that knows little), the eyes place the ball the hand still holds
+        (two eyes; the fingers hide part of it: 0.54 cm at the median against 0.23)."""
+        if not self.eye_hand.arm.knows_nothing:  # it cannot come down to a table it knows nothing of
+            row = self.put_down_and_look(world, goal_cm, carried=True)
+            if row is not None or not world.body.ball_in_hand:
+                return row
+        world.body.move_to(self.look_towards(world, arm_angles(world.body)))
+        return self.eye_hand._look_at_hand(world, search=False)  # the head looks where it is
+
     def _aim(self, world: World):
         """Sensing: where a practice carries the ball for a spot (above it, on a table)."""
         return self.aim_above if world.workspace == "table" else self.eye_hand.arm.command
@@ -202,7 +225,7 @@ class TablePractice:
             return None
         q = arm_angles(body)
         body.release_ball()
-        body.move_to({**REST_POSE, **self._look_towards(world, q)})  # withdraw, and look there
+        body.move_to({**REST_POSE, **self.look_towards(world, q)})  # withdraw, and look there
         if not centre:
             hand = resting_ball_cm(world, eyes=eh.readout.eyes, released_deg=q, fresh=True)
             return None if hand is None else eh.arm.layout.join(hand_cm=hand, arm_deg=q)
@@ -212,7 +235,7 @@ class TablePractice:
         hand = resting_ball_cm(world, eyes=eh.readout.eyes, released_deg=q)
         return None if hand is None else eh.layout.join(hand_cm=hand, arm_deg=q, **view.fields())
 
-    def _look_towards(self, world: World, released_deg: np.ndarray) -> dict[str, float]:
+    def look_towards(self, world: World, released_deg: np.ndarray) -> dict[str, float]:
         """The head angles to look where the hand let the ball go: those of the remembered look
         with the nearest joints, or (no rows remembered) those that centre where the body
         schema puts the hand ({}: it cannot be centred)."""

@@ -120,6 +120,8 @@ class ReachController:
         """
         eh, body = self.eye_hand, world.body
         body.move_to(REST_POSE)
+        if any(skill.knows_nothing for skill in (eh.gaze, eh.arm, eh)):
+            return Attempt(None, None)  # a start from nothing: no skill to reach with yet
         s = eh.gaze.centre(world)
         if s is None:
             return Attempt(None, None)

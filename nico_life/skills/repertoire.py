@@ -12,6 +12,7 @@ from nico_life.neuron_models import NeuronModels
 from nico_life.skills.arm import ArmSkill
 from nico_life.skills.base import Collected, Link, Skill
 from nico_life.skills.eye_hand import EyeHandSkill
+from nico_life.skills.goal_babbling import GoalBabbling
 from nico_life.skills.gaze import GazeSkill
 from nico_life.skills.practice import TablePractice
 from nico_life.skills.reaching import ReachController
@@ -50,6 +51,19 @@ class Repertoire:
         self._practise = {self.eye_hand.name: self.practice.practise,
                           self.arm.name: self.practice.arm_practise}
         self._collect = {self.eye_hand.name: self.practice.collect}
+        self.goals: GoalBabbling | None = None  # goal babbling, once :meth:`explore` sets it
+
+    def explore(self, mode: str, *, workspace: str) -> None:
+        """How the gaze and eye-hand skills practise: ``none`` (the paper's babbling and the
+        table practice), or goal babbling with ``random`` or ``interest`` goals
+        (:mod:`~nico_life.skills.goal_babbling`)."""
+        if mode == "none":
+            return
+        self.goals = goals = GoalBabbling(self.gaze, self.eye_hand, workspace=workspace, mode=mode)
+        self._practise[self.gaze.name] = goals.gaze
+        self._practise[self.eye_hand.name] = lambda world, n, tick=None: goals.hand(
+            world, n, aim=self.practice.goal_aim(world), look=self.practice.goal_look(world),
+            tick=tick)
 
     def __iter__(self) -> Iterator[Skill]:
         return iter(self._skills)
@@ -67,8 +81,17 @@ class Repertoire:
 
     def practise(self, skill: Skill, world, iterations: int) -> Collected:
         """Lifelong practice of ``skill``: its own policy where it has one (the eye-hand
-        skill's :class:`~nico_life.skills.practice.TablePractice`), else its babbling."""
+        skill's :class:`~nico_life.skills.practice.TablePractice`; goal babbling after
+        :meth:`explore`), else its babbling."""
         return self._practise.get(skill.name, skill.practise)(world, iterations)
+
+    def get_state(self) -> dict:
+        """What the repertoire keeps besides its skills' own: the goals' interest."""
+        return {} if self.goals is None else {"goals": self.goals.get_state()}
+
+    def set_state(self, state: dict) -> None:
+        if self.goals is not None and "goals" in state:
+            self.goals.set_state(state["goals"])
 
     @property
     def names(self) -> tuple[str, ...]:

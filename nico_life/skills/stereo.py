@@ -128,8 +128,9 @@ class StereoEyeHandSkill(EyeHandSkill):
 
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
         """As the monocular skill's, and the stereo map and its links on the same rows."""
+        started = self.starts(rows)  # before the monocular maps learn
         super().learn(rows, epochs=epochs)
-        if len(rows):
+        if len(rows) and started:
             f = self.fields(rows)
             x = self.stereo_input(f["head_deg"], f["disparity_px"])
             self.stereo.fit(x, epochs)
@@ -138,5 +139,7 @@ class StereoEyeHandSkill(EyeHandSkill):
 
     def replay(self, rows: np.ndarray, *, epochs: int) -> None:
         super().replay(rows, epochs=epochs)
+        if not self.starts(rows):
+            return
         f = self.fields(rows)
         self.stereo.fit(self.stereo_input(f["head_deg"], f["disparity_px"]), epochs)

@@ -46,8 +46,8 @@ def file_breakdown(path) -> dict[str, float] | None:
 
 
 def stats(path) -> dict:
-    """Step, maps (neurons, edges, connected, models), the physical moves and the commanded
-    motions made (in all, and in the bootstrap), links, experience, checkpoints, file size, schema
+    """Step, maps (neurons, edges, connected, models), the physical moves, the commanded
+    motions and the robot's clock (seconds of NICO's motion) made (in all, and in the bootstrap), links, experience, checkpoints, file size, schema
     version, digest (recomputed from the rows, and as the last checkpoint stored it), snapshots
     (step, bytes) and the fork it is ({parent, step} or None) of the memory at ``path``."""
     path = Path(path)
@@ -89,11 +89,14 @@ def _read(conn: sqlite3.Connection) -> dict:
         if "fork_parent" in meta else None
     latest = {name: conn.execute("SELECT value FROM metrics WHERE name = ? ORDER BY step DESC "
                                  "LIMIT 1", (name,)).fetchone()
-              for name in ("moves", "bootstrap_moves", "motions", "bootstrap_motions")}
-    counted = {name: None if row is None else int(row[0]) for name, row in latest.items()}
+              for name in ("moves", "bootstrap_moves", "motions", "bootstrap_motions",
+                           "clock_s", "bootstrap_clock_s")}
+    counted = {name: None if row is None else (float(row[0]) if name.endswith("_s") else int(row[0]))
+               for name, row in latest.items()}
     return {"step": History(conn).last_step(), "maps": out_maps,
             "moves": {"total": counted["moves"], "bootstrap": counted["bootstrap_moves"]},
             "motions": {"total": counted["motions"], "bootstrap": counted["bootstrap_motions"]},
+            "clock_s": {"total": counted["clock_s"], "bootstrap": counted["bootstrap_clock_s"]},
             "associations": {n: {"links": len(w)} for n, (_, w) in links_raw.items()},
             "experience": ExperienceRows(conn).counts(),
             "checkpoints": {"count": count, "last": last},

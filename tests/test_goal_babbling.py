@@ -1,0 +1,147 @@
+"""A start from nothing: `bootstrap: none`, goal babbling by interest or random goals, and what
+learning costs the robot (motions, and the robot's clock)."""
+
+import json
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+from conftest import cli, cmd, one_error_line, stats_json
+from nico_life.body.mechanics import ROBOT_SPEED_DEG_S
+from nico_life.scenario import ScenarioError, parse_scenario
+from nico_life.skills.tools.interest import FLOOR, Interest
+
+FROM_NOTHING = """\
+name: from-nothing
+seed: 3
+steps: {steps}
+checkpoint_every: 2
+workspace: table
+method: stereo
+bootstrap: none
+schedule:
+  babble: {{gaze: 1, arm: 0, eye_hand: 2}}
+  goals: {goals}
+  replay_epochs: 1
+  reach_attempts: 1
+probe: {{every: 4, targets: 8}}
+snapshots: {{every: 0}}
+"""
+
+
+def test_interest_follows_learning_progress_as_computed_by_hand():
+    goals = Interest((0.0, 0.0), (2.0, 1.0), (2, 1), window=2, random_share=0.2)
+    assert goals.region_of((0.5, 0.5)) == 0 and goals.region_of((1.5, 0.2)) == 1
+    assert goals.region_of((9.0, -3.0)) == 1, "outside the box: the nearest region"
+    # never tried: both count as the most interesting, an even choice
+    np.testing.assert_allclose(goals.probabilities(), [0.5, 0.5])
+    for e in (4.0, 3.0, 2.0, 1.0):  # region 0 improves: (4 + 3) / 2 - (2 + 1) / 2 = 2
+        goals.update((0.5, 0.5), e)
+    for e in (1.0, 1.0, 1.0, 1.0, 1.0):  # region 1 does not (and keeps only 2 x window)
+        goals.update((1.5, 0.5), e)
+    assert goals.errors[1] == [1.0] * 4
+    np.testing.assert_allclose(goals.progress(), [2.0, 0.0])
+    total = 2.0 + FLOOR
+    np.testing.assert_allclose(goals.probabilities(),
+                               [0.1 + 0.8 * 2.0 / total, 0.1 + 0.8 * FLOOR / total])
+    rng = np.random.default_rng(0)
+    drawn = np.array([goals.choose(rng) for _ in range(2000)])
+    share = np.mean(drawn[:, 0] < 1.0)
+    assert abs(share - goals.probabilities()[0]) < 0.03
+    assert np.all((drawn >= 0.0) & (drawn <= (2.0, 1.0)))
+    # a region that got worse is interesting too (the body changed)
+    for e in (1.0, 5.0):
+        goals.update((1.5, 0.5), e)
+    np.testing.assert_allclose(goals.progress()[1], 2.0)
+    restored = Interest((0.0, 0.0), (2.0, 1.0), (2, 1), window=2)
+    restored.set_state(json.loads(json.dumps(goals.get_state())))
+    assert restored.errors == goals.errors
+    with pytest.raises(ValueError, match="another grid"):
+        Interest((0.0,), (1.0,), (3,)).set_state(goals.get_state())
+
+
+def test_random_goals_are_uniform_over_the_box():
+    goals = Interest((0.0, 10.0), (1.0, 20.0), (2, 2), mode="random")
+    for _ in range(8):
+        goals.update((0.1, 11.0), 5.0)  # no interest is read
+    drawn = np.array([goals.choose(np.random.default_rng(i)) for i in range(400)])
+    assert abs(np.mean(drawn[:, 0] < 0.5) - 0.5) < 0.08
+    assert abs(np.mean(drawn[:, 1] < 15.0) - 0.5) < 0.08
+
+
+def test_bootstrap_none_and_goals_parse_and_bad_ones_name_the_line():
+    sc = parse_scenario(FROM_NOTHING.format(steps=4, goals="interest"))
+    assert sc.bootstrap.none and sc.schedule.goals == "interest"
+    assert not parse_scenario(FROM_NOTHING.format(steps=4, goals="none").replace(
+        "bootstrap: none", "bootstrap: {epochs: 5}")).bootstrap.none
+    with pytest.raises(ScenarioError) as bad:
+        parse_scenario(FROM_NOTHING.format(steps=4, goals="interest").replace(
+            "bootstrap: none", "bootstrap: nothing"), source="s.yaml")
+    assert bad.value.problems[0].startswith("s.yaml:7: bootstrap:") and "none" in \
+        bad.value.problems[0]
+    with pytest.raises(ScenarioError) as bad:
+        parse_scenario(FROM_NOTHING.format(steps=4, goals="curious"), source="s.yaml")
+    assert bad.value.problems[0].startswith("s.yaml:10: schedule.goals:")
+
+
+def test_the_clock_runs_at_nicos_speed():
+    from nico_life.body import NicoBody
+
+    with NicoBody(seed=0) as body:
+        start, before = body.clock_s, body.angles()["head_z"]
+        body.move_to({"head_z": before + 30.0})
+        moved = body.angles()["head_z"] - before
+        assert abs(moved - 30.0) < 0.5
+        assert body.clock_s - start == pytest.approx(abs(moved) / ROBOT_SPEED_DEG_S, rel=0.05)
+        assert ROBOT_SPEED_DEG_S == 50.0  # NICO's examples' fraction 0.05 of pypot's 1000
+
+
+def test_a_start_from_nothing_learns_counts_and_resumes_after_a_kill(tmp_path):
+    steps = 40  # long enough that the run is still going when a checkpoint is seen
+    scenario = tmp_path / "nothing.yaml"
+    scenario.write_text(FROM_NOTHING.format(steps=steps, goals="interest"))
+    ref = cli("run", scenario, "--db", tmp_path / "ref.db", "--quiet")
+    assert ref.returncode == 0, ref.stderr
+    s = stats_json(tmp_path / "ref.db")
+    assert s["motions"]["bootstrap"] == 0 and s["motions"]["total"] > 10 * steps
+    assert s["clock_s"]["bootstrap"] == 0 and s["clock_s"]["total"] > 0
+    probes = s["probe"]
+    assert [p["step"] for p in probes] == list(range(0, steps + 1, 4))
+    assert probes[0]["success_rate"] == 0.0 and probes[0]["motions"] == 0, "nothing: no reach"
+    assert all(a["motions"] < b["motions"] and a["clock_s"] < b["clock_s"]
+               for a, b in zip(probes, probes[1:]))
+    assert probes[-1]["success_rate"] > 0, "it learnt to reach some targets"
+    assert s["maps"]["eye_hand_head"]["neurons"] > 0 and s["experience"]["eye_hand"] > 0
+    shown = cli("stats", tmp_path / "ref.db")
+    assert "the robot's clock:" in shown.stdout and "0 in the bootstrap" in shown.stdout
+
+    db = tmp_path / "killed.db"
+    p = subprocess.Popen(cmd("run", scenario, "--db", db, "--quiet"), stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    step = None
+    while p.poll() is None and (step is None or step < 2):
+        out = cli("stats", db, "--json") if db.exists() else None
+        if out is not None and out.returncode == 0:
+            step = json.loads(out.stdout)["step"]
+        time.sleep(0.05)
+    assert p.poll() is None, "the run ended before the kill: make it longer"
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    assert stats_json(db)["step"] < steps
+    resumed = cli("resume", db, "--quiet")
+    assert resumed.returncode == 0, resumed.stderr
+    final = stats_json(db)
+    assert final["digest"] == s["digest"]
+    assert final["probe"] == probes and final["motions"] == s["motions"]
+
+
+def test_goals_need_a_valid_choice_from_the_cli(tmp_path):
+    scenario = tmp_path / "bad.yaml"
+    scenario.write_text(FROM_NOTHING.format(steps=4, goals="sometimes"))
+    out = cli("run", scenario, "--db", tmp_path / "x.db")
+    assert out.returncode == 2
+    assert "schedule.goals" in one_error_line(out.stderr)
+    assert not (tmp_path / "x.db").exists()
