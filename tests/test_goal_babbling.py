@@ -145,3 +145,21 @@ def test_goals_need_a_valid_choice_from_the_cli(tmp_path):
     assert out.returncode == 2
     assert "schedule.goals" in one_error_line(out.stderr)
     assert not (tmp_path / "x.db").exists()
+
+
+@pytest.mark.parametrize("sensing", ["simulator", "senses"])
+def test_goal_babbling_practises_under_every_sensing_from_nothing(sensing):
+    from nico_life.skills.nico import build_nico
+
+    with build_nico(seed=2, workspace="table", method="stereo", epochs=1, sensing=sensing) as nico:
+        skills, world = nico.skills, nico.world
+        skills.explore("random", workspace="table")
+        hand = skills.practise(skills.eye_hand, world, 2)
+        assert len(hand.rows) == 0 and hand.cancelled == 2, "no gaze yet: no look can centre"
+        gaze = skills.practise(skills.gaze, world, 3)
+        assert len(gaze.rows) > 3 and sum(map(len, skills.goals.gaze_goals.errors)) == 3
+        skills.gaze.learn(gaze.rows)
+        before = nico.body.motions
+        hand = skills.practise(skills.eye_hand, world, 3)
+        assert nico.body.motions > before and len(hand.rows) + hand.cancelled == 3
+        assert sum(map(len, skills.goals.hand_goals.errors)) == 3

@@ -32,7 +32,8 @@ from nico_life.skills.tools.readouts import Readout
 from nico_life.skills.tools.workspace import joint_bounds
 from nico_life.store.experience import ExperienceLayout
 
-__all__ = ["GazeSkill", "SENSORY_PARAMS", "MOTOR_PARAMS", "GAZE_SAMPLES", "SEARCH_POSES", "spread"]
+__all__ = ["GazeSkill", "SENSORY_PARAMS", "MOTOR_PARAMS", "GAZE_SAMPLES", "SEARCH_POSES", "show_ball",
+           "spread"]
 
 SENSORY_PARAMS = GWRParams(0.5, 0.7)
 MOTOR_PARAMS = GWRParams(0.9, 0.3)
@@ -49,6 +50,17 @@ def spread(total: int, parts: int) -> np.ndarray:
     per = np.full(parts, total // parts)
     per[: total - per.sum()] += 1
     return per
+
+
+def show_ball(world: World, depth_cm: float) -> None:
+    """The ball ``depth_cm`` before the right eye, at the image's centre: the experimenter holds
+    it up (sensing), or the simulator places it there."""
+    body = world.body
+    if world.senses_only:
+        body.show_ball(depth_cm)
+    else:
+        pos, R = body.camera_pose()
+        body.place_ball(pos + R @ np.array([0.0, 0.0, -depth_cm]))
 
 
 class GazeSkill(MapPairSkill):
@@ -84,11 +96,7 @@ class GazeSkill(MapPairSkill):
         for k in spread(samples, iterations):
             reached = body.move_to(dict(zip(HEAD, rng.uniform(lo, hi))))
             start = np.array([reached[j] for j in HEAD])
-            if world.senses_only:  # the experimenter holds the ball up before the eye
-                body.show_ball(rng.uniform(*BALL_DEPTH_CM))
-            else:
-                pos, R = body.camera_pose()
-                body.place_ball(pos + R @ np.array([0.0, 0.0, -rng.uniform(*BALL_DEPTH_CM)]))
+            show_ball(world, rng.uniform(*BALL_DEPTH_CM))
             goal = np.clip(start + rng.uniform(-MAX_CHANGE_DEG, MAX_CHANGE_DEG), lo, hi)
             for i, t in enumerate(np.arange(1, k + 1) / k):  # one motion, k stops on its way
                 reached = body.move_to(dict(zip(HEAD, start + t * (goal - start))), along=i > 0)
