@@ -66,10 +66,12 @@ TINY_DIGESTS = {
 }
 
 
-# the tiny scenario as it reads now, sensing (pinned when senses became the default: issue 37)
+# the tiny scenario as it reads now, sensing (pinned when senses became the default: issue 37;
+# re-pinned when a put-down stopped at the first touch of a long stop, and a ball pressed against
+# the table from below no longer came to rest on its top: issue 38)
 TINY_SENSES_DIGESTS = {
     "x86_64-v4 blas=Haswell numpy=2.4 mujoco=4.2 cpu=AMD EPYC":
-        "b0f75dcea94e8fc7fa1dbefda1ca1246f7931d51089af242b6561d6e8fa2bbce",
+        "ca63c33188a359e8d17fa71b440efa111c47afeca32afcac0b427ad69038b366",
 }
 
 

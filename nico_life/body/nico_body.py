@@ -456,14 +456,16 @@ class NicoBody:
         self._sync_ball()
 
     def let_go_ball(self) -> None:
-        """The hand opens: a ball that touches the table comes to rest on its top (the table,
-        not the hand, holds it now); elsewhere it stays where the hand held it (a ball on a
-        stand, or held there for NICO, as the paper's experimenter puts it in the hand)."""
+        """The hand opens: a ball that touches the table from above comes to rest on its top
+        (the table, not the hand, holds it now); elsewhere, one pressed against it from below
+        too, it stays where the hand held it (a ball on a stand, or held there for NICO, as the
+        paper's experimenter puts it in the hand)."""
         if not self._ball_in_hand:
             return
         p = self.ball_position_cm()
-        if self.touches("ball-table"):
-            g = self._table_geom
+        g = self._table_geom
+        if self.touches("ball-table") and p[2] >= 100.0 * self.data.geom_xpos[g, 2]:  # above
+
             p[2] = 100.0 * (self.data.geom_xpos[g, 2] + self.model.geom_size[g, 2]) + \
                 self.ball_radius_cm
         self.place_ball(p)

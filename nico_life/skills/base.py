@@ -156,7 +156,11 @@ class Skill(ABC):
     def starts(self, rows: np.ndarray) -> bool:
         """Whether ``rows`` can train the skill's maps: an empty GWR map starts from two samples
         at once (a start from nothing's first single row is only remembered, for replay)."""
-        return len(rows) >= 2 or all(g.n_neurons for g in self.maps().values())
+        return len(rows) >= 2 or all(g.n_neurons for g in self.trained_maps())
+
+    def trained_maps(self) -> list[GWR]:
+        """The maps the skill's rows train (with its readout)."""
+        return list(self.maps().values())
 
     def prediction_errors(self, rows: np.ndarray) -> np.ndarray:
         """How wrong the skill's readout is about new ``rows`` before it learns them (NaN: no
@@ -253,6 +257,11 @@ class MapPairSkill(Skill):
     def models(self) -> dict[str, NeuronModels]:
         return {f"{self.name}_{self.modelled}": self.model}
 
+    def trained_maps(self) -> list[GWR]:
+        """Both maps; not the unmodelled one when the readout reads no links."""
+        return [g for g in (self.sensory, self.motor)
+                if self.readout.reads_links or g is not self.unmodelled]
+
     @property
     def unmodelled(self) -> GWR:
         """The map whose neurons carry no model: only the links read it."""
@@ -276,8 +285,9 @@ class MapPairSkill(Skill):
             self._fit_maps(*self._pair(rows), epochs)
 
     def _fit_maps(self, S: np.ndarray, M: np.ndarray, epochs: int | None) -> None:
+        trained = self.trained_maps()
         for gwr, X in ((self.sensory, S), (self.motor, M)):
-            if self.readout.reads_links or gwr is not self.unmodelled:
+            if any(gwr is t for t in trained):
                 gwr.fit(X, epochs)
 
     def _pair(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -46,6 +46,12 @@ ABOVE_CM = 1.2
 LOWER_STEP_CM = 0.4
 MAX_BELOW_CM = 3.0
 TOUCH_HALVINGS = 3  # the stop that met the table, halved: the hand stops within 0.05 cm of it
+# ... and halved on while its joints still span more than this (an inverse that knows little
+# plans long stops: the hand passed 7 cm into the simulated table in a start from nothing's
+# first put-downs, and the ball, let go, lay on the table far from where the joints said)
+TOUCH_SPAN_DEG = 0.25
+MIN_LOOKS = 16  # remembered looks before the nearest one aims the head (the schema before)
+MAX_HALVINGS = 12
 
 
 class TablePractice:
@@ -196,10 +202,15 @@ class TablePractice:
 
     @staticmethod
     def _first_touch(body, path, free: float, touching: float) -> None:
-        """Halve the last stop of a descent :data:`TOUCH_HALVINGS` times (stops on the same
-        motion), ending where the ball touches the table: a hand stopped by the table, not one
-        pressed a stop deep into it (the simulated table lets the hand through)."""
-        for _ in range(TOUCH_HALVINGS):
+        """Halve the last stop of a descent :data:`TOUCH_HALVINGS` times, and on while its
+        joints span more than :data:`TOUCH_SPAN_DEG` (stops on the same motion), ending where
+        the ball touches the table: a hand stopped by the table, not one pressed a stop deep into
+        it (the simulated table lets the hand through)."""
+        span = lambda: np.abs(np.array(list(path(touching).values())) -
+                              np.array(list(path(free).values()))).max()
+        for k in range(MAX_HALVINGS):
+            if k >= TOUCH_HALVINGS and span() <= TOUCH_SPAN_DEG:
+                break
             mid = 0.5 * (free + touching)
             body.move_to(path(mid), along=True)
             if body.ball_on_table():
@@ -237,10 +248,11 @@ class TablePractice:
 
     def look_towards(self, world: World, released_deg: np.ndarray) -> dict[str, float]:
         """The head angles to look where the hand let the ball go: those of the remembered look
-        with the nearest joints, or (no rows remembered) those that centre where the body
+        with the nearest joints, or (fewer than :data:`MIN_LOOKS` remembered: a start from
+        nothing's first looks, whose nearest may be far) those that centre where the body
         schema puts the hand ({}: it cannot be centred)."""
         eh = self.eye_hand
-        if len(eh.memory):
+        if len(eh.memory) >= MIN_LOOKS:
             heads, arms = eh.remembered("head_deg", "arm_deg")
             return dict(zip(HEAD, heads[np.argmin(((arms - released_deg) ** 2).sum(1))]))
         head, ok = centring_head_angles(schema.hand_cm(released_deg)[None])

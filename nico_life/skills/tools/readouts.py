@@ -16,6 +16,8 @@ answer the skills need:
 | ``stereo`` | ``local``, and the eye-hand skill adds the disparity between the two eyes (:mod:`~nico_life.skills.stereo`) | two |
 | ``maps`` | from the maps alone: the blended models of the neurons nearest the query (:mod:`~nico_life.neuron_models`; a data-poor neuron pools its neighbours' statistics); the arm's, Gauss-Newton on its motor neurons' quadratic forward models (3000 neurons), keeping the joints its recent moves kept still; the eye sights a ball by its outline | one |
 | ``maps-stereo`` | ``maps``, with the two eyes of ``stereo`` | two |
+| ``chain`` | ``local``, but the arm's: a forward model over every remembered row in the basis of a chain of revolute joints, exact from about 100 rows (:mod:`~nico_life.skills.tools.chain_fits`), inverted by Gauss-Newton; for a start from nothing | one |
+| ``chain-stereo`` | ``chain``, with the two eyes of ``stereo`` | two |
 
 A readout that ``uses_models`` has every skill teach its maps' neuron models from each sample
 (the others leave them empty, so their memories and figures are what they were). A readout that
@@ -33,7 +35,7 @@ from typing import Callable, ClassVar
 
 import numpy as np
 
-__all__ = ["LocalReadout", "MapsReadout", "MapsStereoReadout", "PaperReadout", "READOUTS", "Readout",
+__all__ = ["ChainReadout", "ChainStereoReadout", "LocalReadout", "MapsReadout", "MapsStereoReadout", "PaperReadout", "READOUTS", "Readout",
            "StereoReadout", "readout_named"]
 
 Mapping = Callable[[np.ndarray], np.ndarray]
@@ -158,8 +160,30 @@ class MapsStereoReadout(MapsReadout):
     eyes = 2
 
 
+class ChainReadout(LocalReadout):
+    """``local``, with the arm's forward model in a revolute chain's basis over every remembered
+    row (see :mod:`nico_life.skills.tools.chain_fits`)."""
+
+    name = "chain"
+    keeps_held_joints = True
+
+    def inverse(self, assoc, lower, upper, *, samples: Samples = None, neighbours: int = 16,
+                iterations: int = 3, models=None) -> Callable[..., np.ndarray]:
+        from nico_life.skills.tools.chain_fits import ChainInverse
+
+        return ChainInverse(lower, upper, samples=samples)
+
+
+class ChainStereoReadout(ChainReadout):
+    """``chain``, with two eyes."""
+
+    name = "chain-stereo"
+    eyes = 2
+
+
 READOUTS: dict[str, type[Readout]] = {r.name: r for r in (PaperReadout, LocalReadout, StereoReadout,
-                                                          MapsReadout, MapsStereoReadout)}
+                                                          MapsReadout, MapsStereoReadout,
+                                                          ChainReadout, ChainStereoReadout)}
 
 
 def readout_named(name: str) -> Readout:

@@ -1,0 +1,134 @@
+"""The arm's forward model in the basis of a chain of revolute joints, and its inverse.
+
+A serial arm of revolute joints puts its hand at ``p(q) = R1(q1) (a1 + R2(q2) (a2 + ...))``, and
+each rotation about a fixed axis is linear in (1, cos q_i, sin q_i). So the hand's position is a
+linear combination of the 81 products ``prod_i (1 | cos q_i | sin q_i)`` of the four joints,
+whatever the links' lengths, the axes, an encoder's offset (cos(q + d) is linear in cos q and
+sin q) or a held tool: least squares over remembered (joints, hand) rows learns the arm's
+kinematics exactly up to the noise of the seen hands, from about as many rows as it has
+coefficients (ridge-regularised below that). It knows only that the joints are revolute and in a
+chain, none of the URDF's numbers. Measured (`benchmarks/bench_small_data.py`: rows from the
+workspace's postures with the physics' hand, 200 table targets, median reach error by forward
+kinematics): 25 rows 1.7 cm, 50 0.36, 100 0.02; the local fit 7.2, 4.6, 2.9; the maps 17.8, 9.5,
+5.5.
+
+The inverse starts from the remembered row whose hand is nearest the target and takes damped
+Gauss-Newton steps on the fitted model, within the joints' limits and keeping the fixed joints
+(a locked one, or those the recent moves kept still); the redundancy is resolved by staying near
+that posture (the damping).
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+__all__ = ["ChainForward", "ChainInverse", "chain_features"]
+
+_JOINTS = 4
+# each feature: one factor per joint, 0 = 1, 1 = cos, 2 = sin
+_FACTORS = np.array(list(itertools.product(range(3), repeat=_JOINTS)))
+RIDGE = 1e-6  # per row, on features of order one: a nudge where rows are too few to decide
+DAMPING = 1e-2  # of the Gauss-Newton steps, cm^2 per rad^2
+STEPS = 25
+MAX_STEP_DEG = 10.0
+
+
+def _trig(Q_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    q = np.radians(np.atleast_2d(np.asarray(Q_deg, np.float64)))
+    return np.cos(q), np.sin(q)
+
+
+def chain_features(Q_deg: np.ndarray) -> np.ndarray:
+    """(N, 81): the products of (1, cos q_i, sin q_i) over the four joints."""
+    c, s = _trig(Q_deg)
+    per = np.stack([np.ones_like(c), c, s], axis=2)  # (N, joints, 3)
+    out = np.ones((len(c), len(_FACTORS)))
+    for j in range(_JOINTS):
+        out *= per[:, j, _FACTORS[:, j]]
+    return out
+
+
+def _feature_jacobian(q_deg: np.ndarray) -> np.ndarray:
+    """(81, 4): d features / d joints (per degree) at one posture."""
+    c, s = _trig(q_deg)
+    c, s = c[0], s[0]
+    value = np.stack([np.ones(_JOINTS), c, s], axis=1)  # (joints, 3)
+    slope = np.stack([np.zeros(_JOINTS), -s, c], axis=1) * (np.pi / 180.0)
+    J = np.empty((len(_FACTORS), _JOINTS))
+    for k in range(_JOINTS):
+        col = np.ones(len(_FACTORS))
+        for j in range(_JOINTS):
+            col *= (slope if j == k else value)[j, _FACTORS[:, j]]
+        J[:, k] = col
+    return J
+
+
+class ChainForward:
+    """Least squares of hand positions on :func:`chain_features` of the joints."""
+
+    def __init__(self, Q_deg: np.ndarray, H_cm: np.ndarray, *, ridge: float = RIDGE):
+        X = chain_features(Q_deg)
+        A = X.T @ X + ridge * max(len(X), 1) * np.eye(X.shape[1])
+        self.W = np.linalg.solve(A, X.T @ np.asarray(H_cm, np.float64))  # (81, 3)
+
+    def predict(self, Q_deg: np.ndarray) -> np.ndarray:
+        return chain_features(Q_deg) @ self.W
+
+    def jacobian(self, q_deg: np.ndarray) -> np.ndarray:
+        """(3, 4): d hand (cm) / d joints (degrees) at one posture."""
+        return self.W.T @ _feature_jacobian(q_deg)
+
+
+class ChainInverse:
+    """Joints for hand targets from :class:`ChainForward` over the remembered rows.
+
+    Args:
+        lower, upper: joint limits, degrees.
+        samples: ``samples()`` -> (hands (N, 3) cm, joints (N, 4) degrees), the remembered rows.
+    """
+
+    def __init__(self, lower, upper, *, samples):
+        self.lower, self.upper = np.asarray(lower, np.float64), np.asarray(upper, np.float64)
+        self.samples = samples
+        self._fitted: tuple | None = None  # (fingerprint of the rows, model, hands, joints)
+
+    def model(self) -> tuple[ChainForward, np.ndarray, np.ndarray] | None:
+        """The forward model of the rows remembered now (refitted when they changed)."""
+        H, Q = self.samples()
+        if not len(H):
+            return None
+        key = (len(H), float(H.sum()), float(Q.sum()), H[-1].tobytes(), Q[0].tobytes())
+        if self._fitted is None or self._fitted[0] != key:
+            self._fitted = (key, ChainForward(Q, H), H, Q)
+        return self._fitted[1:]
+
+    def __call__(self, targets, *, fixed: dict[int, float] | None = None) -> np.ndarray:
+        T = np.atleast_2d(np.asarray(targets, np.float64))
+        found = self.model()
+        if found is None:  # nothing remembered: the middle of the ranges
+            return np.tile(0.5 * (self.lower + self.upper), (len(T), 1))
+        forward, H, Q = found
+        free = np.ones(_JOINTS, bool)
+        for j in (fixed or {}):
+            free[j] = False
+        out = np.empty((len(T), _JOINTS))
+        for n, t in enumerate(T):
+            q = Q[np.argmin(((H - t) ** 2).sum(1))].copy()
+            for j, deg in (fixed or {}).items():
+                q[j] = deg
+            out[n] = self._descend(forward, q, t, free)
+        return out
+
+    def _descend(self, forward: ChainForward, q: np.ndarray, target: np.ndarray,
+                 free: np.ndarray) -> np.ndarray:
+        for _ in range(STEPS):
+            error = target - forward.predict(q)[0]
+            if error @ error < 1e-6:
+                break
+            J = forward.jacobian(q)[:, free]
+            step = J.T @ np.linalg.solve(J @ J.T + DAMPING * np.eye(3), error)
+            step = np.clip(step, -MAX_STEP_DEG, MAX_STEP_DEG)
+            q[free] = np.clip(q[free] + step, self.lower[free], self.upper[free])
+        return q
