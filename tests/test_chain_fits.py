@@ -41,3 +41,37 @@ def test_the_inverse_reaches_table_targets_from_a_hundred_rows_and_keeps_fixed_j
     assert np.all((inverse(targets) >= lo - 1e-9) & (inverse(targets) <= hi + 1e-9))
     nothing = ChainInverse(lo, hi, samples=lambda: (np.zeros((0, 3)), np.zeros((0, 4))))
     np.testing.assert_allclose(nothing(targets[:2]), [0.5 * (lo + hi)] * 2)
+
+
+def test_two_eyes_place_a_ball_from_a_few_looks_in_the_heads_basis():
+    """Looks at balls on the table (the head centring each, the disparity of the two eyes, as
+    the stereo skill's views): 12 rows give the place of the others within a few millimetres,
+    where the local blend over the same rows misses by centimetres."""
+    from nico_life.body import HEAD, NicoBody
+    from nico_life.skills.stereo import DISPARITY_WEIGHT_DEG, StereoEyeHandSkill
+    from nico_life.skills.tools.chain_fits import ChainSight
+    from nico_life.skills.tools.local_fits import blend
+    from nico_life.skills.tools.perception import Eye
+    from nico_life.skills.tools.workspace import centring_head_angles
+
+    _, points, heads = sample_arm_configs(np.random.default_rng(3), 24, "table")
+    inputs = []
+    with NicoBody(seed=0) as body:
+        eye = Eye(body, rng=np.random.default_rng(0))
+        for p, h in zip(points, heads):
+            body.place_ball(p)
+            body.move_to(dict(zip(HEAD, h)))
+            right, left = eye.look(eye="right"), eye.look(eye="left")
+            assert right is not None and left is not None
+            inputs.append(StereoEyeHandSkill.stereo_input(h[None], np.array([[left[0] - right[0]]]))[0])
+    inputs = np.array(inputs)
+    train, test = slice(0, 12), slice(12, 24)
+    sight = ChainSight(samples=lambda: (inputs[train], points[train]),
+                       disparity_weight=DISPARITY_WEIGHT_DEG, fallback=None)
+    errors = np.linalg.norm(sight(inputs[test]) - points[test], axis=1)
+    local = np.linalg.norm(blend(inputs[train], points[train], inputs[test], 12) - points[test],
+                           axis=1)
+    assert np.median(errors) < 0.5 and np.median(errors) < 0.3 * np.median(local), (errors, local)
+    few = ChainSight(samples=lambda: (inputs[:2], points[:2]), disparity_weight=1.0,
+                     fallback=lambda X: np.zeros((len(X), 3)))
+    assert np.all(few(inputs[test]) == 0.0), "too few rows: the fallback answers"

@@ -143,19 +143,24 @@ def rolling(steps: np.ndarray, values: np.ndarray, fn, w: int):
     return np.array(xs), np.array(ys)
 
 
-def write_report(path, out_dir) -> list[Path]:
+PROBE_AXES = {"step": ("step", 1.0, "step"), "motions": ("motions", 1.0, "motions (arm and head)"),
+              "clock": ("clock_s", 1 / 60, "the robot's clock (minutes of NICO's motion)")}
+
+
+def write_report(path, out_dir, *, x: str = "step") -> list[Path]:
     """``scene.png`` (NICO at the table, the first frame of ``nico-life video``) when the memory
-    has a checkpoint, then the plots of :func:`write_plots`."""
+    has a checkpoint, then the plots of :func:`write_plots` (the probe's against ``x``: one of
+    :data:`PROBE_AXES`)."""
     from nico_life.agent.film import scene_still
 
     out_dir = Path(out_dir)
-    plots = write_plots(path, out_dir)  # checks the file, makes the folder
+    plots = write_plots(path, out_dir, x=x)  # checks the file, makes the folder
     with MemoryStore.open(path, writer=False) as st:
         has_checkpoint = st.last_step() is not None
     return ([scene_still(path, out_dir / "scene.png")] if has_checkpoint else []) + plots
 
 
-def write_plots(path, out_dir) -> list[Path]:
+def write_plots(path, out_dir, *, x: str = "step") -> list[Path]:
     """PNG plots of a run: the probe curve (when it has probes), success and error over steps with
     events, neurons per map, and the
     paper's Figure 3 view (the arm's hand-position map over its sensorimotor samples)."""
@@ -172,7 +177,7 @@ def write_plots(path, out_dir) -> list[Path]:
         neurons = {}
         for s, name, v in st.metrics(prefix="neurons:"):
             neurons.setdefault(name.split(":", 1)[1], []).append((s, v))
-        probes = probe_curve(st.metrics(prefix="probe:"))
+        probes = stored_probe_curve(st)
         rng = np.random.default_rng(0)  # only to construct the maps; nothing is drawn
         hand_map = f"{ARM.name}_sensory"  # the paper's Figure 3: the arm's hand positions
         arm_map = st.restore_map(hand_map, rng=rng) if hand_map in st.map_names() else None
@@ -180,8 +185,12 @@ def write_plots(path, out_dir) -> list[Path]:
             if arm_map is not None else None
     figures = [("reaching.png", _reaching(plt, attempts, events)),
                ("neurons.png", _neurons(plt, neurons))]
+    field = PROBE_AXES[x][0]
+    if any(p.get(field) is None for p in probes):
+        raise StoreError(f"{path}: its probes have no {field} (the memory was begun before they "
+                         "were counted); plot against steps: --x step")
     if probes:
-        figures.insert(0, ("probe.png", _probe(plt, probes, events)))
+        figures.insert(0, ("probe.png", _probe(plt, probes, events, x=x)))
     if arm_map is not None:
         figures.append(("figure3_arm_map.png", _arm_map(plt, arm_map.weights, arm_hands)))
     written = []
@@ -211,30 +220,36 @@ def _reaching(plt, attempts: np.ndarray, events: list):
     return fig
 
 
-def _probe(plt, probes: list[dict], events: list):
-    """The probe's success and median error over steps, each segment's ceiling dashed."""
+def _probe(plt, probes: list[dict], events: list, *, x: str = "step"):
+    """The probe's success and median error against ``x`` (:data:`PROBE_AXES`: steps, motions
+    or the robot's clock), each segment's ceiling dashed."""
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    field, scale, label = PROBE_AXES[x]
     steps = np.array([p["step"] for p in probes])
-    a1.plot(steps, [100 * p["success_rate"] for p in probes], "o-", color="tab:green", ms=3,
+    along = np.array([scale * p[field] for p in probes], np.float64)
+    # events and segment bounds, from steps to the axis (the probes' own steps to it)
+    to_axis = lambda at: float(np.interp(at, steps, along))
+    a1.plot(along, [100 * p["success_rate"] for p in probes], "o-", color="tab:green", ms=3,
             label="probe success")
     bounds = [steps.min()] + sorted(at for at, _, _ in events if steps.min() < at < steps.max()) \
         + [steps.max()]
     for k, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:])):
         inside = [p for p in probes if lo < p["step"] <= hi or (k == 0 and p["step"] == lo)]
         if inside and inside[-1]["ceiling"] is not None:
-            a1.hlines(100 * inside[-1]["ceiling"], lo, hi, colors="0.4", linestyles="--",
+            a1.hlines(100 * inside[-1]["ceiling"], to_axis(lo), to_axis(hi), colors="0.4",
+                      linestyles="--",
                       label="ceiling (forward kinematics)" if k == 0 else None)
-    a2.plot(steps, [p["median_cm"] for p in probes], "o-", color="tab:red", ms=3, label="median")
+    a2.plot(along, [p["median_cm"] for p in probes], "o-", color="tab:red", ms=3, label="median")
     nan = lambda v: np.nan if v is None else v
-    a2.plot(steps, [nan(p["estimate_cm"]) for p in probes], ".:", color="tab:purple",
+    a2.plot(along, [nan(p["estimate_cm"]) for p in probes], ".:", color="tab:purple",
             label="eye-hand estimate")
-    a2.plot(steps, [nan(p["arm_cm"]) for p in probes], ".:", color="tab:blue",
+    a2.plot(along, [nan(p["arm_cm"]) for p in probes], ".:", color="tab:blue",
             label="arm (hand to estimate)")
-    _mark_events(a1, a2, events)
+    _mark_events(a1, a2, [(to_axis(at), kind, args) for at, kind, args in events])
     a1.set_title(f"probe: {len(probes)} probes of the same held-out targets, no learning")
     a1.set_ylabel("success within 3 cm (%)")
     a2.set_ylabel("error (cm), median")
-    a2.set_xlabel("step")
+    a2.set_xlabel(label)
     a1.legend(fontsize=8, loc="lower right")
     a2.legend(fontsize=8)
     return fig

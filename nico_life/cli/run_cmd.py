@@ -196,15 +196,19 @@ def events_command(
 def report_command(
     path: Path = typer.Argument(..., help="The memory file of a run, or a sweep's folder."),
     out: Path = typer.Option(..., "--out", help="Folder for the PNG plots."),
+    x: str = typer.Option("step", "--x", help="The probe plot's x axis: step, motions (arm and "
+                          "head), or clock (minutes of NICO's motion)."),
 ) -> None:
     """PNGs: NICO at the table, success and error over steps with events, neurons per map, the
     arm's map."""
-    from nico_life.agent.report import write_report
+    from nico_life.agent.report import PROBE_AXES, write_report
     from nico_life.store import StoreError
     from nico_life.sweep.plots import is_sweep, write_sweep_plots
 
+    if x not in PROBE_AXES:
+        fail(f"--x: {x!r} is not one of {', '.join(PROBE_AXES)}")
     try:
-        files = write_sweep_plots(path, out) if is_sweep(path) else write_report(path, out)
+        files = write_sweep_plots(path, out) if is_sweep(path) else write_report(path, out, x=x)
     except StoreError as exc:
         fail(str(exc))
     for f in files:

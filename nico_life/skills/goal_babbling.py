@@ -148,10 +148,11 @@ class GoalBabbling:
             goal = self.hand_goals.choose(rng)
             sd = _noise(self._latest(self.hand_goals, goal), ARM_NOISE_DEG_PER_CM,
                         ARM_NOISE_MIN_DEG, ARM_NOISE_MAX_DEG)
-            # an arm that knows nothing yet carries the ball to a posture of the workspace's
-            # pool (motor babbling: what its first motions can do)
-            known = world.poses.draw(1)[0][0] if eh.arm.knows_nothing else aim(goal)
-            eh.carry_ball_to(body, np.clip(known + rng.normal(0.0, sd, len(lo)), lo, hi))
+            if eh.arm.knows_nothing:  # its first motions: a posture of the workspace's pool
+                command = world.poses.draw(1)[0][0]
+            else:  # the inverse as it is now, and exploratory noise
+                command = np.clip(aim(goal) + rng.normal(0.0, sd, len(lo)), lo, hi)
+            eh.carry_ball_to(body, command)
             row = look(world, goal)
             if row is None:
                 cancelled += 1

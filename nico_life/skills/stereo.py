@@ -81,9 +81,9 @@ class StereoEyeHandSkill(EyeHandSkill):
     def _bind(self, readout: Readout) -> None:
         super()._bind(readout)
         if "stereo_assoc" in vars(self):  # the monocular skill binds before the stereo map exists
-            self._stereo_estimate = readout.mapping(self.stereo_assoc, k=12,
-                                                    models=self.stereo_model,
-                                                    samples=self._stereo_samples)
+            self._stereo_estimate = readout.stereo_mapping(
+                self.stereo_assoc, k=12, models=self.stereo_model, samples=self._stereo_samples,
+                disparity_weight=DISPARITY_WEIGHT_DEG)
 
     def maps(self) -> dict[str, GWR]:
         return {**super().maps(), "eye_hand_stereo": self.stereo}

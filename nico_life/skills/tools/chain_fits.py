@@ -12,6 +12,12 @@ workspace's postures with the physics' hand, 200 table targets, median reach err
 kinematics): 25 rows 1.7 cm, 50 0.36, 100 0.02; the local fit 7.2, 4.6, 2.9; the maps 17.8, 9.5,
 5.5.
 
+Two eyes place a ball likewise: its centre lies on the right eye's optical axis at a depth that
+goes as 1 / disparity, and the eye sits on the head's chain of two revolute joints, so the hand
+is a linear combination of the head's 9 products times (1, 1 / disparity)
+(:class:`ChainSight`): 0.29 cm at the median from 10 rows where the local blend misses by 4.4
+(0.15 against 0.80 from 40; rows of a start from nothing, 60 held out).
+
 The inverse starts from the remembered row whose hand is nearest the target and takes damped
 Gauss-Newton steps on the fitted model, within the joints' limits and keeping the fixed joints
 (a locked one, or those the recent moves kept still); the redundancy is resolved by staying near
@@ -24,7 +30,7 @@ import itertools
 
 import numpy as np
 
-__all__ = ["ChainForward", "ChainInverse", "chain_features"]
+__all__ = ["ChainForward", "ChainInverse", "ChainSight", "chain_features", "sight_features"]
 
 _JOINTS = 4
 # each feature: one factor per joint, 0 = 1, 1 = cos, 2 = sin
@@ -33,6 +39,7 @@ RIDGE = 1e-6  # per row, on features of order one: a nudge where rows are too fe
 DAMPING = 1e-2  # of the Gauss-Newton steps, cm^2 per rad^2
 STEPS = 25
 MAX_STEP_DEG = 10.0
+MIN_SIGHT_ROWS = 4  # rows before the sight's fit answers (the local blend before)
 
 
 def _trig(Q_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -132,3 +139,41 @@ class ChainInverse:
             step = np.clip(step, -MAX_STEP_DEG, MAX_STEP_DEG)
             q[free] = np.clip(q[free] + step, self.lower[free], self.upper[free])
         return q
+
+
+def sight_features(head_deg: np.ndarray, disparity_px: np.ndarray) -> np.ndarray:
+    """(N, 18): the head's chain products (head_z, head_y) times (1, 1 / disparity)."""
+    c, s = _trig(head_deg)
+    z = np.stack([np.ones(len(c)), c[:, 0], s[:, 0]], axis=1)
+    y = np.stack([np.ones(len(c)), c[:, 1], s[:, 1]], axis=1)
+    head = (z[:, :, None] * y[:, None, :]).reshape(len(c), 9)
+    d = np.maximum(np.asarray(disparity_px, np.float64).reshape(-1), 1.0)
+    return np.hstack([head, head / d[:, None]])
+
+
+class ChainSight:
+    """Where two eyes' look puts the ball: least squares over the remembered rows on
+    :func:`sight_features`.
+
+    Args:
+        samples: ``samples()`` -> (inputs (N, 3): head angles and ``disparity_weight`` x
+            disparity, hands (N, 3) cm).
+        disparity_weight: the inputs' weight of the disparity.
+        fallback: the mapping that answers before :data:`MIN_SIGHT_ROWS` rows are remembered.
+    """
+
+    def __init__(self, *, samples, disparity_weight: float, fallback):
+        self.samples, self.weight, self.fallback = samples, float(disparity_weight), fallback
+        self._fitted: tuple | None = None
+
+    def __call__(self, X) -> np.ndarray:
+        X = np.atleast_2d(np.asarray(X, np.float64))
+        inputs, hands = self.samples()
+        if len(inputs) < MIN_SIGHT_ROWS:
+            return self.fallback(X)
+        key = (len(inputs), float(inputs.sum()), float(hands.sum()), inputs[-1].tobytes())
+        if self._fitted is None or self._fitted[0] != key:
+            F = sight_features(inputs[:, :2], inputs[:, 2] / self.weight)
+            A = F.T @ F + RIDGE * len(F) * np.eye(F.shape[1])
+            self._fitted = (key, np.linalg.solve(A, F.T @ hands))
+        return sight_features(X[:, :2], X[:, 2] / self.weight) @ self._fitted[1]

@@ -17,7 +17,7 @@ answer the skills need:
 | ``maps`` | from the maps alone: the blended models of the neurons nearest the query (:mod:`~nico_life.neuron_models`; a data-poor neuron pools its neighbours' statistics); the arm's, Gauss-Newton on its motor neurons' quadratic forward models (3000 neurons), keeping the joints its recent moves kept still; the eye sights a ball by its outline | one |
 | ``maps-stereo`` | ``maps``, with the two eyes of ``stereo`` | two |
 | ``chain`` | ``local``, but the arm's: a forward model over every remembered row in the basis of a chain of revolute joints, exact from about 100 rows (:mod:`~nico_life.skills.tools.chain_fits`), inverted by Gauss-Newton; for a start from nothing | one |
-| ``chain-stereo`` | ``chain``, with the two eyes of ``stereo`` | two |
+| ``chain-stereo`` | ``chain``, with the two eyes of ``stereo``, whose estimate is a fit over every remembered row in the head's chain basis times (1, 1 / disparity) | two |
 
 A readout that ``uses_models`` has every skill teach its maps' neuron models from each sample
 (the others leave them empty, so their memories and figures are what they were). A readout that
@@ -83,6 +83,12 @@ class Readout:
             models: the sensory map's neuron models (input -> output), for a readout that uses them.
         """
         return lambda X: assoc.predict(np.atleast_2d(np.asarray(X, np.float64)))
+
+    def stereo_mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
+                       models=None, disparity_weight: float = 1.0) -> Mapping:
+        """The two-eyed estimate (head angles and ``disparity_weight`` x disparity -> hand): a
+        :meth:`mapping` unless a readout knows the inputs' geometry."""
+        return self.mapping(assoc, samples=samples, k=k, models=models)
 
     def inverse(self, assoc, lower, upper, *, samples: Samples = None, neighbours: int = 16,
                 iterations: int = 3, models=None) -> Callable[..., np.ndarray]:
@@ -172,6 +178,13 @@ class ChainReadout(LocalReadout):
         from nico_life.skills.tools.chain_fits import ChainInverse
 
         return ChainInverse(lower, upper, samples=samples)
+
+    def stereo_mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
+                       models=None, disparity_weight: float = 1.0) -> Mapping:
+        from nico_life.skills.tools.chain_fits import ChainSight
+
+        return ChainSight(samples=samples, disparity_weight=disparity_weight,
+                          fallback=self.mapping(assoc, samples=samples, k=k, models=models))
 
 
 class ChainStereoReadout(ChainReadout):
