@@ -117,6 +117,12 @@ def test_a_start_from_nothing_learns_counts_and_resumes_after_a_kill(tmp_path):
     assert s["maps"]["eye_hand_head"]["neurons"] > 0 and s["experience"]["eye_hand"] > 0
     shown = cli("stats", tmp_path / "ref.db")
     assert "the robot's clock:" in shown.stdout and "0 in the bootstrap" in shown.stdout
+    for x in ("motions", "clock"):  # the probe plotted against what learning cost the robot
+        plots = cli("report", tmp_path / "ref.db", "--out", tmp_path / x, "--x", x)
+        assert plots.returncode == 0, plots.stderr
+        assert (tmp_path / x / "probe.png").stat().st_size > 10_000
+    bad = cli("report", tmp_path / "ref.db", "--out", tmp_path / "bad", "--x", "hours")
+    assert bad.returncode == 2 and "--x" in one_error_line(bad.stderr)
 
     db = tmp_path / "killed.db"
     p = subprocess.Popen(cmd("run", scenario, "--db", db, "--quiet"), stdout=subprocess.PIPE,

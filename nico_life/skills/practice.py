@@ -94,7 +94,8 @@ class TablePractice:
         the table (an inverse that knows little), the eyes place the ball the hand still holds
         (two eyes; the fingers hide part of it: 0.54 cm at the median against 0.23)."""
         if not self.eye_hand.arm.knows_nothing:  # it cannot come down to a table it knows nothing of
-            row = self.put_down_and_look(world, goal_cm, carried=True)
+            # the head turns to where it let go: no search of the scene (a motion each pose)
+            row = self._put_down_sensed(world, goal_cm, carried=True, search=False)
             if row is not None or not world.body.ball_in_hand:
                 return row
         world.body.move_to(self.look_towards(world, arm_angles(world.body)))
@@ -226,7 +227,8 @@ class TablePractice:
         return self.eye_hand.arm.command(np.asarray(hand_cm, np.float64) + (0.0, 0.0, ABOVE_CM))
 
     def _put_down_sensed(self, world: World, aimed_cm: np.ndarray | None, *,
-                         carried: bool = False, centre: bool = True) -> np.ndarray | None:
+                         carried: bool = False, centre: bool = True,
+                         search: bool = True) -> np.ndarray | None:
         """:meth:`put_down_and_look` from the senses: touch decides, the eyes place the ball.
         With ``centre`` False the eyes place it without centring it (a look each, the head
         turned to where the hand let it go): an arm row, (hand_cm, arm_deg)."""
@@ -240,7 +242,7 @@ class TablePractice:
         if not centre:
             hand = resting_ball_cm(world, eyes=eh.readout.eyes, released_deg=q, fresh=True)
             return None if hand is None else eh.arm.layout.join(hand_cm=hand, arm_deg=q)
-        view = eh.centred_view(world)
+        view = eh.centred_view(world, search=search)
         if view is None:
             return None
         hand = resting_ball_cm(world, eyes=eh.readout.eyes, released_deg=q)

@@ -67,7 +67,7 @@ class Interest:
             if len(e) < 2:
                 continue
             half = min(self.window, len(e) // 2)
-            out[i] = abs(np.mean(e[-2 * half:-half]) - np.mean(e[-half:]))
+            out[i] = max(0.0, np.mean(e[-2 * half:-half]) - np.mean(e[-half:]))
         return out
 
     def probabilities(self) -> np.ndarray:
