@@ -52,6 +52,32 @@ def _cost(p: dict | None) -> str:
         f"{p['motions']} motions, {p['clock_s'] / 60:.1f} min (step {p['step']})"
 
 
+def _plot(curves: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    colours = {"interest": "tab:green", "random": "tab:orange"}
+    for (goals, seed), probes in curves.items():
+        for ax, field in zip(axes, ("success_rate", "success_1cm_rate")):
+            ax.plot([p["motions"] for p in probes], [100 * p[field] for p in probes],
+                    color=colours.get(goals, "tab:blue"), alpha=0.7, lw=1.2,
+                    label=f"{goals} goals" if seed == min(s for g, s in curves if g == goals)
+                    else None)
+    for ax, title in zip(axes, ("success within 3 cm", "within 1 cm")):
+        ax.axvline(500, color="0.5", ls=":", lw=1)
+        ax.set(title=f"from nothing: {title}", xlabel="motions (arm and head)", xlim=(0, None))
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("probe of 50 held-out targets (%)")
+    axes[0].legend()
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    print(f"plot: {path}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "from_nothing.yaml"))
@@ -60,6 +86,7 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default=None, help="where the memories go (default: a temporary one)")
+    ap.add_argument("--plot", default=None, help="a PNG of the curves against motions")
     args = ap.parse_args()
     text = Path(args.scenario).read_text()
     out = Path(args.out or tempfile.mkdtemp(prefix="from_nothing_"))
@@ -81,6 +108,8 @@ def main() -> None:
         s["95"].append(np.inf if at95 is None else at95["motions"])
         s["min95"].append(np.inf if at95 is None else at95["clock_s"] / 60)
         s["90"].append(np.inf if at90 is None else at90["motions"])
+    if args.plot:
+        _plot(curves, Path(args.plot))
     print("\nmedian over the seeds (inf: a seed did not get there)")
     for goals, s in summary.items():
         print(f"  {goals:9s} motions to 95 % within 3 cm {np.median(s['95']):.0f} "

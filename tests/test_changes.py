@@ -246,8 +246,12 @@ def test_a_turned_over_memory_fits_the_new_rows_and_replaces_the_old_first():
     again.restore(changes.slots, changes.rows, changes.steps, seen=buf.seen)
     again.restore_turnover(5)
     assert again.stale == 70 and np.array_equal(again.rows, buf.rows) and again.seen == buf.seen
+    rows, weights = buf.weighted(0.02)  # what a fit over every row sees (the chain readouts)
+    assert len(rows) == 100 and sorted(set(weights)) == [0.02, 1.0]
+    assert np.all(weights[rows[:, 0] == 1] == 1.0) and np.all(weights[rows[:, 0] == 0] == 0.02)
     buf.add(np.full((70, 1), 2.0), step=6)
     assert buf.stale == 0 and buf.trusted_from is None and len(buf.rows) == 100
+    assert np.all(buf.weighted(0.02)[1] == 1.0), "no turnover in force: every row counts"
     assert buf.seen == 100, "the reservoir goes on over what came after the change"
 
 

@@ -52,8 +52,11 @@ def test_interest_follows_learning_progress_as_computed_by_hand():
     share = np.mean(drawn[:, 0] < 1.0)
     assert abs(share - goals.probabilities()[0]) < 0.03
     assert np.all((drawn >= 0.0) & (drawn <= (2.0, 1.0)))
-    # a region that got worse is interesting too (the body changed)
+    # a region that got worse shows no progress (a swing between a miss and a failure would)
     for e in (1.0, 5.0):
+        goals.update((1.5, 0.5), e)
+    np.testing.assert_allclose(goals.progress()[1], 0.0)
+    for e in (1.0, 1.0):  # ... and one that falls back from it does: (1 + 5) / 2 - 1 = 2
         goals.update((1.5, 0.5), e)
     np.testing.assert_allclose(goals.progress()[1], 2.0)
     restored = Interest((0.0, 0.0), (2.0, 1.0), (2, 1), window=2)

@@ -51,6 +51,7 @@ CORRECTIONS = 2  # ... at most this many times a move (a weak servo; gravity sag
 MODEL_PARAMS = ModelParams(degree=2, neighbours=30, ridge=1e-2, forgetting=0.99, blend=8,
                            quadratic_mass=15.0)
 MODELLED_MAX_NEURONS = 3000
+STALE_WEIGHT = 0.02  # a row from before a turnover, in a fit over every row (the chain readouts)
 
 
 def arm_angles(body) -> np.ndarray:
@@ -79,7 +80,9 @@ class ArmSkill(MapPairSkill):
         # a local readout corrects from the remembered samples nearest the plan
         self._inverse = readout.inverse(self.assoc, *joint_bounds(RIGHT_ARM), neighbours=12,
                                         iterations=5, models=self.model,
-                                        samples=lambda: self.remembered("hand_cm", "arm_deg"))
+                                        samples=lambda: self.remembered("hand_cm", "arm_deg"),
+                                        weighted=lambda: self.remembered_weighted(
+                                            "hand_cm", "arm_deg", stale=STALE_WEIGHT))
 
     def get_state(self) -> dict:
         return {"health": self.health.get_state()}
@@ -129,9 +132,12 @@ class ArmSkill(MapPairSkill):
             return out
         pick = np.unique(np.linspace(0, len(rows) - 1, min(PREDICTED_ROWS, len(rows))).astype(int))
         f = self.fields(rows[pick])
-        # the maps' forward models when the readout reads them, else the remembered rows
-        predicted = self.model.predict(f["arm_deg"]) if by_models else \
-            blend(joints, hands, f["arm_deg"], 12)
+        # the readout's own forward model when it has one (the chain readouts': 0.2 cm where a
+        # local blend over a few hundred rows misses by centimetres), the maps' when it reads
+        # them, else the remembered rows
+        forward = getattr(self._inverse, "predict_hand", None)
+        predicted = forward(f["arm_deg"]) if forward is not None else \
+            self.model.predict(f["arm_deg"]) if by_models else blend(joints, hands, f["arm_deg"], 12)
         out[pick] = np.linalg.norm(predicted - f["hand_cm"], axis=1)
         return out
 

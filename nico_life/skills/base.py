@@ -183,6 +183,13 @@ class Skill(ABC):
         f = self.fields(self.memory.rows)
         return tuple(f[n] for n in names)
 
+    def remembered_weighted(self, *names: str, stale: float) -> tuple[np.ndarray, ...]:
+        """The named fields of every remembered row, stale ones too, and each row's weight (1;
+        ``stale`` for a row from before the last turnover)."""
+        rows, weights = self.memory.weighted(stale)
+        f = self.fields(rows)
+        return (*(f[n] for n in names), weights)
+
     @property
     def readout(self) -> Readout:
         """How the skill reads its maps and links out; setting one rebuilds the answers."""

@@ -37,6 +37,7 @@ from nico_life.gwr import GWR
 from nico_life.hebbian import Association
 from nico_life.neuron_models import MAPPING_PARAMS, NeuronModels
 from nico_life.skills.base import Link, World
+from nico_life.skills.arm import STALE_WEIGHT
 from nico_life.skills.eye_hand import EyeHandSkill, View
 from nico_life.skills.tools import perception
 from nico_life.skills.tools.readouts import Readout, StereoReadout
@@ -83,7 +84,7 @@ class StereoEyeHandSkill(EyeHandSkill):
         if "stereo_assoc" in vars(self):  # the monocular skill binds before the stereo map exists
             self._stereo_estimate = readout.stereo_mapping(
                 self.stereo_assoc, k=12, models=self.stereo_model, samples=self._stereo_samples,
-                disparity_weight=DISPARITY_WEIGHT_DEG)
+                weighted=self._stereo_weighted, disparity_weight=DISPARITY_WEIGHT_DEG)
 
     def maps(self) -> dict[str, GWR]:
         return {**super().maps(), "eye_hand_stereo": self.stereo}
@@ -105,6 +106,11 @@ class StereoEyeHandSkill(EyeHandSkill):
     def _stereo_samples(self) -> tuple[np.ndarray, np.ndarray]:
         head, d, hand = self.remembered("head_deg", "disparity_px", "hand_cm")
         return self.stereo_input(head, d), hand
+
+    def _stereo_weighted(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        head, d, hand, w = self.remembered_weighted("head_deg", "disparity_px", "hand_cm",
+                                                    stale=STALE_WEIGHT)
+        return self.stereo_input(head, d), hand, w
 
     def view(self, world: World, s: np.ndarray) -> View | None:
         """The right eye's head angles and the disparity: the left eye looks once, with the head

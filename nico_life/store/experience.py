@@ -182,6 +182,14 @@ class ExperienceBuffer:
         if not self.stale:
             self._trust(None)
 
+    def weighted(self, stale: float) -> tuple[np.ndarray, np.ndarray]:
+        """Every remembered row and its weight: 1, or ``stale`` for a row from before the last
+        turnover (a fit that keeps the body that was as a prior where new rows are few)."""
+        rows, w = self._rows[: self._n], np.ones(self._n)
+        if self.trusted_from is not None:
+            w[self._stale_mask()] = stale
+        return rows, w
+
     def field(self, name: str) -> np.ndarray:
         """One field of every remembered row, (N, width), by name."""
         return self.layout.split(self.rows)[name]

@@ -42,6 +42,13 @@ MAX_STEP_DEG = 10.0
 MIN_SIGHT_ROWS = 4  # rows before the sight's fit answers (the local blend before)
 
 
+def _solve(X: np.ndarray, Y: np.ndarray, weights: np.ndarray | None, ridge: float) -> np.ndarray:
+    """Weighted ridge least squares: the coefficients W of X W ~ Y."""
+    w = np.ones(len(X)) if weights is None else np.asarray(weights, np.float64)
+    A = (X * w[:, None]).T @ X + ridge * max(w.sum(), 1.0) * np.eye(X.shape[1])
+    return np.linalg.solve(A, (X * w[:, None]).T @ Y)
+
+
 def _trig(Q_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     q = np.radians(np.atleast_2d(np.asarray(Q_deg, np.float64)))
     return np.cos(q), np.sin(q)
@@ -75,10 +82,10 @@ def _feature_jacobian(q_deg: np.ndarray) -> np.ndarray:
 class ChainForward:
     """Least squares of hand positions on :func:`chain_features` of the joints."""
 
-    def __init__(self, Q_deg: np.ndarray, H_cm: np.ndarray, *, ridge: float = RIDGE):
+    def __init__(self, Q_deg: np.ndarray, H_cm: np.ndarray, *, ridge: float = RIDGE,
+                 weights: np.ndarray | None = None):
         X = chain_features(Q_deg)
-        A = X.T @ X + ridge * max(len(X), 1) * np.eye(X.shape[1])
-        self.W = np.linalg.solve(A, X.T @ np.asarray(H_cm, np.float64))  # (81, 3)
+        self.W = _solve(X, np.asarray(H_cm, np.float64), weights, ridge)  # (81, 3)
 
     def predict(self, Q_deg: np.ndarray) -> np.ndarray:
         return chain_features(Q_deg) @ self.W
@@ -93,7 +100,8 @@ class ChainInverse:
 
     Args:
         lower, upper: joint limits, degrees.
-        samples: ``samples()`` -> (hands (N, 3) cm, joints (N, 4) degrees), the remembered rows.
+        samples: ``samples()`` -> (hands (N, 3) cm, joints (N, 4) degrees[, weights (N,)]), the
+            remembered rows (weighted: a row from before a change counts little).
     """
 
     def __init__(self, lower, upper, *, samples):
@@ -103,13 +111,23 @@ class ChainInverse:
 
     def model(self) -> tuple[ChainForward, np.ndarray, np.ndarray] | None:
         """The forward model of the rows remembered now (refitted when they changed)."""
-        H, Q = self.samples()
+        H, Q, *w = self.samples()
         if not len(H):
             return None
-        key = (len(H), float(H.sum()), float(Q.sum()), H[-1].tobytes(), Q[0].tobytes())
+        w = w[0] if w else np.ones(len(H))
+        key = (len(H), float(H.sum()), float(Q.sum()), float(w @ np.arange(len(w))),
+               H[-1].tobytes(), Q[0].tobytes())
         if self._fitted is None or self._fitted[0] != key:
-            self._fitted = (key, ChainForward(Q, H), H, Q)
+            trusted = w >= 1.0  # the nearest posture to start from: a trusted row's, if any
+            start = (H[trusted], Q[trusted]) if trusted.any() else (H, Q)
+            self._fitted = (key, ChainForward(Q, H, weights=w), *start)
         return self._fitted[1:]
+
+    def predict_hand(self, Q_deg: np.ndarray) -> np.ndarray:
+        """Where the model puts the hand for joints (what the arm's surprise test asks)."""
+        found = self.model()
+        Q = np.atleast_2d(np.asarray(Q_deg, np.float64))
+        return np.full((len(Q), 3), np.nan) if found is None else found[0].predict(Q)
 
     def __call__(self, targets, *, fixed: dict[int, float] | None = None) -> np.ndarray:
         T = np.atleast_2d(np.asarray(targets, np.float64))
@@ -157,7 +175,7 @@ class ChainSight:
 
     Args:
         samples: ``samples()`` -> (inputs (N, 3): head angles and ``disparity_weight`` x
-            disparity, hands (N, 3) cm).
+            disparity, hands (N, 3) cm[, weights (N,)]).
         disparity_weight: the inputs' weight of the disparity.
         fallback: the mapping that answers before :data:`MIN_SIGHT_ROWS` rows are remembered.
     """
@@ -168,12 +186,13 @@ class ChainSight:
 
     def __call__(self, X) -> np.ndarray:
         X = np.atleast_2d(np.asarray(X, np.float64))
-        inputs, hands = self.samples()
+        inputs, hands, *w = self.samples()
         if len(inputs) < MIN_SIGHT_ROWS:
             return self.fallback(X)
-        key = (len(inputs), float(inputs.sum()), float(hands.sum()), inputs[-1].tobytes())
+        w = w[0] if w else np.ones(len(inputs))
+        key = (len(inputs), float(inputs.sum()), float(hands.sum()), float(w @ np.arange(len(w))),
+               inputs[-1].tobytes())
         if self._fitted is None or self._fitted[0] != key:
             F = sight_features(inputs[:, :2], inputs[:, 2] / self.weight)
-            A = F.T @ F + RIDGE * len(F) * np.eye(F.shape[1])
-            self._fitted = (key, np.linalg.solve(A, F.T @ hands))
+            self._fitted = (key, _solve(F, hands, w, RIDGE))
         return sight_features(X[:, :2], X[:, 2] / self.weight) @ self._fitted[1]

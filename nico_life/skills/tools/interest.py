@@ -4,8 +4,10 @@ Intrinsically motivated goal exploration (Baranes & Oudeyer's SAGG-RIAC; the ``e
 library's discretised interest model) splits the space of outcomes into regions and keeps, per
 region, the errors of its latest attempts (how far the outcome fell from the goal). A region's
 interest is its learning progress: how much the mean of its latest :data:`WINDOW` errors fell
-below the mean of the :data:`WINDOW` before them (the absolute change, so a region that got worse,
-as after a change of the body, is interesting too). Goals are drawn from a region chosen with
+below the mean of the :data:`WINDOW` before them. Only a fall counts (SAGG-RIAC's absolute change
+made a region whose attempts swing between a miss and a failure, an unreachable corner of the
+box, look like progress: from nothing, random goals then needed fewer motions than interest).
+Goals are drawn from a region chosen with
 probability proportional to its interest, uniformly inside it; a share of goals
 (:data:`RANDOM_SHARE`) is uniform over the whole space, and a region with fewer than two
 attempts counts as the most interesting one (it has never been measured). ``random`` goals, the
@@ -59,9 +61,9 @@ class Interest:
         return int(np.ravel_multi_index(tuple(idx), self.cells))
 
     def progress(self) -> np.ndarray:
-        """Each region's learning progress: |mean of the older window - mean of the newer| of
-        its errors (a region with one window or less: over what it has; NaN: under two
-        attempts)."""
+        """Each region's learning progress: how much the mean of its newer window of errors
+        fell below the mean of the older one, 0 if it did not (a region with one window or
+        less: over what it has; NaN: under two attempts)."""
         out = np.full(len(self.errors), np.nan)
         for i, e in enumerate(self.errors):
             if len(e) < 2:

@@ -85,18 +85,22 @@ class Readout:
         return lambda X: assoc.predict(np.atleast_2d(np.asarray(X, np.float64)))
 
     def stereo_mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
-                       models=None, disparity_weight: float = 1.0) -> Mapping:
+                       models=None, weighted: Samples = None,
+                       disparity_weight: float = 1.0) -> Mapping:
         """The two-eyed estimate (head angles and ``disparity_weight`` x disparity -> hand): a
-        :meth:`mapping` unless a readout knows the inputs' geometry."""
+        :meth:`mapping` unless a readout knows the inputs' geometry (``weighted``: every
+        remembered row and its weight, for a fit over all of them)."""
         return self.mapping(assoc, samples=samples, k=k, models=models)
 
     def inverse(self, assoc, lower, upper, *, samples: Samples = None, neighbours: int = 16,
-                iterations: int = 3, models=None) -> Callable[..., np.ndarray]:
+                iterations: int = 3, models=None, weighted: Samples = None
+                ) -> Callable[..., np.ndarray]:
         """The arm's inverse read from ``assoc`` (hand -> joints).
 
         Args:
             lower, upper: joint limits, degrees.
             samples: remembered (hand, joints) rows a local fit may use.
+            weighted: every remembered (hand, joints) row and its weight, for a fit over all.
             neighbours, iterations: the local fit's size and Gauss-Newton steps.
             models: the motor map's neuron models (joints -> hand), for a readout that uses them.
         """
@@ -122,7 +126,8 @@ class LocalReadout(Readout):
         return Blend(assoc, k=k, samples=samples)
 
     def inverse(self, assoc, lower, upper, *, samples: Samples = None, neighbours: int = 16,
-                iterations: int = 3, models=None) -> Callable[..., np.ndarray]:
+                iterations: int = 3, models=None, weighted: Samples = None
+                ) -> Callable[..., np.ndarray]:
         from nico_life.skills.tools.local_fits import LocalInverse
 
         return LocalInverse(assoc, lower, upper, neighbours=neighbours, iterations=iterations,
@@ -153,7 +158,8 @@ class MapsReadout(Readout):
         return ModelMapping(assoc, models)
 
     def inverse(self, assoc, lower, upper, *, samples: Samples = None, neighbours: int = 16,
-                iterations: int = 3, models=None) -> Callable[..., np.ndarray]:
+                iterations: int = 3, models=None, weighted: Samples = None
+                ) -> Callable[..., np.ndarray]:
         from nico_life.skills.tools.model_fits import ModelInverse
 
         return ModelInverse(assoc, models, lower, upper)
@@ -174,16 +180,18 @@ class ChainReadout(LocalReadout):
     keeps_held_joints = True
 
     def inverse(self, assoc, lower, upper, *, samples: Samples = None, neighbours: int = 16,
-                iterations: int = 3, models=None) -> Callable[..., np.ndarray]:
+                iterations: int = 3, models=None, weighted: Samples = None
+                ) -> Callable[..., np.ndarray]:
         from nico_life.skills.tools.chain_fits import ChainInverse
 
-        return ChainInverse(lower, upper, samples=samples)
+        return ChainInverse(lower, upper, samples=weighted or samples)
 
     def stereo_mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
-                       models=None, disparity_weight: float = 1.0) -> Mapping:
+                       models=None, weighted: Samples = None,
+                       disparity_weight: float = 1.0) -> Mapping:
         from nico_life.skills.tools.chain_fits import ChainSight
 
-        return ChainSight(samples=samples, disparity_weight=disparity_weight,
+        return ChainSight(samples=weighted or samples, disparity_weight=disparity_weight,
                           fallback=self.mapping(assoc, samples=samples, k=k, models=models))
 
 
