@@ -9,14 +9,14 @@ kinematics exactly up to the noise of the seen hands, from about as many rows as
 coefficients (ridge-regularised below that). It knows only that the joints are revolute and in a
 chain, none of the URDF's numbers. Measured (`benchmarks/bench_small_data.py`: rows from the
 workspace's postures with the physics' hand, 200 table targets, median reach error by forward
-kinematics): 25 rows 1.7 cm, 50 0.36, 100 0.02; the local fit 7.2, 4.6, 2.9; the maps 17.8, 9.5,
-5.5.
+kinematics): 25 rows 2.55 cm, 50 0.24, 100 0.03; the local fit 7.23, 4.57, 2.86; the maps
+17.75, 9.45, 5.50.
 
 Two eyes place a ball likewise: its centre lies on the right eye's optical axis at a depth that
 goes as 1 / disparity, and the eye sits on the head's chain of two revolute joints, so the hand
 is a linear combination of the head's 9 products times (1, 1 / disparity)
-(:class:`ChainSight`): 0.29 cm at the median from 10 rows where the local blend misses by 4.4
-(0.15 against 0.80 from 40; rows of a start from nothing, 60 held out).
+(:class:`ChainSight`): 0.39 cm at the median from 10 looks where the local blend misses by 3.33
+(0.21 against 0.71 from 40; 60 looks held out; the same benchmark).
 
 The inverse starts from the remembered row whose hand is nearest the target and takes damped
 Gauss-Newton steps on the fitted model, within the joints' limits and keeping the fixed joints
