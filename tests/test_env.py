@@ -133,3 +133,28 @@ def test_the_readme_env_lines_run():
     exec(compile(block, "README.md", "exec"), scope)
     assert scope["obs"].shape == (9,) and isinstance(scope["reward"], float)
     scope["env"].close()
+
+
+def test_the_goal_observation_is_a_goal_env_with_a_sparse_reward():
+    from gymnasium.utils.env_checker import check_env
+
+    from nico_life.envs.reach import ReachEnv
+
+    env = ReachEnv(obs="goal")
+    try:
+        check_env(env, skip_render_check=True)
+        obs, _ = env.reset(seed=3)
+        assert set(obs) == {"observation", "achieved_goal", "desired_goal"}
+        np.testing.assert_allclose(obs["achieved_goal"], env.body.hand_position_cm() / 100, atol=1e-6)
+        np.testing.assert_allclose(obs["desired_goal"], env.body.ball_position_cm() / 100, atol=1e-6)
+        _, reward, terminated, _, info = env.step(env.action_space.sample())
+        assert reward == (0.0 if info["is_success"] else -1.0)
+        goals = np.zeros((4, 3))
+        near, far = goals + [0.02, 0, 0], goals + [0.04, 0, 0]
+        assert list(env.compute_reward(near, goals, {})) == [0.0] * 4
+        assert list(env.compute_reward(far, goals, {})) == [-1.0] * 4
+    finally:
+        env.close()
+    state = ReachEnv(obs="state")
+    assert not hasattr(state, "compute_reward"), "only a goal env relabels"
+    state.close()

@@ -35,6 +35,11 @@ index  field            value
 ``obs="pixels"``: a Dict of ``image`` (the right eye's 80x60 RGB image, uint8 (60, 80, 3)) and
 ``angles`` (fields 3-8 above, float32).
 
+``obs="goal"``: goal-conditioned, as Gymnasium-Robotics' FetchReach (for hindsight experience
+replay): a Dict of ``observation`` (fields 3-8 above), ``achieved_goal`` (the grasp point, m,
+torso frame) and ``desired_goal`` (the ball's centre, m); the reward is then sparse,
+``compute_reward`` (:meth:`ReachEnv.goal_reward`; only a goal env has it): 0 within 3 cm, else -1.
+
 Reward: minus the grasp point's distance to the ball in cm after the move, plus
 :data:`SUCCESS_BONUS` on the move that ends within 3 cm. ``info``: ``distance_cm``,
 ``is_success``, ``moves`` (physical moves since the last seeded reset: every settled move of
@@ -99,7 +104,7 @@ class ReachEnv(gym.Env):
                  scenario: str | Path | None = None, render_mode: str | None = None,
                  render_size: tuple[int, int] = (640, 480)):
         _choice("workspace", workspace, WORKSPACES)
-        _choice("obs", obs, ("state", "pixels"))
+        _choice("obs", obs, ("state", "pixels", "goal"))
         _choice("action", action, ("delta", "absolute"))
         _choice("render_mode", render_mode, (None, *self.metadata["render_modes"]))
         if not max_delta_deg > 0:
@@ -115,10 +120,17 @@ class ReachEnv(gym.Env):
         self._angle_hi = np.array([JOINTS[j].upper_deg for j in (*HEAD, *RIGHT_ARM)])
         self.action_space = spaces.Box(-1.0, 1.0, (len(self.joints),), np.float32)
         angles = spaces.Box(-1.0, 1.0, (len(HEAD) + len(RIGHT_ARM),), np.float32)
-        self.observation_space = spaces.Box(-1.0, 1.0, (len(STATE_FIELDS),), np.float32) \
-            if obs == "state" else spaces.Dict({
+        place = spaces.Box(-2.0, 2.0, (3,), np.float32)  # metres, torso frame
+        self.observation_space = {
+            "state": spaces.Box(-1.0, 1.0, (len(STATE_FIELDS),), np.float32),
+            "pixels": spaces.Dict({
                 "image": spaces.Box(0, 255, (SMALL_HEIGHT, SMALL_WIDTH, 3), np.uint8),
-                "angles": angles})
+                "angles": angles}),
+            "goal": spaces.Dict({"observation": angles, "achieved_goal": place,
+                                 "desired_goal": place}),
+        }[obs]
+        if obs == "goal":  # what a goal env offers hindsight relabelling (the others have none)
+            self.compute_reward = self.goal_reward
         self.body = NicoBody(table=workspace == "table")
         self._born = self.body.get_state()  # what a seeded reset starts from
         self.eye = Eye(self.body, rng=np.random.default_rng(0))  # its rng: each seeded reset's
@@ -157,8 +169,16 @@ class ReachEnv(gym.Env):
         self._move(dict(zip(self.joints, targets.tolist())))
         d = self._distance_cm()
         success = d <= SUCCESS_CM
-        reward = -d + (SUCCESS_BONUS if success else 0.0)
+        reward = -d + (SUCCESS_BONUS if success else 0.0) if self.obs_mode != "goal" else \
+            float(self.goal_reward(self._hand_m(), self._ball_m(), {}))
         return self._observe(), float(reward), bool(success), False, self._info(d)
+
+    def goal_reward(self, achieved_goal, desired_goal, info) -> np.ndarray:
+        """``obs="goal"``'s sparse reward, for any batch of goals (what HER relabels with, as
+        the env's ``compute_reward``): 0 where the grasp point is within 3 cm of the ball, else
+        -1."""
+        d = np.linalg.norm(np.asarray(achieved_goal) - np.asarray(desired_goal), axis=-1)
+        return np.where(d > SUCCESS_CM / 100.0, -1.0, 0.0).astype(np.float32)
 
     def render(self):
         if self.render_mode == "rgb_array":
@@ -200,7 +220,17 @@ class ReachEnv(gym.Env):
         q = self.body.angles_of((*HEAD, *RIGHT_ARM))
         return (2.0 * (q - self._angle_lo) / (self._angle_hi - self._angle_lo) - 1.0).clip(-1, 1)
 
+    def _hand_m(self) -> np.ndarray:
+        return self.body.hand_position_cm() / 100.0
+
+    def _ball_m(self) -> np.ndarray:
+        return self.body.ball_position_cm() / 100.0
+
     def _observe(self):
+        if self.obs_mode == "goal":
+            return {"observation": self._angles().astype(np.float32),
+                    "achieved_goal": self._hand_m().astype(np.float32),
+                    "desired_goal": self._ball_m().astype(np.float32)}
         if self.obs_mode == "pixels":
             image = self.body.render_eye(width=SMALL_WIDTH, height=SMALL_HEIGHT)
             return {"image": image, "angles": self._angles().astype(np.float32)}
