@@ -187,7 +187,8 @@ class Agent:
             poses={"babble": self.world.poses.get_state(), "targets": self.target_poses.get_state()},
             skills={s.name: s.get_state() for s in self.skills}, body_changes=body["changes"],
             repertoire=self.skills.get_state() or None,
-            moves=self.moves, motions=self.motions, clock_s=self.clock_us / 1e6, sensing=self.scenario.sensing,
+            moves=self.moves, motions=self.motions, clock_s=self.clock_us / 1e6,
+            sensing=self.scenario.sensing,
             method=self.scenario.method,
             adaptation={s.name: {"trusted_from": s.memory.trusted_from,
                                  "surprise": self.surprises[s.name].get_state()}

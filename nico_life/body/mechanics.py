@@ -13,8 +13,7 @@ import numpy as np
 from nico_life.body.kinematics import JOINTS, frames
 
 __all__ = ["LINK_INERTIA", "ROBOT_SPEED_DEG_S", "ROBOT_SPEED_FRACTION", "SERVO_DAMPING",
-           "SERVO_FORCE_NM", "SERVO_KP", "gravity_torque_nm",
-           "holdable"]
+           "SERVO_FORCE_NM", "SERVO_KP", "gravity_torque_nm", "holdable"]
 
 # The robot's clock: NICO's own software (nicomotion's setAngle) moves its MX-64 servos at a
 # fraction of full speed, moving_speed = 1000 x fraction in pypot's deg/s, and its examples use

@@ -465,7 +465,6 @@ class NicoBody:
         p = self.ball_position_cm()
         g = self._table_geom
         if self.touches("ball-table") and p[2] >= 100.0 * self.data.geom_xpos[g, 2]:  # above
-
             p[2] = 100.0 * (self.data.geom_xpos[g, 2] + self.model.geom_size[g, 2]) + \
                 self.ball_radius_cm
         self.place_ball(p)

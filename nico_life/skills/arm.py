@@ -136,8 +136,11 @@ class ArmSkill(MapPairSkill):
         # local blend over a few hundred rows misses by centimetres), the maps' when it reads
         # them, else the remembered rows
         forward = getattr(self._inverse, "predict_hand", None)
-        predicted = forward(f["arm_deg"]) if forward is not None else \
-            self.model.predict(f["arm_deg"]) if by_models else blend(joints, hands, f["arm_deg"], 12)
+        if forward is not None:
+            predicted = forward(f["arm_deg"])
+        else:
+            predicted = self.model.predict(f["arm_deg"]) if by_models else \
+                blend(joints, hands, f["arm_deg"], 12)
         out[pick] = np.linalg.norm(predicted - f["hand_cm"], axis=1)
         return out
 

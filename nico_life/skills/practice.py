@@ -93,7 +93,7 @@ class TablePractice:
         """Put the ball down at a goal (:meth:`put_down_and_look`); where the descent never met
         the table (an inverse that knows little), the eyes place the ball the hand still holds
         (two eyes; the fingers hide part of it: 0.54 cm at the median against 0.23)."""
-        if not self.eye_hand.arm.knows_nothing:  # it cannot come down to a table it knows nothing of
+        if not self.eye_hand.arm.knows_nothing:  # no descent to a table it knows nothing of
             # the head turns to where it let go: no search of the scene (a motion each pose)
             row = self._put_down_sensed(world, goal_cm, carried=True, search=False)
             if row is not None or not world.body.ball_in_hand:
