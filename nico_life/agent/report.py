@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nico_life.agent.probe_report import probe_adaptation, probe_curve, stored_probe_curve
+from nico_life.agent.probe_report import probe_adaptation, stored_probe_curve
 from nico_life.agent.state import stored_scenario
 from nico_life.body import RIGHT_ARM
 from nico_life.scenario import Event

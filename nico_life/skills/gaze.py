@@ -33,7 +33,7 @@ from nico_life.skills.tools.workspace import joint_bounds
 from nico_life.store.experience import ExperienceLayout
 
 __all__ = ["GazeSkill", "SENSORY_PARAMS", "MOTOR_PARAMS", "GAZE_SAMPLES", "SEARCH_POSES",
-           "show_ball", "spread"]
+           "show_ball", "spread", "swing"]
 
 SENSORY_PARAMS = GWRParams(0.5, 0.7)
 MOTOR_PARAMS = GWRParams(0.9, 0.3)
@@ -63,6 +63,22 @@ def show_ball(world: World, depth_cm: float) -> None:
         body.place_ball(pos + R @ np.array([0.0, 0.0, -depth_cm]))
 
 
+def swing(world: World, start: np.ndarray, goal: np.ndarray, stops: int, S: list,
+          M: list) -> np.ndarray | None:
+    """Turn the head from ``start`` to ``goal`` (degrees) in one motion of ``stops`` stops, the
+    ball shown at the image's centre at ``start``; each stop that sees it adds a row to ``S``
+    (where it is seen) and ``M`` (the change back to ``start``, which centres it). Returns where
+    the last stop saw the ball (None: not seen)."""
+    body, eye, seen = world.body, world.eye, None
+    for i, t in enumerate(np.arange(1, stops + 1) / stops):
+        reached = body.move_to(dict(zip(HEAD, start + t * (goal - start))), along=i > 0)
+        seen = eye.look()
+        if seen is not None:
+            S.append(seen)
+            M.append(start - np.array([reached[j] for j in HEAD]))
+    return seen
+
+
 class GazeSkill(MapPairSkill):
     """Two GWR maps (ball centroid in pixels; head change in degrees) and their Hebbian links;
     arguments as :class:`~nico_life.skills.base.MapPairSkill`'s."""
@@ -89,7 +105,7 @@ class GazeSkill(MapPairSkill):
         """
         if iterations <= 0:
             return Collected(self.layout.empty())
-        body, eye, rng = world.body, world.eye, world.rng
+        body, rng = world.body, world.rng
         samples = round(GAZE_SAMPLES * iterations / 1000) if samples is None else samples
         lo, hi = joint_bounds(HEAD)
         S, M = [], []
@@ -98,12 +114,7 @@ class GazeSkill(MapPairSkill):
             start = np.array([reached[j] for j in HEAD])
             show_ball(world, rng.uniform(*BALL_DEPTH_CM))
             goal = np.clip(start + rng.uniform(-MAX_CHANGE_DEG, MAX_CHANGE_DEG), lo, hi)
-            for i, t in enumerate(np.arange(1, k + 1) / k):  # one motion, k stops on its way
-                reached = body.move_to(dict(zip(HEAD, start + t * (goal - start))), along=i > 0)
-                s = eye.look()
-                if s is not None:
-                    S.append(s)
-                    M.append(start - np.array([reached[j] for j in HEAD]))
+            swing(world, start, goal, k, S, M)
             if tick:
                 tick(1)
         return Collected(self.layout.join(ball_px=S, head_change_deg=M))

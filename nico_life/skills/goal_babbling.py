@@ -36,7 +36,7 @@ from nico_life.body import HEAD
 from nico_life.skills.arm import arm_angles
 from nico_life.skills.base import Collected, Tick, World
 from nico_life.skills.eye_hand import EyeHandSkill, head_angles
-from nico_life.skills.gaze import BALL_DEPTH_CM, MAX_CHANGE_DEG, GazeSkill, show_ball
+from nico_life.skills.gaze import BALL_DEPTH_CM, MAX_CHANGE_DEG, GazeSkill, show_ball, swing
 from nico_life.skills.tools.interest import Interest
 from nico_life.skills.tools.workspace import TABLE_BALL_Z_CM, joint_bounds, sample_arm_configs
 from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH
@@ -96,7 +96,7 @@ class GoalBabbling:
     def gaze(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
         """``iterations`` gaze goals; rows (ball_px, head_change_deg) as the gaze skill's."""
         skill = self.gaze_skill
-        body, eye, rng = world.body, world.eye, world.rng
+        body, rng = world.body, world.rng
         lo, hi = joint_bounds(HEAD)
         S, M = [], []
         for _ in range(iterations):
@@ -112,15 +112,8 @@ class GoalBabbling:
             else:  # to see it at the goal: the change that would centre a ball there, reversed
                 change = -skill.command(goal) + rng.normal(0.0, _noise(
                     latest, GAZE_NOISE_DEG_PER_PX, GAZE_NOISE_MIN_DEG, GAZE_NOISE_MAX_DEG), 2)
-            target = np.clip(start + change, lo, hi)
-            k = GAZE_SAMPLES_PER_MOTION
-            seen = None
-            for i, t in enumerate(np.arange(1, k + 1) / k):  # one motion, k stops on its way
-                reached = body.move_to(dict(zip(HEAD, start + t * (target - start))), along=i > 0)
-                seen = eye.look()
-                if seen is not None:
-                    S.append(seen)
-                    M.append(start - np.array([reached[j] for j in HEAD]))
+            seen = swing(world, start, np.clip(start + change, lo, hi), GAZE_SAMPLES_PER_MOTION,
+                         S, M)
             self.gaze_goals.update(goal, MISSED_PX if seen is None else
                                    float(np.linalg.norm(seen - goal)))
             if tick:
