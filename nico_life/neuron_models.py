@@ -324,6 +324,12 @@ class NeuronModels:
             self._outputs = np.einsum("nif,fn->ni", coef, np.ascontiguousarray(terms.T))
         return self._outputs
 
+    def outputs_by_neuron(self) -> tuple[np.ndarray, np.ndarray]:
+        """(ids, outputs): each modelled neuron's id and its output at its own weights."""
+        outputs = self.outputs_at_neurons()
+        ids = self.ids
+        return ids[self.gwr.contains(ids)], outputs
+
     # --------------------------------------------------------------------------------- journal
     def _rows(self, ids: np.ndarray) -> np.ndarray:
         a, b = self._moment_entries

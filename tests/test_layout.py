@@ -50,18 +50,20 @@ def _runtime_imports(tree):
 
 
 def test_imports_flow_one_way():
-    """Lower rooms never import higher ones (cli -> agent/sweep -> skills/events -> maps, body,
-    vision, store -> kernels)."""
-    above = {"skills": ("agent", "cli", "sweep"), "events": ("agent", "cli", "sweep"),
-             "store": ("agent", "cli", "sweep", "skills", "events"),
-             "body": ("agent", "cli", "sweep", "skills", "events", "store"),
-             "kernels": ("agent", "cli", "sweep", "skills", "events", "store", "body"),
-             "agent": ("cli",), "sweep": ("cli",),
+    """Lower rooms never import higher ones (cli -> recording -> agent/sweep -> skills/events ->
+    maps, body, vision, store -> kernels)."""
+    above = {"skills": ("agent", "cli", "sweep", "recording"),
+             "events": ("agent", "cli", "sweep", "recording"),
+             "store": ("agent", "cli", "sweep", "recording", "skills", "events"),
+             "body": ("agent", "cli", "sweep", "recording", "skills", "events", "store"),
+             "kernels": ("agent", "cli", "sweep", "recording", "skills", "events", "store", "body"),
+             "agent": ("cli", "recording"), "sweep": ("cli", "recording"),
+             "recording": ("cli",),
              # the physical NICO's backend runs on the robot's computer: nothing above it, and
              # no simulator (tests/test_protocol.py imports it with MuJoCo blocked)
-             "physical": ("agent", "cli", "sweep", "skills", "events", "store", "body",
-                          "virtual_bus"),
-             "virtual_bus": ("agent", "cli", "sweep", "skills", "events", "store")}
+             "physical": ("agent", "cli", "sweep", "recording", "skills", "events", "store",
+                          "body", "virtual_bus"),
+             "virtual_bus": ("agent", "cli", "sweep", "recording", "skills", "events", "store")}
     for room, forbidden in above.items():
         for path in (PACKAGE / room).rglob("*.py"):
             for module in _runtime_imports(ast.parse(path.read_text())):

@@ -126,6 +126,8 @@ class Agent:
         self.clock_us = 0  # the robot's clock: the microseconds those moves take NICO
         self.bootstrapped = False
         self.failed_checkpoints = 0  # in a row
+        # called with the step of each checkpoint written (a live recording logs the maps)
+        self.checkpoint_listeners: list[Callable[[int], None]] = []
         if state is not None:
             self._restore(state)
         else:
@@ -244,6 +246,8 @@ class Agent:
         log.info("checkpoint at step %d: %d rows in %.1f ms", self.step, info.rows_written,
                  1e3 * info.seconds)
         self._snapshot_if_due()
+        for listener in self.checkpoint_listeners:
+            listener(self.step)
         return info
 
     def _snapshot_if_due(self) -> None:

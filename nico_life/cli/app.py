@@ -35,6 +35,7 @@ from nico_life.cli.bus_cmd import calibrate_command, virtual_bus_command  # noqa
 from nico_life.cli.doctor_cmd import doctor_command  # noqa: E402
 from nico_life.cli.eval_cmd import eval_command  # noqa: E402
 from nico_life.cli.lifeline_cmd import fork_command, restore_command, verify_command  # noqa: E402
+from nico_life.cli.rerun_cmd import rerun_command  # noqa: E402
 from nico_life.cli.run_cmd import (report_command, resume_command, run_command,  # noqa: E402
                                    scenario_app)
 from nico_life.cli.stats_cmd import stats_command  # noqa: E402
@@ -51,6 +52,7 @@ app.command("fork")(fork_command)
 app.command("eval")(eval_command)
 app.command("sweep")(sweep_command)
 app.command("video")(video_command)
+app.command("rerun")(rerun_command)
 app.command("watch")(watch_command)
 app.command("doctor")(doctor_command)
 app.command("virtual-bus")(virtual_bus_command)

@@ -14,6 +14,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from nico_life.cli.errors import fail
+from nico_life.cli.rerun_cmd import RERUN_HELP, RERUN_TO_HELP, rerun_stream
 
 scenario_app = typer.Typer(help="Scenario files: check them before a run.", no_args_is_help=True)
 err = Console(stderr=True)
@@ -40,9 +41,10 @@ def _load(path: Path):
         raise typer.Exit(2)
 
 
-def _drive(agent, *, stop_at: int | None, quiet: bool) -> None:
+def _drive(agent, *, stop_at: int | None, quiet: bool, rerun=None) -> None:
     """Bootstrap when needed, then run steps until ``stop_at`` or a signal; checkpoint at the
-    end. A memory that cannot be written any more ends the run: one line, exit 3."""
+    end. A memory that cannot be written any more ends the run: one line, exit 3. ``rerun``:
+    an open Rerun stream the run is streamed to (closed at the end)."""
     from nico_life.agent import MemoryUnwritable
     from nico_life.agent.signals import stop_on_signals
 
@@ -59,8 +61,11 @@ def _drive(agent, *, stop_at: int | None, quiet: bool) -> None:
                 tid = bars.add_task(name, total=total, info="")
                 return lambda n=1: bars.advance(tid, n)
 
-            agent.live(stop_at, should_stop=lambda: stop["requested"], progress=task,
-                       on_step=_step_bar(agent, bars, stop_at))
+            with _streamed(agent, rerun) as stream:
+                bar = _step_bar(agent, bars, stop_at)
+                on_step = bar if stream is None else lambda s: (stream.on_step(s), bar(s))
+                agent.live(stop_at, should_stop=lambda: stop["requested"], progress=task,
+                           on_step=on_step)
     except MemoryUnwritable as exc:
         fail(str(exc), code=3)
     except BusFault as exc:  # the torque is off; the memory holds its last checkpoint
@@ -69,6 +74,17 @@ def _drive(agent, *, stop_at: int | None, quiet: bool) -> None:
     except RpcError as exc:
         fail(str(exc), code=FAULT_EXIT_CHANNEL)
     log.info("stopped at step %d; memory in %s", agent.step, agent.store.path)
+
+
+def _streamed(agent, rerun):
+    """The run's live Rerun recording into the open stream ``rerun`` (a context), or nothing."""
+    from contextlib import nullcontext
+
+    if rerun is None:
+        return nullcontext()
+    from nico_life.recording import LiveRecording
+
+    return LiveRecording(agent, rerun)
 
 
 def _step_bar(agent, bars, stop_at: int | None):
@@ -145,12 +161,15 @@ def run_command(
     no_truth: bool = typer.Option(False, "--no-truth", help="Over a virtual bus: no scorer's "
                                   "truth, as on a physical NICO (no probe; touch judges)."),
     cameras: Optional[str] = typer.Option(None, "--cameras", help=CAMERAS_HELP),
+    rerun: bool = typer.Option(False, "--rerun", help=RERUN_HELP),
+    rerun_to: Optional[str] = typer.Option(None, "--rerun-to", help=RERUN_TO_HELP),
 ) -> None:
     """Start a new run: bootstrap the curriculum, then keep learning step after step."""
     from nico_life.store import MemoryStore, StoreError
 
     _setup_logging(quiet)
     sc = _with_body(_load(scenario), body, port, no_truth, cameras)
+    streaming = rerun_stream(rerun, rerun_to, name=db.name)
     try:
         store = MemoryStore.create(db, scenario=sc.text, seed=sc.seed)
     except StoreError as exc:
@@ -158,7 +177,7 @@ def run_command(
     with store:
         agent = _agent(sc, store)
         try:
-            _drive(agent, stop_at=sc.steps, quiet=quiet)
+            _drive(agent, stop_at=sc.steps, quiet=quiet, rerun=streaming)
         finally:
             agent.close()
 
@@ -173,6 +192,8 @@ def resume_command(
     no_truth: bool = typer.Option(False, "--no-truth", help="Over a virtual bus: no scorer's "
                                   "truth, as on a physical NICO."),
     cameras: Optional[str] = typer.Option(None, "--cameras", help=CAMERAS_HELP),
+    rerun: bool = typer.Option(False, "--rerun", help=RERUN_HELP),
+    rerun_to: Optional[str] = typer.Option(None, "--rerun-to", help=RERUN_TO_HELP),
 ) -> None:
     """Continue a run from its last checkpoint, exactly where it stopped."""
     from nico_life.agent.state import stored_scenario
@@ -196,6 +217,7 @@ def resume_command(
         sc = _with_body(sc, body, port, no_truth, cameras)
         if store.upgraded_from is not None:
             log.info("%s: upgraded from schema %d to %d", path, store.upgraded_from, SCHEMA_VERSION)
+        streaming = rerun_stream(rerun, rerun_to, name=path.name)
         agent = _agent(sc, store)
         try:
             stop_at = agent.step + steps if steps is not None else sc.steps
@@ -203,7 +225,7 @@ def resume_command(
                 log.info("%s is already at step %d of %d; use --steps N to go on", path,
                          agent.step, stop_at)
                 return
-            _drive(agent, stop_at=stop_at, quiet=quiet)
+            _drive(agent, stop_at=stop_at, quiet=quiet, rerun=streaming)
         finally:
             agent.close()
 

@@ -56,6 +56,17 @@ class LinkRows(Rows):
         s, m, w = zip(*rows)
         return np.column_stack([s, m]).astype(np.int64), np.array(w, np.float64)
 
+    def counts(self, map_name: str) -> tuple[np.ndarray, np.ndarray]:
+        """(neuron ids, links each carries) of ``map_name``'s neurons with a link, in every
+        association, on either side; ids ascending."""
+        rows = self.conn.execute(
+            "SELECT id, COUNT(*) FROM (SELECT l.s AS id FROM links l JOIN associations a "
+            "ON l.association = a.name WHERE a.sensory = ?1 UNION ALL SELECT l.m FROM links l "
+            "JOIN associations a ON l.association = a.name WHERE a.motor = ?1) "
+            "GROUP BY id ORDER BY id", (map_name,)).fetchall()
+        arr = np.array(rows, np.int64).reshape(-1, 2)
+        return arr[:, 0], arr[:, 1]
+
     def connected(self, map_name: str) -> int:
         """Neurons of ``map_name`` with a link in any association, on either side."""
         return self.conn.execute(

@@ -17,13 +17,14 @@ from contextlib import contextmanager
 from dataclasses import replace
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Callable, Iterator, NamedTuple
 
 import numpy as np
 
 from nico_life import __version__
 from nico_life.gwr import GWR
 from nico_life.hebbian import Association
+from nico_life.map_view import MapView
 from nico_life.neuron_models import NeuronModels
 from nico_life.store.checkpoint import CheckpointInfo, Checkpointer
 from nico_life.store.connection import (WalFolder, WriterLock, check_file, check_writable,
@@ -39,7 +40,17 @@ from nico_life.store.migrations import upgrade, upgraded_copy
 from nico_life.store.schema import DDL, SCHEMA_VERSION, check_memory
 from nico_life.store.snapshots import Snapshot, SnapshotFolder
 
-__all__ = ["MemoryStore"]
+__all__ = ["MemoryStore", "Recorded"]
+
+
+class Recorded(NamedTuple):
+    """A metric (``what`` "metric": ``name``, ``value`` a float) or an event ("event": ``name``
+    its kind, ``value`` its arguments) as the agent records it at ``step``."""
+
+    what: str
+    step: int
+    name: str
+    value: Any
 
 
 class MemoryStore:
@@ -59,6 +70,8 @@ class MemoryStore:
         self._lock = lock
         self._cp = Checkpointer(conn, path)
         self._folder = WalFolder(path) if self.writer else None
+        # called with each metric and event as it is recorded (a live recording of the run)
+        self._listeners: list[Callable[[Recorded], None]] = []
 
     # -------------------------------------------------------------------------------- opening
     @classmethod
@@ -182,9 +195,19 @@ class MemoryStore:
 
     def record_metric(self, step: int, name: str, value: float) -> None:
         self._cp.record_metric(step, name, value)
+        for listener in self._listeners:
+            listener(Recorded("metric", step, name, value))
 
     def record_event(self, step: int, kind: str, args: dict) -> None:
         self._cp.record_event(step, kind, args)
+        for listener in self._listeners:
+            listener(Recorded("event", step, kind, args))
+
+    def listen(self, listener: Callable[["Recorded"], None]) -> Callable[[], None]:
+        """Call ``listener`` with every metric and event as it is recorded (before the checkpoint
+        that writes it); returns the function that stops it."""
+        self._listeners.append(listener)
+        return lambda: self._listeners.remove(listener)
 
     def checkpoint(self, step: int, *, state: dict[str, Any]) -> CheckpointInfo:
         """Write everything that changed since the last good checkpoint, in one transaction.
@@ -233,6 +256,20 @@ class MemoryStore:
     def map_names(self) -> list[str]:
         return MapRows(self._conn).names()
 
+    def map_view(self, name: str) -> MapView:
+        """The stored map ``name`` as arrays to look at (no GWR is built).
+
+        Raises:
+            StoreError: no map of that name.
+        """
+        stored = self._read(MapRows, name, "map")
+        ids = stored.changes.ids
+        linked, counts = LinkRows(self._conn).counts(name)
+        links = np.zeros(len(ids), np.int64)
+        links[np.searchsorted(ids, linked)] = counts
+        return MapView(name, stored.dim, ids, stored.changes.weights,
+                       stored.changes.habituation, stored.changes.edges, links)
+
     def metrics(self, name: str | None = None, *,
                 prefix: str | None = None) -> list[tuple[int, str, float]]:
         return History(self._conn).metrics(name, prefix=prefix)
@@ -273,6 +310,17 @@ class MemoryStore:
         """A new map rebuilt from the stored one (tracked)."""
         stored = self._read(MapRows, name, "map")
         return self._fill_map(name, stored, GWR(stored.dim, stored.params, rng=rng))
+
+    def restore_models(self, map_name: str) -> NeuronModels | None:
+        """New neuron models of ``map_name`` rebuilt from the stored ones (None: the map has none),
+        on its map, which must be restored (tracked) first."""
+        gwr = self._cp.maps.get(map_name)
+        if gwr is None:
+            raise ValueError(f"restore_models({map_name!r}): restore the map {map_name!r} first")
+        stored = ModelRows(self._conn).read(map_name, dim=gwr.dim)
+        if stored is None:
+            return None
+        return self.load_models(map_name, NeuronModels(gwr, stored.outputs, stored.params))
 
     def restore_association(self, name: str) -> Association:
         """A new association rebuilt from the stored one; its maps must be tracked already."""
