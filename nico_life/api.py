@@ -103,6 +103,29 @@ class Memory:
             [(s, k, Event(s, k, a).label(), a) for s, k, a in rows],
             columns=["step", "kind", "label", "args"])
 
+    def rerun(self, out=None, *, to: str | None = None, reaches: int = 5, seed: int = 0,
+              colour_by: str = "habituation"):
+        """A Rerun recording of the memory, as ``nico-life rerun`` (the ``[rerun]`` extra).
+
+        Args:
+            out: the ``.rrd`` file (default: the memory's name with ``.rrd``).
+            to: stream to a Rerun viewer at this address (``HOST:PORT``) instead.
+            reaches: fresh reaches of its replica, frame by frame.
+            seed: seeds their targets.
+            colour_by: the neurons' colours, ``habituation`` or ``links``.
+
+        Returns:
+            What was written (:class:`~nico_life.recording.offline.RecordingResult`).
+
+        Raises:
+            RerunMissing: rerun-sdk is not installed (the message says how to install it).
+        """
+        from nico_life.recording import record
+
+        if out is None and to is None:
+            out = self.path.with_suffix(".rrd")
+        return record(self.path, out, to=to, reaches=reaches, seed=seed, colour_by=colour_by)
+
     @contextmanager
     def agent(self) -> Iterator["Agent"]:
         """The run's agent at its last checkpoint, rebuilt read-only (its skills, body, locks)."""
@@ -117,15 +140,31 @@ def open(path) -> Memory:  # noqa: A001 (nico_life.open, as the issue and the RE
     return Memory(path)
 
 
-def _live(store: MemoryStore, sc: Scenario, stop_at: int | None, progress: bool) -> None:
+def _live(store: MemoryStore, sc: Scenario, stop_at: int | None, progress: bool,
+          rerun_to: str | None = None) -> None:
     from nico_life.agent import Agent
 
-    agent = Agent(sc, store)
+    stream = None
+    if rerun_to is not None:  # before the agent: rerun-sdk missing is one line, nothing started
+        from nico_life.recording.sdk import open_stream
+
+        stream = open_stream(name=store.path.name, to=rerun_to)
+    try:
+        agent = Agent(sc, store)
+    except BaseException:
+        if stream is not None:
+            stream.disconnect()
+        raise
     try:
         # Ctrl-C: after the step, a checkpoint (a physical NICO's torque off at once)
-        with stop_on_signals(signal.SIGINT, on_signal=agent.halt) as stop:
-            on_step = (lambda s: print(f"\rstep {s.step + 1}: success {100 * s.success_rate:.0f} %",
-                                       end="", flush=True)) if progress else None
+        with stop_on_signals(signal.SIGINT, on_signal=agent.halt) as stop, \
+                _recording(agent, stream) as recording:
+            def on_step(s) -> None:
+                if recording is not None:
+                    recording.on_step(s)
+                if progress:
+                    print(f"\rstep {s.step + 1}: success {100 * s.success_rate:.0f} %", end="",
+                          flush=True)
             agent.live(stop_at if stop_at is not None else sc.steps,
                        should_stop=lambda: stop["requested"], on_step=on_step)
         if progress:
@@ -134,8 +173,19 @@ def _live(store: MemoryStore, sc: Scenario, stop_at: int | None, progress: bool)
         agent.close()
 
 
+def _recording(agent, stream):
+    """The live Rerun recording of ``agent`` into ``stream`` (a context), or None."""
+    from contextlib import nullcontext
+
+    if stream is None:
+        return nullcontext()
+    from nico_life.recording import LiveRecording
+
+    return LiveRecording(agent, stream)
+
+
 def run(scenario: "str | Path | Scenario", db, *, steps: int | None = None,
-        progress: bool = False) -> Memory:
+        progress: bool = False, rerun_to: str | None = None) -> Memory:
     """Start a new run, as ``nico-life run``: the curriculum, then lifelong steps.
 
     Args:
@@ -143,6 +193,8 @@ def run(scenario: "str | Path | Scenario", db, *, steps: int | None = None,
         db: the memory file to create (an existing one is refused: :func:`resume` it).
         steps: stop after this many steps (default: the scenario's; forever when it has none).
         progress: print the step and its success as the run goes.
+        rerun_to: stream the run to Rerun, into this ``.rrd`` file or to a viewer at this address
+            (``HOST:PORT``), as ``run --rerun-to`` (the ``[rerun]`` extra).
 
     Returns:
         The memory, to read.
@@ -153,17 +205,19 @@ def run(scenario: "str | Path | Scenario", db, *, steps: int | None = None,
     """
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     with MemoryStore.create(db, scenario=sc.text, seed=sc.seed) as store:
-        _live(store, sc, steps, progress)
+        _live(store, sc, steps, progress, rerun_to)
     return Memory(db)
 
 
-def resume(db, *, steps: int | None = None, progress: bool = False) -> Memory:
+def resume(db, *, steps: int | None = None, progress: bool = False,
+           rerun_to: str | None = None) -> Memory:
     """Continue a run from its last checkpoint, as ``nico-life resume``.
 
     Args:
         db: the memory file.
         steps: run this many more steps (default: up to the scenario's end).
         progress: print the step and its success as the run goes.
+        rerun_to: stream it to Rerun (an ``.rrd`` file or a viewer's ``HOST:PORT``).
 
     Raises:
         StoreError: no such memory, or another process writes it (one line).
@@ -171,7 +225,7 @@ def resume(db, *, steps: int | None = None, progress: bool = False) -> Memory:
     with MemoryStore.open(db, writer=True) as store:
         sc = stored_scenario(store)
         last = store.last_step() or 0
-        _live(store, sc, None if steps is None else last + steps, progress)
+        _live(store, sc, None if steps is None else last + steps, progress, rerun_to)
     return Memory(db)
 
 

@@ -147,3 +147,19 @@ def test_bad_recording_options_are_one_line(snapshotted, tmp_path):
                        (["--to", "127.0.0.1:1", "--spawn"], "choose one")):
         run = cli("rerun", db, *args)
         assert run.returncode == 2 and says in one_error_line(run.stderr), run.stderr
+
+
+def test_the_same_from_python(snapshotted, tmp_path):
+    import shutil
+
+    import nico_life
+
+    _, db, _, _ = snapshotted
+    result = nico_life.open(db).rerun(tmp_path / "py.rrd", reaches=1)
+    assert result.map_steps == (4, 8, 12, 16) and len(result.reach_errors_cm) == 1
+    assert "/world/reaches/hands" in Recording(tmp_path / "py.rrd").entities
+    copy = tmp_path / "copy.db"
+    shutil.copy(db, copy)
+    nico_life.resume(copy, steps=2, rerun_to=str(tmp_path / "more.rrd"))
+    more = Recording(tmp_path / "more.rrd")
+    assert more.steps("/world/nico/r_palm", "Transform3D:translation") == [16, 17]

@@ -1,21 +1,29 @@
 """A running daemon streamed to Rerun (``nico-life run ... --rerun``): after every step NICO's
-pose and what its eyes see, every metric and event as it is recorded, and the maps at every
+pose and the images its eyes last looked with, every metric and event as it is recorded, and the maps at every
 checkpoint, on the ``step`` timeline, to a viewer or an ``.rrd`` file.
 
-What it logs per step is a handful of transforms and two 80 x 60 images: a small share of a
-step (``benchmarks/bench_rerun.py`` measures it)."""
+The poses and the metrics are held and sent as columns (one call per entity) once a second and
+at every checkpoint, the images at once: streaming costs the steps a few per cent
+(``benchmarks/bench_rerun.py`` measures it), and a viewer is at most a second behind."""
 
 from __future__ import annotations
+
+import time
+from collections import defaultdict
+
+import numpy as np
 
 from nico_life.map_view import MapView
 from nico_life.recording import entities as E
 from nico_life.recording.curves import log_event, series_style
 from nico_life.recording.layout import blueprint
 from nico_life.recording.maps import HAND_SPACE, log_map
-from nico_life.recording.scene import BodyScene
+from nico_life.recording.scene import EYES, BodyScene, log_eye_image
 from nico_life.recording.sdk import close_stream, rerun
 
-__all__ = ["LiveRecording"]
+__all__ = ["FLUSH_S", "LiveRecording"]
+
+FLUSH_S = 1.0  # the held poses and metrics go out at least this often (and at each checkpoint)
 
 
 class LiveRecording:
@@ -36,8 +44,12 @@ class LiveRecording:
         self.rr = rerun()
         self.rec = stream
         self.scene = BodyScene(agent.body) if agent.body is not None else None  # a robot: none
-        self._styled: dict[str, int] = {}  # the series each metric's style names
-        self._pending: dict[str, tuple[int, list[float]]] = {}  # a step's values, by metric
+        self._styled: dict[str, int] = {}  # how many series each metric's style names
+        # held until the next flush: each metric's values by step, each entity's poses
+        self._scalars: dict[str, dict[int, list[float]]] = defaultdict(lambda: defaultdict(list))
+        self._poses: dict[str, list] = defaultdict(list)
+        self._flushed = time.monotonic()
+        self._seen: dict = {}  # the image of each eye logged last
         self._changed = True  # the body's geometry to log (at the start, after an event)
         self._stop_listening = agent.store.listen(self._recorded)
         agent.checkpoint_listeners.append(self.log_maps)
@@ -50,38 +62,50 @@ class LiveRecording:
         if item.what == "event":
             log_event(self.rec, item.step, item.name, item.value)
             self._changed = True
-            return
-        pending = self._pending.get(item.name)
-        if pending is not None and pending[0] != item.step:
-            self._flush(item.name)
-        self._pending.setdefault(item.name, (item.step, []))[1].append(float(item.value))
-
-    def _flush(self, name: str | None = None) -> None:
-        """The values of each metric (or of ``name``) held for their step: one row a step."""
-        rr, rec = self.rr, self.rec
-        for key in [name] if name is not None else list(self._pending):
-            step, values = self._pending.pop(key)
-            path = E.metric(key)
-            if self._styled.get(key, 0) < len(values):
-                self._styled[key] = len(values)
-                rec.log(path, series_style(key, len(values)), static=True)
-            rec.set_time(E.STEP, sequence=step)
-            rec.log(path, rr.Scalars(values))
+        else:
+            self._scalars[item.name][item.step].append(float(item.value))
 
     def on_step(self, summary) -> None:
-        """After a step: the body and the eyes."""
+        """After a step: the body (its poses held for the next flush) and the image each eye
+        last looked with during the step (none rendered for the recording)."""
         rec = self.rec
-        self._flush()
         rec.set_time(E.STEP, sequence=summary.step)
         if self.scene is not None:
             if self._changed:
                 self.scene.log_geometry(rec)
                 self._changed = False
-            self.scene.log_pose(rec)
-            self.scene.log_eyes(rec)
+            for path, translation, quaternion in self.scene.poses():
+                self._poses[path].append((summary.step, translation, quaternion))
+        for eye in EYES:
+            image = self.agent.eye.last_image(eye=eye)
+            if image is not None and image is not self._seen.get(eye):
+                log_eye_image(rec, eye, image)
+                self._seen[eye] = image
+        if time.monotonic() - self._flushed >= FLUSH_S:
+            self.flush()
+
+    def flush(self) -> None:
+        """Send what is held: each metric's values and each entity's poses, as columns."""
+        rr, rec = self.rr, self.rec
+        for name, by_step in self._scalars.items():
+            lengths = [len(v) for v in by_step.values()]
+            if self._styled.get(name, 0) < max(lengths):
+                self._styled[name] = max(lengths)
+                rec.log(E.metric(name), series_style(name, max(lengths)), static=True)
+            flat = np.fromiter((x for v in by_step.values() for x in v), np.float64, sum(lengths))
+            rec.send_columns(E.metric(name), indexes=[rr.TimeColumn(E.STEP, sequence=list(by_step))],
+                             columns=rr.Scalars.columns(scalars=flat).partition(lengths))
+        for path, rows in self._poses.items():
+            steps, translations, quaternions = zip(*rows)
+            rec.send_columns(path, indexes=[rr.TimeColumn(E.STEP, sequence=steps)],
+                             columns=rr.Transform3D.columns(translation=np.array(translations),
+                                                            quaternion=np.array(quaternions)))
+        self._scalars.clear()
+        self._poses.clear()
+        self._flushed = time.monotonic()
 
     def log_maps(self, step: int) -> None:
-        """The agent's maps as they are now, at ``step`` (after each checkpoint)."""
+        """The agent's maps as they are now, at ``step`` (after each checkpoint); then a flush."""
         skills = self.agent.skills
         assocs = [link.assoc for link in skills.links()]
         models = skills.models()
@@ -92,9 +116,10 @@ class LiveRecording:
             m = models.get(name)
             if m is not None and m.outputs == 3 and m.n_models:
                 log_map(self.rec, view, colour_by=self.colour_by, hands_cm=m.outputs_by_neuron())
+        self.flush()
 
     def close(self) -> None:
-        self._flush()
+        self.flush()
         self._stop_listening()
         self.agent.checkpoint_listeners.remove(self.log_maps)
         close_stream(self.rec)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import cv2
 import mujoco
 import numpy as np
 
@@ -12,7 +13,7 @@ from nico_life.recording import entities as E
 from nico_life.recording.sdk import rerun
 from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH, find_ball
 
-__all__ = ["BodyScene"]
+__all__ = ["BodyScene", "EYES", "log_eye_image"]
 
 SCENE_GEOMS = ("table", "seat")  # of the room's geoms, what a viewer needs (no walls)
 TOOL_GROUP = 3  # the held stick's geom group (shown only while held)
@@ -95,28 +96,43 @@ class BodyScene:
                 width=SMALL_WIDTH, height=SMALL_HEIGHT, camera_xyz=rr.ViewCoordinates.RUB,
                 image_plane_distance=IMAGE_PLANE_M))
 
-    def log_pose(self, rec) -> None:
-        """Every body of NICO and the ball where the physics has them now."""
-        rr, m, d = self.rr, self.body.model, self.body.data
-        for b in self._bodies:
-            path = E.BALL if b == self._ball else E.body(m.body(b).name)
-            rec.log(path, rr.Transform3D(translation=d.xpos[b], quaternion=_xyzw(d.xquat[b])))
-
-    def log_eyes(self, rec, eyes: tuple[str, ...] = EYES) -> None:
-        """Each eye: where it looks from (a pinhole at its pose), its 80 x 60 image, and where
-        vision found the ball in it (nothing when it found none)."""
-        rr = self.rr
-        for eye in eyes:
+    def poses(self) -> list[tuple[str, np.ndarray, list[float]]]:
+        """(entity, translation in metres, quaternion xyzw) of every body of NICO, the ball and
+        each eye camera, where the physics has them now."""
+        m, d = self.body.model, self.body.data
+        out = [(E.BALL if b == self._ball else E.body(m.body(b).name), d.xpos[b].copy(),
+                _xyzw(d.xquat[b])) for b in self._bodies]
+        for eye in EYES:
             position_cm, rotation = self.body.camera_pose(eye=eye)
             quat = np.zeros(4)
             mujoco.mju_mat2Quat(quat, rotation.reshape(-1))
-            rec.log(E.eye(eye), rr.Transform3D(translation=position_cm / 100.0,
-                                               quaternion=_xyzw(quat)))
-            image = self.body.render_eye(width=SMALL_WIDTH, height=SMALL_HEIGHT, eye=eye)
-            rec.log(E.eye_image(eye), rr.Image(image))
-            seen = find_ball(image)
-            rec.log(E.ball_seen(eye), rr.Clear(recursive=False) if seen is None else
-                    rr.Points2D([[seen.x + 0.5, seen.y + 0.5]], radii=1.5, colors=[DETECTED]))
+            out.append((E.eye(eye), position_cm / 100.0, _xyzw(quat)))
+        return out
+
+    def log_pose(self, rec) -> None:
+        """Every body of NICO, the ball and the eyes where the physics has them now."""
+        rr = self.rr
+        for path, translation, quaternion in self.poses():
+            rec.log(path, rr.Transform3D(translation=translation, quaternion=quaternion))
+
+    def log_eyes(self, rec, eyes: tuple[str, ...] = EYES) -> None:
+        """Each eye's 80 x 60 image now, and where vision finds the ball in it; the eyes' poses
+        are :meth:`log_pose`'s."""
+        for eye in eyes:
+            log_eye_image(rec, eye, self.body.render_eye(width=SMALL_WIDTH, height=SMALL_HEIGHT,
+                                                         eye=eye))
+
+
+def log_eye_image(rec, eye: str, image: np.ndarray) -> None:
+    """One eye's image (at 80 x 60: a larger one is downscaled as vision does) and where vision
+    finds the ball in it (nothing when it finds none)."""
+    rr = rerun()
+    if image.shape[:2] != (SMALL_HEIGHT, SMALL_WIDTH):
+        image = cv2.resize(image, (SMALL_WIDTH, SMALL_HEIGHT), interpolation=cv2.INTER_AREA)
+    rec.log(E.eye_image(eye), rr.Image(image))
+    seen = find_ball(image)
+    rec.log(E.ball_seen(eye), rr.Clear(recursive=False) if seen is None else
+            rr.Points2D([[seen.x + 0.5, seen.y + 0.5]], radii=1.5, colors=[DETECTED]))
 
 
 def _has_geom(m, name: str) -> bool:

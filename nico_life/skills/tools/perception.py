@@ -57,6 +57,11 @@ class Eye:
         self._area[eye] = 0.0 if obs is None else obs.area
         return None if obs is None else self._noisy(obs.xy)
 
+    def last_image(self, *, eye: str = "right") -> np.ndarray | None:
+        """The image ``eye`` last looked with (uint8 RGB, as rendered), or None before its first
+        look; for looking at what the skills saw (a live recording), renders nothing."""
+        return self._last.get(eye)
+
     def area_px(self, *, eye: str = "right") -> float:
         """How much of ``eye``'s last image the ball covers, pixels of the 80 x 60 image (its
         pixels above half the peak redness; 0: not in view)."""
