@@ -8,9 +8,13 @@ Run:  python benchmarks/bench_rerun.py [--memory life.db] [--repeats 3] [--live-
    ``--repeats`` times (``nico_life.recording.record``, five reaches as ``nico-life rerun``
    makes): the median seconds and the file's size. Goal: under a minute on 2 cores.
 2. The same scenario's first ``--live-steps`` steps run plain and streamed into an .rrd file
-   (``run --rerun-to``), the two alternating ``--repeats`` times each: the steps per second of
+   (``run --rerun-to``), the two alternating ``--repeats`` times each (which goes first alternates
+   too): the steps per second of
    each (wall time from the first step's end to the last's, checkpoints and the stream's own
-   work included; the bootstrap left out) and their ratio. Goal: streamed >= 0.9x plain.
+   work included; the bootstrap left out) and their ratio, and the share of a streamed step spent
+   in the recording's own calls (Rerun's thread that encodes and writes aside), and the process's
+   CPU seconds a step of each (every thread, Rerun's included: less swayed by a shared machine
+   than the wall clock). Goal: streamed >= 0.9x plain.
 """
 
 from __future__ import annotations
@@ -52,21 +56,39 @@ events:
 """
 
 
-def live(sc, db: Path, *, stream_to: Path | None) -> float:
-    """Run ``sc`` into ``db`` (streamed into ``stream_to`` when given): steps per second."""
+def live(sc, db: Path, *, stream_to: Path | None) -> tuple[float, float, float]:
+    """Run ``sc`` into ``db`` (streamed into ``stream_to`` when given): (steps per second, the
+    seconds a step spent in the recording's own calls: after each step and each checkpoint, the
+    process's CPU seconds a step: every thread, Rerun's included)."""
     ends: list[float] = []
+    cpu: list[float] = []
+    spent = [0.0]
+
+    def timed(f):
+        def call(*args):
+            t = time.perf_counter()
+            f(*args)
+            spent[0] += time.perf_counter() - t
+        return call
+
     with MemoryStore.create(db, scenario=sc.text, seed=sc.seed) as store:
         agent = Agent(sc, store)
         try:
             if stream_to is None:
-                agent.live(sc.steps, on_step=lambda s: ends.append(time.perf_counter()))
+                agent.live(sc.steps, on_step=lambda s: (ends.append(time.perf_counter()),
+                                                        cpu.append(time.process_time())))
             else:
                 with LiveRecording(agent, open_stream(name=db.name, to=stream_to)) as rec:
-                    agent.live(sc.steps, on_step=lambda s: (rec.on_step(s),
-                                                            ends.append(time.perf_counter())))
+                    agent.checkpoint_listeners[:] = [timed(f) for f in agent.checkpoint_listeners]
+                    on_step = timed(rec.on_step)
+                    agent.live(sc.steps, on_step=lambda s: (on_step(s),
+                                                            ends.append(time.perf_counter()),
+                                                            cpu.append(time.process_time())))
+                    agent.checkpoint_listeners[:] = [rec.log_maps]  # for its close
         finally:
             agent.close()
-    return (len(ends) - 1) / (ends[-1] - ends[0])
+    return ((len(ends) - 1) / (ends[-1] - ends[0]), spent[0] / len(ends),
+            (cpu[-1] - cpu[0]) / (len(cpu) - 1))
 
 
 def main() -> None:
@@ -95,16 +117,28 @@ def main() -> None:
         n = args.live_steps  # the events at the same shares of the run
         short = parse_scenario(LIFE.replace("steps: 1500", f"steps: {n}").replace(
             "at: 500", f"at: {n // 3}").replace("at: 1000", f"at: {2 * n // 3}"))
-        plain, streamed = [], []
+        plain, streamed, own, cpu = [], [], [], []
         for i in range(args.repeats):
-            plain.append(live(short, Path(tmp) / f"plain{i}.db", stream_to=None))
-            streamed.append(live(short, Path(tmp) / f"streamed{i}.db",
-                                 stream_to=Path(tmp) / f"streamed{i}.rrd"))
+            runs = {}
+            for kind in ("plain", "streamed")[::1 if i % 2 == 0 else -1]:  # ABBA: no order bias
+                runs[kind] = live(short, Path(tmp) / f"{kind}{i}.db", stream_to=None if
+                                  kind == "plain" else Path(tmp) / f"{kind}{i}.rrd")
+            (rate, _, plain_cpu), (streamed_rate, seconds, streamed_cpu) = \
+                runs["plain"], runs["streamed"]
+            plain.append(rate)
+            streamed.append(streamed_rate)
+            own.append(seconds * rate)  # the share of a step
+            cpu.append(streamed_cpu / plain_cpu)
             print(f"live {i + 1}: plain {plain[-1]:.2f} steps/s, streamed {streamed[-1]:.2f} "
-                  f"steps/s ({streamed[-1] / plain[-1]:.3f}x)")
+                  f"steps/s ({streamed[-1] / plain[-1]:.3f}x); the recording's own calls "
+                  f"{1e3 * seconds:.1f} ms a step ({100 * own[-1]:.1f} % of it); CPU a step "
+                  f"{1e3 * plain_cpu:.0f} ms plain, {1e3 * streamed_cpu:.0f} ms streamed "
+                  f"({cpu[-1]:.3f}x)")
         ratios = [s / p for s, p in zip(streamed, plain)]
         print(f"live: plain median {statistics.median(plain):.2f} steps/s, streamed "
-              f"{statistics.median(streamed):.2f}; ratio median {statistics.median(ratios):.3f}x")
+              f"{statistics.median(streamed):.2f}; ratio median {statistics.median(ratios):.3f}x; "
+              f"the recording's own calls {100 * statistics.median(own):.1f} % of a step; CPU a "
+              f"step streamed/plain median {statistics.median(cpu):.3f}x")
 
 
 if __name__ == "__main__":
