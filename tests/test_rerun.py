@@ -1,6 +1,14 @@
 """Rerun recordings (the [rerun] extra): a memory's recording and a run's live stream, read back
 with Rerun's own dataframe API (rerun.chunk's store and its DataFusion reader)."""
 
+import signal
+import socket
+import subprocess
+import sys
+import warnings
+from contextlib import contextmanager
+from pathlib import Path
+
 import numpy as np
 import pytest
 import rerun as rr  # the [test] extra brings the [rerun] one
@@ -18,7 +26,9 @@ class Recording:
     which it has data."""
 
     def __init__(self, path):
-        self.store = rr.chunk.RrdReader(path).stream().collect()
+        with warnings.catch_warnings():  # a server's file has no footer: read whole
+            warnings.simplefilter("ignore")
+            self.store = rr.chunk.RrdReader(path).stream().collect()
         self.entities = {c.entity_path for c in self.store.schema().component_columns()}
 
     def steps(self, entity: str, column: str, *, index: str = "step") -> list:
@@ -100,11 +110,32 @@ def test_a_live_stream_to_a_file_keeps_the_memory_and_holds_every_step(tiny, tmp
     assert rec.steps("/maps/gaze_sensory", "Points2D:positions") == [0, 4, 8, 12, 16]
     assert rec.steps("/metrics/probe/success_rate", "Scalars:scalars") == [0, 4, 8, 12, 16]
     assert rec.steps("/events", "TextLog:text") == [8]
-    # resumed and streamed on: the maps as they were at the start, then at each checkpoint
+    # resumed and streamed on to a viewer at an address (Rerun's own server, saving what it
+    # gets): the maps as they were at the start, then at each checkpoint
     out2 = tmp_path / "more.rrd"
-    more = cli("resume", db, "--steps", "4", "--rerun-to", out2, "--quiet")
-    assert more.returncode == 0, more.stderr
+    with rerun_server(out2) as address:
+        more = cli("resume", db, "--steps", "4", "--rerun-to", address, "--quiet")
+        assert more.returncode == 0, more.stderr
     assert Recording(out2).steps("/maps/gaze_sensory", "Points2D:positions") == [16, 20]
+
+
+@contextmanager
+def rerun_server(save_to):
+    """rerun-sdk's own server at a free local port, saving what it is sent into ``save_to``
+    (stopped and the file whole on the way out): yields its HOST:PORT."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    server = subprocess.Popen([str(Path(sys.executable).parent / "rerun"), "--port", str(port),
+                               "--save", str(save_to)], stderr=subprocess.PIPE, text=True)
+    try:
+        for line in server.stderr:
+            if "Listening for gRPC connections" in line:
+                break
+        yield f"127.0.0.1:{port}"
+    finally:
+        server.send_signal(signal.SIGINT)
+        server.communicate(timeout=30)
 
 
 def test_the_store_and_a_live_map_view_agree(snapshotted):
