@@ -55,8 +55,10 @@ class GWRParams:
         epochs: passes over the data in :meth:`GWR.fit`.
         max_age: edges older than this are removed.
         max_neurons: the map never grows beyond this.
-        eps_b, eps_n: learning rates of the BMU and its neighbours, 0 < eps_n < eps_b <= 1.
-        tau_b, tau_n: habituation rates, 0 < tau_n < tau_b, tau * kappa <= 1.
+        eps_b: the BMU's learning rate, 0 < eps_n < eps_b <= 1.
+        eps_n: its neighbours' learning rate.
+        tau_b: the BMU's habituation rate, 0 < tau_n < tau_b, tau * kappa <= 1.
+        tau_n: its neighbours' habituation rate.
         kappa: habituation constant (> 1); habituation falls from 1 towards 1 - 1/kappa.
     """
 

@@ -22,7 +22,7 @@ grid:
 
 
 def _readme_lines() -> str:
-    readme = (ROOT / "README.md").read_text()
+    readme = (ROOT / "docs" / "tutorials" / "pandas.md").read_text()
     block = readme.split("<!-- the lines below run as tests/test_api.py::test_the_readme_lines_run -->")[1]
     return block.split("```python\n", 1)[1].split("```", 1)[0]
 
@@ -42,7 +42,7 @@ def test_the_readme_lines_run(tmp_path, monkeypatch):
     lines = _readme_lines()
     assert len(lines.strip().splitlines()) <= 10
     scope: dict = {}
-    exec(compile(lines, "README.md", "exec"), scope)
+    exec(compile(lines, "docs/tutorials/pandas.md", "exec"), scope)
     probe, curves = scope["probe"], scope["curves"]
     assert list(probe["step"]) == [0, 4, 8, 12, 16]
     assert probe["ceiling"].iloc[-1] < 1.0, "the tiny scenario locks the shoulder at step 8"

@@ -36,13 +36,13 @@ def test_a_bad_value_is_refused_at_its_line(tmp_path, kind):
     assert f"{path}:6: events[0].{kind}." in line and needle in line, line
 
 
-def test_every_kind_is_in_the_readme_table():
+def test_every_kind_is_in_the_docs_table():
     from conftest import ROOT
 
-    readme = (ROOT / "README.md").read_text()
+    page = (ROOT / "docs" / "reference" / "event-kinds.md").read_text()
     printed = cli("scenario", "events", "--markdown")
     assert printed.returncode == 0
-    assert printed.stdout.strip() in readme, "README: paste `nico-life scenario events --markdown`"
+    assert printed.stdout.strip() in page, "docs/reference/event-kinds.md: python tools/docs_pages.py"
     assert all(f"| `{k}` |" in printed.stdout for k in EVENT_KINDS)
 
 

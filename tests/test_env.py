@@ -126,11 +126,11 @@ def test_bad_arguments_say_what_to_choose():
 def test_the_readme_env_lines_run():
     from conftest import ROOT
 
-    readme = (ROOT / "README.md").read_text()
+    readme = (ROOT / "docs" / "tutorials" / "gymnasium.md").read_text()
     marker = "<!-- the lines below run as tests/test_env.py::test_the_readme_env_lines_run -->"
     block = readme.split(marker, 1)[1].split("```python\n", 1)[1].split("```", 1)[0]
     scope: dict = {}
-    exec(compile(block, "README.md", "exec"), scope)
+    exec(compile(block, "docs/tutorials/gymnasium.md", "exec"), scope)
     assert scope["obs"].shape == (9,) and isinstance(scope["reward"], float)
     scope["env"].close()
 

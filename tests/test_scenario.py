@@ -163,18 +163,19 @@ def test_validate_imports_no_simulator_and_no_compiler(tmp_path):
     assert "heavy: [] code: 0" in out.stdout, (out.stdout, out.stderr)
 
 
-def test_the_readme_lists_every_field_as_the_table_says():
+def test_the_docs_list_every_field_as_the_table_says():
     from conftest import ROOT
 
     from nico_life.scenario import field_rows
 
-    readme = (ROOT / "README.md").read_text()
+    page = (ROOT / "docs" / "reference" / "scenario-fields.md").read_text()
     rows = [f"| `{path}` | {default} | {doc} |" for path, default, doc in field_rows()]
     table = "\n".join(["| field | default | what it sets |", "|---|---|---|", *rows])
-    assert table in readme, "README's scenario table: paste `nico-life scenario fields --markdown`"
+    assert table in page, "docs/reference/scenario-fields.md: run python tools/docs_pages.py"
     from nico_life.events import EVENT_KINDS
 
-    assert all(f"`{kind}`" in readme for kind in EVENT_KINDS)
+    kinds = (ROOT / "docs" / "reference" / "event-kinds.md").read_text()
+    assert all(f"`{kind}`" in kinds for kind in EVENT_KINDS)
     from conftest import cli
 
     printed = cli("scenario", "fields", "--markdown")

@@ -20,7 +20,7 @@ from nico_life.events.tool import Tool
 from nico_life.events.unlock_joint import UnlockJoint
 from nico_life.events.weak_joint import WeakJoint
 
-__all__ = ["EVENT_KINDS", "EventKind", "Subject", "event_kind", "event_rows"]
+__all__ = ["EVENT_KINDS", "EventKind", "Subject", "event_kind", "event_rows", "register"]
 
 EVENT_KINDS: dict[str, EventKind] = {k.kind: k for k in (
     LockJoint(),
@@ -33,6 +33,24 @@ EVENT_KINDS: dict[str, EventKind] = {k.kind: k for k in (
     WeakJoint(),
     Ball(),
 )}
+
+
+def register(kind: EventKind) -> EventKind:
+    """Add a kind from your own code: scenarios parsed in this process may then name it (a
+    memory that used it needs it registered again to be resumed; for keeps, add its file here
+    and its line above).
+
+    Raises:
+        TypeError: not an :class:`EventKind`.
+        ValueError: its name is taken.
+    """
+    if not isinstance(kind, EventKind):
+        raise TypeError(f"register: expected an EventKind instance, got {type(kind).__name__}")
+    if kind.kind in EVENT_KINDS:
+        raise ValueError(f"register: an event kind {kind.kind!r} exists already "
+                         f"({type(EVENT_KINDS[kind.kind]).__name__}); choose another name")
+    EVENT_KINDS[kind.kind] = kind
+    return kind
 
 
 def event_kind(kind: str) -> EventKind:
