@@ -6,6 +6,7 @@ repo_name: nico-life
 docs_dir: docs
 site_dir: site
 strict: true
+hooks: [tools/mkdocs_hooks.py]
 theme:
   name: material
   features: [navigation.sections, navigation.top, content.code.copy, search.highlight]

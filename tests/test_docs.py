@@ -12,8 +12,10 @@ from conftest import ROOT, helper_env
 sys.path.insert(0, str(ROOT / "tools"))
 import docs_pages  # noqa: E402
 
-# each runs whole, in its own folder and process (a tutorial may register an event kind)
-TUTORIALS = ["scenario-change", "event-kind", "skill", "snapshots-forks"]
+# each runs whole, in its own folder and process (a tutorial may register an event kind); the
+# pandas and Gymnasium tutorials' lines run in tests/test_api.py and tests/test_env.py
+TUTORIALS = ["tutorials/scenario-change.md", "tutorials/event-kind.md", "tutorials/skill.md",
+             "tutorials/snapshots-forks.md", "paper.md"]
 
 
 def test_the_site_builds_strict(tmp_path):
@@ -53,17 +55,17 @@ def test_every_public_name_has_a_reference_entry():
     assert all(f"| `{kind}` |" in kinds for kind in EVENT_KINDS)
 
 
-def tutorial_code(name: str) -> str:
-    text = (ROOT / "docs" / "tutorials" / f"{name}.md").read_text()
+def tutorial_code(page: str) -> str:
+    text = (ROOT / "docs" / page).read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
-    assert blocks, f"docs/tutorials/{name}.md has no code"
+    assert blocks, f"docs/{page} has no code"
     return "\n".join(blocks)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", TUTORIALS)
-def test_a_tutorial_runs(name, tmp_path):
-    (tmp_path / "tutorial.py").write_text(tutorial_code(name))
+@pytest.mark.parametrize("page", TUTORIALS)
+def test_a_tutorial_runs(page, tmp_path):
+    (tmp_path / "tutorial.py").write_text(tutorial_code(page))
     run = subprocess.run([sys.executable, "tutorial.py"], cwd=tmp_path, capture_output=True,
                          text=True, timeout=600, env=helper_env(MPLBACKEND="Agg"))
     assert run.returncode == 0, run.stderr[-3000:]
