@@ -67,7 +67,7 @@ def _register_envs_with_gymnasium() -> None:
 _register_envs_with_gymnasium()
 
 # the Python API (nico_life.api), imported when first used: `import nico_life` stays cheap
-_API = ("run", "resume", "open", "open_sweep", "Memory", "Sweep")
+_API = ("run", "resume", "fork", "open", "open_sweep", "Memory", "Sweep")
 __all__ = [*_API, "ScenarioError", "StoreError", "render_threads_per_core", "__version__"]
 
 

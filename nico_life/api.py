@@ -35,7 +35,7 @@ if TYPE_CHECKING:
 
     from nico_life.agent.loop import Agent
 
-__all__ = ["Memory", "Sweep", "open", "open_sweep", "resume", "run"]
+__all__ = ["Memory", "Sweep", "fork", "open", "open_sweep", "resume", "run"]
 
 def _pandas():
     import pandas  # a dependency: the tables these users analyse
@@ -227,6 +227,34 @@ def resume(db, *, steps: int | None = None, progress: bool = False,
         last = store.last_step() or 0
         _live(store, sc, None if steps is None else last + steps, progress, rerun_to)
     return Memory(db)
+
+
+def fork(memory, new, *, step: int | None = None,
+         scenario: "str | Path | Scenario | None" = None) -> Memory:
+    """A new memory whose life up to ``step`` is ``memory``'s and whose future follows
+    ``scenario``, as ``nico-life fork``; :func:`resume` lives it.
+
+    Args:
+        memory: the memory to fork (read only).
+        new: the fork's file (must not exist).
+        step: the snapshot's step to fork at (default: the last checkpoint).
+        scenario: the fork's scenario, a file or a parsed one (default: the parent's); its past
+            (seed, sizes, the events before ``step``) must agree with the parent's.
+
+    Raises:
+        ScenarioError: the scenario file is not valid.
+        StoreError: no such memory or snapshot, ``new`` exists, or the scenario disagrees with
+            the parent's past (one line).
+    """
+    from nico_life.agent.fork import fork as make_fork
+
+    text = source = None
+    if scenario is not None:
+        sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+        text, source = sc.text, str(scenario if not isinstance(scenario, Scenario) else sc.source)
+    made = make_fork(memory, new, step=step, scenario_text=text,
+                     scenario_source=source or f"{memory} (its scenario)")
+    return Memory(made.path)
 
 
 class Sweep:
