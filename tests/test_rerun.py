@@ -5,6 +5,7 @@ import signal
 import socket
 import subprocess
 import sys
+import time
 import warnings
 from contextlib import contextmanager
 from pathlib import Path
@@ -122,20 +123,28 @@ def test_a_live_stream_to_a_file_keeps_the_memory_and_holds_every_step(tiny, tmp
 @contextmanager
 def rerun_server(save_to):
     """rerun-sdk's own server at a free local port, saving what it is sent into ``save_to``
-    (stopped and the file whole on the way out): yields its HOST:PORT."""
+    (stopped on the way out): yields its HOST:PORT. Its log goes to a file (a pipe nobody reads
+    would fill and stop it)."""
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    server = subprocess.Popen([str(Path(sys.executable).parent / "rerun"), "--port", str(port),
-                               "--save", str(save_to)], stderr=subprocess.PIPE, text=True)
+    log = Path(str(save_to) + ".log")
+    with open(log, "w") as err:
+        server = subprocess.Popen([str(Path(sys.executable).parent / "rerun"), "--port", str(port),
+                                   "--save", str(save_to)], stdout=err, stderr=err)
     try:
-        for line in server.stderr:
-            if "Listening for gRPC connections" in line:
-                break
+        deadline = time.monotonic() + 60
+        while "Listening for gRPC connections" not in log.read_text():
+            assert server.poll() is None and time.monotonic() < deadline, log.read_text()
+            time.sleep(0.1)
         yield f"127.0.0.1:{port}"
     finally:
         server.send_signal(signal.SIGINT)
-        server.communicate(timeout=30)
+        try:
+            server.wait(timeout=60)
+        except subprocess.TimeoutExpired:  # what it saved is on the disk as it came
+            server.kill()
+            server.wait()
 
 
 def test_the_store_and_a_live_map_view_agree(snapshotted):
