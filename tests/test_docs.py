@@ -69,3 +69,12 @@ def test_a_tutorial_runs(page, tmp_path):
     run = subprocess.run([sys.executable, "tutorial.py"], cwd=tmp_path, capture_output=True,
                          text=True, timeout=600, env=helper_env(MPLBACKEND="Agg"))
     assert run.returncode == 0, run.stderr[-3000:]
+
+
+def test_the_scenario_files_example_is_a_valid_scenario():
+    from nico_life.scenario import parse_scenario
+
+    page = (ROOT / "docs" / "reference" / "scenarios.md").read_text()
+    example = re.findall(r"```yaml\n(.*?)```", page, re.S)[0]
+    sc = parse_scenario(example, source="docs/reference/scenarios.md")
+    assert sc.events and sc.steps == 1500
