@@ -1,7 +1,6 @@
 """Rerun recordings (the [rerun] extra): a memory's recording and a run's live stream, read back
 with Rerun's own dataframe API (rerun.chunk's store and its DataFusion reader)."""
 
-import signal
 import socket
 import subprocess
 import sys
@@ -123,8 +122,7 @@ def test_a_live_stream_to_a_file_keeps_the_memory_and_holds_every_step(tiny, tmp
 @contextmanager
 def rerun_server(save_to):
     """rerun-sdk's own server at a free local port, saving what it is sent into ``save_to``
-    (stopped on the way out): yields its HOST:PORT. Its log goes to a file (a pipe nobody reads
-    would fill and stop it)."""
+    (stopped on the way out, once the file has stopped growing): yields its HOST:PORT."""
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
@@ -139,12 +137,21 @@ def rerun_server(save_to):
             time.sleep(0.1)
         yield f"127.0.0.1:{port}"
     finally:
-        server.send_signal(signal.SIGINT)
-        try:
-            server.wait(timeout=60)
-        except subprocess.TimeoutExpired:  # what it saved is on the disk as it came
-            server.kill()
-            server.wait()
+        _settled(Path(save_to))
+        server.terminate()  # it writes what it gets as it gets it (SIGINT's shutdown can hang)
+        server.wait(timeout=60)
+
+
+def _settled(path: Path, *, quiet_s: float = 0.5, within_s: float = 30.0) -> None:
+    """Wait until ``path`` has stopped growing for ``quiet_s``."""
+    deadline, size, since = time.monotonic() + within_s, -1, time.monotonic()
+    while time.monotonic() < deadline:
+        now = path.stat().st_size if path.exists() else -1
+        if now != size:
+            size, since = now, time.monotonic()
+        elif time.monotonic() - since >= quiet_s:
+            return
+        time.sleep(0.1)
 
 
 def test_the_store_and_a_live_map_view_agree(snapshotted):
