@@ -9,6 +9,7 @@ import cv2
 import mujoco
 import numpy as np
 
+from nico_life.body.entity import TOOL_GROUP  # the held stick's geoms: shown while held
 from nico_life.recording import entities as E
 from nico_life.recording.sdk import rerun
 from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH, find_ball
@@ -16,7 +17,6 @@ from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH, find_ball
 __all__ = ["BodyScene", "EYES", "log_eye_image"]
 
 SCENE_GEOMS = ("table", "seat")  # of the room's geoms, what a viewer needs (no walls)
-TOOL_GROUP = 3  # the held stick's geom group (shown only while held)
 IMAGE_PLANE_M = 0.06  # where a viewer draws an eye's image in front of it
 DETECTED = (255, 230, 0)
 EYES = ("right", "left")
