@@ -13,7 +13,7 @@ from nico_life.cli.errors import fail
 
 err = Console(stderr=True)
 
-RERUN_HELP = "Stream the run to a Rerun viewer, spawned here (the [rerun] extra)."
+RERUN_HELP = "Stream the run to a Rerun viewer, spawned here (needs the rerun extra)."
 RERUN_TO_HELP = ("Stream the run to a Rerun viewer at this address (HOST:PORT or "
                  "rerun+http://HOST:PORT/relay) or into this .rrd file (implies --rerun).")
 
