@@ -143,22 +143,21 @@ def open(path) -> Memory:  # noqa: A001 (nico_life.open, as the issue and the RE
 def _live(store: MemoryStore, sc: Scenario, stop_at: int | None, progress: bool,
           rerun_to: str | None = None) -> None:
     from nico_life.agent import Agent
+    from nico_life.recording import live_recording
+    from nico_life.recording.sdk import close_stream, open_stream
 
-    stream = None
-    if rerun_to is not None:  # before the agent: rerun-sdk missing is one line, nothing started
-        from nico_life.recording.sdk import open_stream
-
-        stream = open_stream(name=store.path.name, to=rerun_to)
+    # before the agent: rerun-sdk missing is one line, nothing started
+    stream = None if rerun_to is None else open_stream(name=store.path.name, to=rerun_to)
     try:
         agent = Agent(sc, store)
     except BaseException:
         if stream is not None:
-            stream.disconnect()
+            close_stream(stream)
         raise
     try:
         # Ctrl-C: after the step, a checkpoint (a physical NICO's torque off at once)
         with stop_on_signals(signal.SIGINT, on_signal=agent.halt) as stop, \
-                _recording(agent, stream) as recording:
+                live_recording(agent, stream) as recording:
             def on_step(s) -> None:
                 if recording is not None:
                     recording.on_step(s)
@@ -171,17 +170,6 @@ def _live(store: MemoryStore, sc: Scenario, stop_at: int | None, progress: bool,
             print()
     finally:
         agent.close()
-
-
-def _recording(agent, stream):
-    """The live Rerun recording of ``agent`` into ``stream`` (a context), or None."""
-    from contextlib import nullcontext
-
-    if stream is None:
-        return nullcontext()
-    from nico_life.recording import LiveRecording
-
-    return LiveRecording(agent, stream)
 
 
 def run(scenario: "str | Path | Scenario", db, *, steps: int | None = None,
@@ -251,7 +239,7 @@ def fork(memory, new, *, step: int | None = None,
     text = source = None
     if scenario is not None:
         sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
-        text, source = sc.text, str(scenario if not isinstance(scenario, Scenario) else sc.source)
+        text, source = sc.text, sc.source
     made = make_fork(memory, new, step=step, scenario_text=text,
                      scenario_source=source or f"{memory} (its scenario)")
     return Memory(made.path)

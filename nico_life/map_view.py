@@ -54,7 +54,3 @@ class MapView:
             links[np.searchsorted(ids[order], linked)] += counts
         return cls(name, gwr.dim, ids[order], gwr.weights[order], gwr.habituation[order],
                    gwr.edges, links)
-
-    def points(self, ids: np.ndarray) -> np.ndarray:
-        """The weights of neurons ``ids`` (which must be in the map)."""
-        return self.weights[np.searchsorted(self.ids, ids)]

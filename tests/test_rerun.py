@@ -210,3 +210,23 @@ def test_the_same_from_python(snapshotted, tmp_path):
     nico_life.resume(copy, steps=2, rerun_to=str(tmp_path / "more.rrd"))
     more = Recording(tmp_path / "more.rrd")
     assert more.steps("/world/nico/r_palm", "Transform3D:translation") == [16, 17]
+
+
+def test_a_recording_to_a_viewer_at_an_address_coloured_by_links(snapshotted, tmp_path):
+    """`nico-life rerun --to HOST:PORT --colour links`: the recording goes to the viewer, and the
+    neurons' colours follow the links they carry (none on the unlinked, the most: yellow)."""
+    _, db, _, _ = snapshotted
+    saved = tmp_path / "viewer.rrd"
+    with rerun_server(saved) as address:
+        run = cli("rerun", db, "--to", address, "--colour", "links", "--reaches", "0", "--quiet")
+        assert run.returncode == 0, run.stderr
+        assert "recorded into the viewer" in run.stdout, run.stdout
+    rec = Recording(saved)
+    colours = np.array(rec.column("/world/maps/arm_sensory", "Points3D:colors")[-1], np.uint32)
+    links = np.array(rec.column("/world/maps/arm_sensory", "links")[-1])
+    from nico_life.recording.maps import viridis
+
+    expected = viridis(np.log1p(links) / np.log1p(links.max()))
+    packed = (expected[:, 0].astype(np.uint32) << 24) | (expected[:, 1].astype(np.uint32) << 16) \
+        | (expected[:, 2].astype(np.uint32) << 8) | 0xFF
+    assert links.max() > 0 and np.array_equal(colours, packed)

@@ -47,6 +47,7 @@ def _drive(agent, *, stop_at: int | None, quiet: bool, rerun=None) -> None:
     an open Rerun stream the run is streamed to (closed at the end)."""
     from nico_life.agent import MemoryUnwritable
     from nico_life.agent.signals import stop_on_signals
+    from nico_life.recording import live_recording
 
     from nico_life.physical import BusFault
     from nico_life.physical.rpc import RpcError
@@ -61,7 +62,7 @@ def _drive(agent, *, stop_at: int | None, quiet: bool, rerun=None) -> None:
                 tid = bars.add_task(name, total=total, info="")
                 return lambda n=1: bars.advance(tid, n)
 
-            with _streamed(agent, rerun) as stream:
+            with live_recording(agent, rerun) as stream:
                 bar = _step_bar(agent, bars, stop_at)
                 on_step = bar if stream is None else lambda s: (stream.on_step(s), bar(s))
                 agent.live(stop_at, should_stop=lambda: stop["requested"], progress=task,
@@ -74,17 +75,6 @@ def _drive(agent, *, stop_at: int | None, quiet: bool, rerun=None) -> None:
     except RpcError as exc:
         fail(str(exc), code=FAULT_EXIT_CHANNEL)
     log.info("stopped at step %d; memory in %s", agent.step, agent.store.path)
-
-
-def _streamed(agent, rerun):
-    """The run's live Rerun recording into the open stream ``rerun`` (a context), or nothing."""
-    from contextlib import nullcontext
-
-    if rerun is None:
-        return nullcontext()
-    from nico_life.recording import LiveRecording
-
-    return LiveRecording(agent, rerun)
 
 
 def _step_bar(agent, bars, stop_at: int | None):

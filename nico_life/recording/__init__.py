@@ -3,7 +3,20 @@
 
 from nico_life.recording.sdk import INSTALL, RerunMissing
 
-__all__ = ["INSTALL", "LiveRecording", "RecordingResult", "RerunMissing", "record"]
+__all__ = ["INSTALL", "LiveRecording", "RecordingResult", "RerunMissing", "live_recording",
+           "record"]
+
+
+def live_recording(agent, stream):
+    """The live recording of ``agent`` into the open ``stream`` (a context manager around its
+    run), or a context that does nothing when ``stream`` is None."""
+    from contextlib import nullcontext
+
+    if stream is None:
+        return nullcontext()
+    from nico_life.recording.live import LiveRecording
+
+    return LiveRecording(agent, stream)
 
 
 def __getattr__(name: str):

@@ -9,9 +9,10 @@ from collections import defaultdict
 import numpy as np
 
 from nico_life.recording import entities as E
+from nico_life.scenario import Event
 from nico_life.recording.sdk import rerun
 
-__all__ = ["AS_POINTS", "describe_event", "log_event", "log_metrics", "series_style"]
+__all__ = ["AS_POINTS", "log_event", "log_metrics", "send_scalars", "series_style"]
 
 # metrics drawn as points (many values a step, no line through them); the rest as lines
 AS_POINTS = ("reach_error_cm", "gaze_error_px", "reach_touched")
@@ -27,28 +28,31 @@ def series_style(name: str, values: int = 1):
     return rr.SeriesLines(names=name)
 
 
-def log_metrics(rec, rows: list[tuple[int, str, float]]) -> int:
-    """(step, name, value) rows on the ``step`` timeline, a column per name, each step's values
-    of a name one row (a step's reaches: one value each); returns how many values."""
+def send_scalars(rec, name: str, by_step: dict[int, list[float]]) -> None:
+    """One metric's values as a column on the ``step`` timeline, each step's values one row (a
+    step's reaches: one value each)."""
     rr = rerun()
+    lengths = [len(v) for v in by_step.values()]
+    flat = np.fromiter((x for v in by_step.values() for x in v), np.float64, sum(lengths))
+    rec.send_columns(E.metric(name), indexes=[rr.TimeColumn(E.STEP, sequence=list(by_step))],
+                     columns=rr.Scalars.columns(scalars=flat).partition(lengths))
+
+
+def log_metrics(rec, rows: list[tuple[int, str, float]]) -> int:
+    """(step, name, value) rows, each name drawn as :func:`series_style` says and sent as
+    :func:`send_scalars`; returns how many values."""
     by_name: dict[str, dict[int, list[float]]] = defaultdict(lambda: defaultdict(list))
     for step, name, value in rows:
         by_name[name][step].append(value)
-    for name, steps in by_name.items():
-        lengths = [len(v) for v in steps.values()]
-        rec.log(E.metric(name), series_style(name, max(lengths)), static=True)
-        flat = np.fromiter((x for v in steps.values() for x in v), np.float64, sum(lengths))
-        rec.send_columns(E.metric(name), indexes=[rr.TimeColumn(E.STEP, sequence=list(steps))],
-                         columns=rr.Scalars.columns(scalars=flat).partition(lengths))
+    for name, by_step in by_name.items():
+        rec.log(E.metric(name), series_style(name, max(map(len, by_step.values()))), static=True)
+        send_scalars(rec, name, by_step)
     return len(rows)
 
 
-def describe_event(kind: str, args: dict) -> str:
-    return f"{kind}(" + ", ".join(f"{k}={v}" for k, v in sorted(args.items())) + ")"
-
-
 def log_event(rec, step: int, kind: str, args: dict) -> None:
-    """One scenario event at its step."""
+    """One scenario event at its step, as the logs and ``stats --json`` describe it."""
     rr = rerun()
     rec.set_time(E.STEP, sequence=step)
-    rec.log(E.EVENTS, rr.TextLog(f"step {step}: {describe_event(kind, args)}", level="INFO"))
+    rec.log(E.EVENTS, rr.TextLog(f"step {step}: {Event(step, kind, args).describe()}",
+                                 level="INFO"))

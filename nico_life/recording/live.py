@@ -15,9 +15,9 @@ import numpy as np
 
 from nico_life.map_view import MapView
 from nico_life.recording import entities as E
-from nico_life.recording.curves import log_event, series_style
+from nico_life.recording.curves import log_event, send_scalars, series_style
 from nico_life.recording.layout import blueprint
-from nico_life.recording.maps import HAND_SPACE, log_map
+from nico_life.recording.maps import HAND_SPACE, log_map, predicts_hand
 from nico_life.recording.scene import EYES, BodyScene, log_eye_image
 from nico_life.recording.sdk import close_stream, rerun
 
@@ -88,13 +88,11 @@ class LiveRecording:
         """Send what is held: each metric's values and each entity's poses, as columns."""
         rr, rec = self.rr, self.rec
         for name, by_step in self._scalars.items():
-            lengths = [len(v) for v in by_step.values()]
-            if self._styled.get(name, 0) < max(lengths):
-                self._styled[name] = max(lengths)
-                rec.log(E.metric(name), series_style(name, max(lengths)), static=True)
-            flat = np.fromiter((x for v in by_step.values() for x in v), np.float64, sum(lengths))
-            rec.send_columns(E.metric(name), indexes=[rr.TimeColumn(E.STEP, sequence=list(by_step))],
-                             columns=rr.Scalars.columns(scalars=flat).partition(lengths))
+            most = max(map(len, by_step.values()))
+            if self._styled.get(name, 0) < most:  # a step with more reaches: more series
+                self._styled[name] = most
+                rec.log(E.metric(name), series_style(name, most), static=True)
+            send_scalars(rec, name, by_step)
         for path, rows in self._poses.items():
             steps, translations, quaternions = zip(*rows)
             rec.send_columns(path, indexes=[rr.TimeColumn(E.STEP, sequence=steps)],
@@ -113,9 +111,9 @@ class LiveRecording:
         for name, gwr in skills.maps().items():
             view = MapView.of(name, gwr, assocs)
             log_map(self.rec, view, colour_by=self.colour_by)
-            m = models.get(name)
-            if m is not None and m.outputs == 3 and m.n_models:
-                log_map(self.rec, view, colour_by=self.colour_by, hands_cm=m.outputs_by_neuron())
+            if predicts_hand(models.get(name)):
+                log_map(self.rec, view, colour_by=self.colour_by,
+                        hands_cm=models[name].outputs_by_neuron())
         self.flush()
 
     def close(self) -> None:

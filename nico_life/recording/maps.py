@@ -11,7 +11,7 @@ from nico_life.map_view import MapView
 from nico_life.recording import entities as E
 from nico_life.recording.sdk import rerun
 
-__all__ = ["COLOURINGS", "log_map"]
+__all__ = ["COLOURINGS", "log_map", "predicts_hand"]
 
 COLOURINGS = ("habituation", "links")
 HAND_SPACE = {"arm_sensory"}  # maps whose weights are the hand's place, cm in the torso frame
@@ -38,6 +38,12 @@ def _colours(view: MapView, rows: np.ndarray, colour_by: str) -> np.ndarray:
         links = view.links[rows].astype(float)
         return viridis(np.log1p(links) / np.log1p(max(1.0, links.max(initial=0.0))))
     return viridis(view.habituation[rows])  # from 1 (new) down towards 1 - 1/kappa
+
+
+def predicts_hand(models) -> bool:
+    """Whether a map's neuron models predict the hand (cm, 3 outputs: the arm's motor map, the
+    eye-hand maps), so that the map can be drawn at those hands among the body."""
+    return models is not None and models.outputs == 3 and models.n_models > 0
 
 
 def log_map(rec, view: MapView, *, colour_by: str = "habituation",

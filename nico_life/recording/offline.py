@@ -15,17 +15,14 @@ from nico_life.agent.replica import replica
 from nico_life.recording import entities as E
 from nico_life.recording.curves import log_event, log_metrics
 from nico_life.recording.layout import blueprint
-from nico_life.recording.maps import HAND_SPACE, log_map
+from nico_life.recording.maps import HAND_SPACE, log_map, predicts_hand
 from nico_life.recording.reaches import log_reaches
 from nico_life.recording.scene import BodyScene
 from nico_life.recording.sdk import close_stream, open_stream
 from nico_life.store import MemoryStore, StoreError
 from nico_life.store.snapshots import SnapshotFolder
 
-__all__ = ["HAND_MODELS", "RecordingResult", "log_maps_of", "record"]
-
-# maps whose neurons' models predict the hand (cm): drawn among the body at those hands too
-HAND_MODELS = ("arm_motor", "eye_hand_head", "eye_hand_stereo")
+__all__ = ["RecordingResult", "log_maps_of", "record"]
 
 
 @dataclass(frozen=True)
@@ -63,7 +60,7 @@ def log_maps_of(rec, store: MemoryStore, step: int, *, colour_by: str) -> dict[s
         log_map(rec, view, colour_by=colour_by)
         if name not in HAND_SPACE:
             own[name] = view.dim
-        hands = _model_hands(store, name) if name in HAND_MODELS and len(view.ids) else None
+        hands = _model_hands(store, name) if len(view.ids) else None
         if hands is not None:
             log_map(rec, view, colour_by=colour_by, hands_cm=hands)
     return own
@@ -72,11 +69,11 @@ def log_maps_of(rec, store: MemoryStore, step: int, *, colour_by: str) -> dict[s
 def _model_hands(store: MemoryStore, name: str) -> tuple[np.ndarray, np.ndarray] | None:
     """(neuron ids, the hand each one's model predicts, cm) of map ``name``; None without models
     of the hand."""
+    if store.model_outputs(name) != 3:  # no models, or not of the hand: no map built
+        return None
     store.restore_map(name, rng=np.random.default_rng(0))  # the map the models sit on
     models = store.restore_models(name)
-    if models is None or models.outputs != 3 or not models.n_models:
-        return None
-    return models.outputs_by_neuron()
+    return models.outputs_by_neuron() if predicts_hand(models) else None
 
 
 def record(memory, out=None, *, reaches: int = 5, seed: int = 0, workspace: str | None = None,
@@ -109,7 +106,8 @@ def record(memory, out=None, *, reaches: int = 5, seed: int = 0, workspace: str 
         if store.last_step() is None:
             raise StoreError(f"{memory}: no checkpoint yet; wait for the run's first checkpoint "
                              "and try again")
-    rec = open_stream(name=memory.name, to=out if to is None else to, spawn=spawn)
+    streamed = to is not None or spawn
+    rec = open_stream(name=memory.name, to=to if streamed else out, spawn=spawn)
     try:
         tick("metrics and events")
         n_rows, events, last = _log_history(rec, memory)
@@ -124,10 +122,10 @@ def record(memory, out=None, *, reaches: int = 5, seed: int = 0, workspace: str 
                                      workspace=workspace)
     finally:
         close_stream(rec)
-    size = Path(out).stat().st_size if out is not None and to is None and not spawn else 0
-    return RecordingResult(None if to is not None or spawn else Path(out), steps, n_rows,
-                           events, logged.errors_cm if logged else (),
-                           logged.frames if logged else 0, time.perf_counter() - t0, size)
+    out = None if streamed else Path(out)
+    return RecordingResult(out, steps, n_rows, events, logged.errors_cm if logged else (),
+                           logged.frames if logged else 0, time.perf_counter() - t0,
+                           0 if out is None else out.stat().st_size)
 
 
 def _log_body_from_the_start(rec, agent) -> None:

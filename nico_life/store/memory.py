@@ -311,6 +311,10 @@ class MemoryStore:
         stored = self._read(MapRows, name, "map")
         return self._fill_map(name, stored, GWR(stored.dim, stored.params, rng=rng))
 
+    def model_outputs(self, map_name: str) -> int | None:
+        """How many values the stored models of ``map_name`` predict (None: it has none)."""
+        return ModelRows(self._conn).outputs(map_name)
+
     def restore_models(self, map_name: str) -> NeuronModels | None:
         """New neuron models of ``map_name`` rebuilt from the stored ones (None: the map has none),
         on its map, which must be restored (tracked) first."""

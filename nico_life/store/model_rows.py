@@ -57,6 +57,11 @@ class ModelRows(Rows):
         stats = f4_rows([r[1] for r in rows], width) if rows else np.zeros((0, width))
         return StoredModels(row[0], params, ModelChanges(ids, stats, np.zeros(0, np.int64)))
 
+    def outputs(self, name: str) -> int | None:
+        """How many values the models of map ``name`` predict (None: it has none)."""
+        row = self.conn.execute("SELECT outputs FROM model_sets WHERE map = ?", (name,)).fetchone()
+        return None if row is None else int(row[0])
+
     def count(self, name: str) -> int:
         return self.conn.execute("SELECT COUNT(*) FROM neuron_models WHERE map = ?",
                                  (name,)).fetchone()[0]
