@@ -190,8 +190,9 @@ class NeuronModels:
         self._configure(params)
 
     # --------------------------------------------------------------------------------- learning
-    def learn(self, X, Y) -> None:
-        """Fold samples (X in the map's space, Y the outputs) into the nearest neurons' models."""
+    def learn(self, X, Y, *, weight: float = 1.0) -> None:
+        """Fold samples (X in the map's space, Y the outputs) into the nearest neurons' models
+        (``weight``: what each counts, 1 a sample sensed; a prior's samples count less)."""
         X = np.atleast_2d(np.asarray(X, np.float64))
         Y = np.atleast_2d(np.asarray(Y, np.float64))
         if X.shape[1] != self.gwr.dim or Y.shape != (len(X), self.outputs):
@@ -204,7 +205,8 @@ class NeuronModels:
         touched = np.zeros(len(self._mass), bool)
         p = self.params
         K.learn(self.gwr.weights, self.gwr.ids, X, Y, k=p.neighbours, forgetting=p.forgetting,
-                anchor=self._anchor, mass=self._mass, zz=self._zz, yz=self._yz, touched=touched)
+                anchor=self._anchor, mass=self._mass, zz=self._zz, yz=self._yz, touched=touched,
+                weights=None if weight == 1.0 else np.full(len(X), float(weight)))
         self._round(np.flatnonzero(touched))
         ids = np.flatnonzero(touched).tolist()
         self._unsolved.update(ids)

@@ -25,6 +25,53 @@ def _stats(n_ids: int, d: int, m: int):
                 yz=np.zeros((n_ids, m, d + 1)), touched=np.zeros(n_ids, bool))
 
 
+def test_weighted_samples_match_the_reference_and_weight_one_is_a_sample():
+    """A sample of weight w counts w times a sample's nearness and forgets by forgetting ** w
+    (the arm's schema prior after a surprise); weight 1 is exactly the unweighted sample."""
+    g = _map(3, 60)
+    rng = np.random.default_rng(2)
+    X = rng.uniform(-10, 10, (40, 3))
+    Y = np.column_stack([np.cos(X[:, 0] / 4), X[:, 1] - X[:, 2]])
+    W = rng.uniform(0.05, 2.0, len(X))
+    fast, ref, plain, ones = (_stats(g.next_id, 3, 2) for _ in range(4))
+    K.learn(g.weights, g.ids, X, Y, k=6, forgetting=0.95, weights=W, **fast)
+    K.learn_reference(g.weights, g.ids, X, Y, k=6, forgetting=0.95, weights=W, **ref)
+    K.learn(g.weights, g.ids, X, Y, k=6, forgetting=0.95, **plain)
+    K.learn(g.weights, g.ids, X, Y, k=6, forgetting=0.95, weights=np.ones(len(X)), **ones)
+    for key in fast:
+        np.testing.assert_allclose(fast[key], ref[key], rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(plain[key], ones[key])
+    assert not np.allclose(fast["mass"], plain["mass"])
+    half = _stats(g.next_id, 3, 2)  # a sample of weight 0.5 adds half the mass it would
+    K.learn(g.weights, g.ids, X[:1], Y[:1], k=6, forgetting=0.95, weights=[0.5], **half)
+    one = _stats(g.next_id, 3, 2)
+    K.learn(g.weights, g.ids, X[:1], Y[:1], k=6, forgetting=0.95, **one)
+    np.testing.assert_allclose(half["mass"], 0.5 * one["mass"])
+
+
+def test_a_descent_at_a_joint_limit_moves_the_other_joints():
+    """A target beyond a joint's limit: the joint stays at its limit and the others take the
+    step without it, to the best the limits allow (clipping the whole step left a tool's arm
+    5-20 cm from table targets just out of its reach); the numpy reference agrees."""
+    g = _map(2, 60)
+    A = np.array([[1.0, 0.5], [0.2, 1.0]])
+    X = np.random.default_rng(3).uniform(-10, 10, (400, 2))
+    models = NeuronModels(g, 2, ModelParams(neighbours=8, blend=4, forgetting=1.0))
+    models.learn(X, X @ A.T)
+    points, coef, anchor = models.table()
+    target = A @ np.array([14.0, 3.0])  # x0 = 14: beyond its limit of 10
+    grid = np.linspace(-10, 10, 4001)
+    best_x1 = grid[np.argmin(((np.column_stack([np.full_like(grid, 10.0), grid]) @ A.T - target) ** 2).sum(1))]
+    kw = dict(fixed=np.zeros(2), free=np.ones(2), starts=2, m=4, iterations=30,
+              lower=np.full(2, -10.0), upper=np.full(2, 10.0))
+    outputs = models.outputs_at_neurons()
+    fast = K.inverse(points, coef, anchor, outputs, target[None], **kw)[0]
+    ref = K.inverse_reference(points, coef, anchor, outputs, target[None], **kw)[0]
+    np.testing.assert_allclose(fast, ref, atol=1e-6)
+    assert fast[0] == pytest.approx(10.0) and fast[1] == pytest.approx(best_x1, abs=0.05), (fast, best_x1)
+    assert abs(best_x1 - 3.0) > 1.0  # what the unconstrained step would leave it at
+
+
 def test_the_kernels_match_their_numpy_references():
     g = _map(4, 80)
     rng = np.random.default_rng(1)

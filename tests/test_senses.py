@@ -107,6 +107,44 @@ def test_the_schema_is_the_simulators_body_as_built():
         assert 1.5 < gap < 4.0
 
 
+def test_the_schema_refits_to_what_the_eyes_see():
+    """The schema refitted to the hands the eyes would see (the simulator's, with 0.2 cm of
+    sighting noise) of postures on the table: a held tool's tip and an encoder offset are found,
+    and the refit generalises to postures all over the free workspace (the arm's prior after a
+    surprise: :meth:`~nico_life.skills.arm.ArmSkill.after_surprise`)."""
+    rng = np.random.default_rng(5)
+    table, _, _ = sample_arm_configs(rng, 150, "table")
+    free, _, _ = sample_arm_configs(rng, 200, "free")
+    with NicoBody(seed=0) as body:
+        for change in ("tool", "encoder", "none"):
+            if change == "tool":
+                body.set_tool(10.0)
+            elif change == "encoder":
+                body.set_tool(0.0)
+                body.set_encoder_offset("r_elbow_y", 6.0)
+            else:
+                body.set_encoder_offset("r_elbow_y", 0.0)
+
+            def seen(poses):  # (readings, the hand) at each commanded posture
+                q, h = [], []
+                for pose in poses:
+                    body.move_to(dict(zip(RIGHT_ARM, pose)))
+                    q.append(body.angles_of(RIGHT_ARM))
+                    h.append(body.hand_position_cm())
+                return np.array(q), np.array(h)
+
+            q, hands = seen(table)
+            fit = schema.fit_hand(q, hands + rng.normal(0.0, 0.2, hands.shape))
+            assert fit.residual_cm < 0.4, (change, fit)
+            q_free, hands_free = seen(free)
+            miss = np.linalg.norm(fit.hand_cm(q_free) - hands_free, axis=1)
+            urdf = np.linalg.norm(schema.hand_cm(q_free) - hands_free, axis=1)
+            print(change, fit, np.median(miss), np.median(urdf))
+            assert np.median(miss) < 0.3 and np.percentile(miss, 90) < 0.8, (change, fit)
+            if change != "none":
+                assert np.median(urdf) > 2.0  # the URDF's own schema is off by the change
+
+
 def _world(body, workspace="table"):
     senses = Senses(body)
     rng = np.random.default_rng(1)

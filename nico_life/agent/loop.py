@@ -357,6 +357,7 @@ class Agent:
                 link.assoc.weaken(STALE_LINKS)
             for models in skill.models().values():
                 models.weaken(STALE_LINKS)
+            skill.after_surprise(self.world)
             self.store.record_metric(self.step, f"turnover:{skill.name}", skill.memory.stale)
             log.info("step %d: %s's predictions failed; its memory turns over (%d rows stale)",
                      self.step, skill.name, skill.memory.stale)

@@ -18,10 +18,13 @@ from __future__ import annotations
 import numpy as np
 
 from nico_life.body.entity import EYE_FOVY_DEG
-from nico_life.body.kinematics import HEAD, RIGHT_ARM, forward_cm, frames
+from dataclasses import dataclass
+
+from nico_life.body.kinematics import GRASP_IN_PALM, HEAD, RIGHT_ARM, forward_cm, frames
 from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH
 
-__all__ = ["FOCAL_PX", "eye_rays", "hand_cm", "on_plane_cm", "triangulate_cm"]
+__all__ = ["FOCAL_PX", "SchemaFit", "eye_rays", "fit_hand", "hand_cm", "on_plane_cm",
+           "triangulate_cm"]
 
 # the eyes' focal length in pixels of the 80 x 60 image (MuJoCo's pinhole: fovy spans the height)
 FOCAL_PX = (SMALL_HEIGHT / 2) / np.tan(np.deg2rad(EYE_FOVY_DEG) / 2)
@@ -94,3 +97,70 @@ def hand_cm(arm_deg) -> np.ndarray:
     q = np.asarray(arm_deg, np.float64)
     out = forward_cm(dict(zip(RIGHT_ARM, np.atleast_2d(q).T)), ("r_grasp",))["r_grasp"]
     return out[0] if q.ndim == 1 else out
+
+
+@dataclass(frozen=True)
+class SchemaFit:
+    """The body schema recalibrated from what the eyes saw: the URDF's chain with each arm
+    joint's zero moved (what an encoder that reads off needs) and what reaches anywhere in the
+    palm (the grasp point, or a held tool's tip).
+
+    Attributes:
+        zeros_deg: (4,) added to the readings before the URDF's kinematics, degrees.
+        tip_in_palm_m: (3,) what reaches, in the palm's frame (the URDF's grasp point: no change).
+        residual_cm: the median distance between the refitted hands and the seen ones.
+    """
+
+    zeros_deg: tuple[float, ...]
+    tip_in_palm_m: tuple[float, ...]
+    residual_cm: float
+
+    def hand_cm(self, arm_deg) -> np.ndarray:
+        """Where the refitted schema puts what reaches for the readings ((N, 4) -> (N, 3), cm)."""
+        return _reaching_cm(np.atleast_2d(np.asarray(arm_deg, np.float64)),
+                            np.asarray(self.zeros_deg), np.asarray(self.tip_in_palm_m))
+
+
+def _reaching_cm(q: np.ndarray, zeros: np.ndarray, tip: np.ndarray) -> np.ndarray:
+    tip_point = {"tip": ("r_wrist_x", tuple(map(float, tip)))}
+    return forward_cm(dict(zip(RIGHT_ARM, (q + zeros).T)), ("tip",), offsets=tip_point)["tip"]
+
+
+# the fit's pull towards the URDF, per row (cm of residual a degree of zero, or a centimetre of
+# tip, weighs as much as): rows on a table's plane leave some of the seven unobservable
+_FIT_RIDGE = 0.05
+
+
+def fit_hand(arm_deg, seen_cm, *, iterations: int = 15) -> SchemaFit:
+    """The schema that best explains where the eyes saw the hand for the readings: the arm's four
+    zeros and the reaching point in the palm, by Gauss-Newton from the URDF's, pulled a little
+    towards it (least squares over the rows).
+
+    Args:
+        arm_deg: (N, 4) the readings.
+        seen_cm: (N, 3) where the eyes placed the hand (the ball it let go), cm.
+    """
+    q = np.atleast_2d(np.asarray(arm_deg, np.float64))
+    seen = np.atleast_2d(np.asarray(seen_cm, np.float64))
+    x0 = np.r_[np.zeros(len(RIGHT_ARM)), 100.0 * np.asarray(GRASP_IN_PALM)]  # degrees, cm
+    x = x0.copy()
+    ridge = _FIT_RIDGE * np.sqrt(len(q))
+
+    def residuals(x):
+        r = (_reaching_cm(q, x[:4], x[4:] / 100.0) - seen).ravel()
+        return np.r_[r, ridge * (x - x0)]
+
+    for _ in range(iterations):
+        r = residuals(x)
+        J = np.empty((r.size, x.size))
+        for k in range(x.size):
+            dx = np.zeros_like(x)
+            dx[k] = 1e-4
+            J[:, k] = (residuals(x + dx) - r) / 1e-4
+        step = np.linalg.lstsq(J, -r, rcond=None)[0]
+        x += step
+        if np.abs(step).max() < 1e-5:
+            break
+    fit = SchemaFit(tuple(map(float, x[:4])), tuple(map(float, x[4:] / 100.0)), 0.0)
+    miss = np.linalg.norm(fit.hand_cm(q) - seen, axis=1)
+    return SchemaFit(fit.zeros_deg, fit.tip_in_palm_m, float(np.median(miss)))

@@ -95,7 +95,7 @@ def _weights(d2):
 
 
 @nb.njit(cache=True, nogil=True)
-def _learn(points, ids, X, Y, k, forgetting, anchor, mass, zz, yz, touched):
+def _learn(points, ids, X, Y, W, k, forgetting, anchor, mass, zz, yz, touched):
     n_terms = zz.shape[1]
     idx = np.empty((1, k), np.int64)
     d2 = np.empty((1, k))
@@ -103,7 +103,8 @@ def _learn(points, ids, X, Y, k, forgetting, anchor, mass, zz, yz, touched):
     dx = np.empty(X.shape[1])
     for i in range(X.shape[0]):
         _k_nearest(points, X[i:i + 1], k, idx, d2)
-        g = _weights(d2[0])
+        g = _weights(d2[0]) * W[i]
+        keep = forgetting if W[i] == 1.0 else forgetting ** W[i]
         for j in range(k):
             slot = idx[0, j]
             n = ids[slot]
@@ -112,9 +113,9 @@ def _learn(points, ids, X, Y, k, forgetting, anchor, mass, zz, yz, touched):
             for c in range(dx.shape[0]):
                 dx[c] = X[i, c] - anchor[n, c]
             _features(dx, z)
-            zz[n] *= forgetting
-            yz[n] *= forgetting
-            mass[n] = forgetting * mass[n] + g[j]
+            zz[n] *= keep
+            yz[n] *= keep
+            mass[n] = keep * mass[n] + g[j]
             for a in range(n_terms):
                 for b in range(n_terms):
                     zz[n, a, b] += g[j] * z[a] * z[b]
@@ -123,33 +124,41 @@ def _learn(points, ids, X, Y, k, forgetting, anchor, mass, zz, yz, touched):
             touched[n] = True
 
 
-def learn(points, ids, X, Y, *, k, forgetting, anchor, mass, zz, yz, touched) -> None:
+def learn(points, ids, X, Y, *, k, forgetting, anchor, mass, zz, yz, touched,
+          weights=None) -> None:
     """Fold the samples (X, Y) into the statistics of each one's ``k`` nearest neurons.
 
     Args:
         points, ids: the map's live neurons (weights and ids); the statistics arrays are indexed
             by id and updated in place, ``touched[id]`` set for every neuron that learnt.
+        weights: each sample's weight (default 1): a sample of weight w counts w times a
+            sample's nearness and forgets what came before by ``forgetting ** w``.
     """
-    _learn(np.ascontiguousarray(points, np.float64), np.asarray(ids, np.int64),
-           np.ascontiguousarray(X, np.float64), np.ascontiguousarray(Y, np.float64),
-           min(k, len(points)), float(forgetting), anchor, mass, zz, yz, touched)
+    X = np.ascontiguousarray(X, np.float64)
+    W = np.ones(len(X)) if weights is None else np.ascontiguousarray(weights, np.float64)
+    _learn(np.ascontiguousarray(points, np.float64), np.asarray(ids, np.int64), X,
+           np.ascontiguousarray(Y, np.float64), W, min(k, len(points)), float(forgetting),
+           anchor, mass, zz, yz, touched)
 
 
-def learn_reference(points, ids, X, Y, *, k, forgetting, anchor, mass, zz, yz, touched) -> None:
+def learn_reference(points, ids, X, Y, *, k, forgetting, anchor, mass, zz, yz, touched,
+                    weights=None) -> None:
     """:func:`learn` in numpy."""
     k = min(k, len(points))
-    for x, y in zip(np.asarray(X, np.float64), np.asarray(Y, np.float64)):
+    W = np.ones(len(X)) if weights is None else np.asarray(weights, np.float64)
+    for x, y, w in zip(np.asarray(X, np.float64), np.asarray(Y, np.float64), W):
         d2 = ((points - x) ** 2).sum(1)
         near = np.argsort(d2, kind="stable")[:k]
-        g = np.exp(-d2[near] / (2 * max(np.median(d2[near]), 1e-9)))
+        g = w * np.exp(-d2[near] / (2 * max(np.median(d2[near]), 1e-9)))
+        forgetting_w = forgetting ** w
         for slot, gj in zip(near, g):
             n = ids[slot]
             if mass[n] == 0.0:
                 anchor[n] = points[slot]
             z = features_reference(x - anchor[n], zz.shape[1])
-            zz[n] = forgetting * zz[n] + gj * np.outer(z, z)
-            yz[n] = forgetting * yz[n] + gj * np.outer(y, z)
-            mass[n] = forgetting * mass[n] + gj
+            zz[n] = forgetting_w * zz[n] + gj * np.outer(z, z)
+            yz[n] = forgetting_w * yz[n] + gj * np.outer(y, z)
+            mass[n] = forgetting_w * mass[n] + gj
             touched[n] = True
 
 
@@ -368,6 +377,20 @@ def _damped_step(J, r):
 
 
 @nb.njit(cache=True, nogil=True)
+def _held_at_limits(q, step, free, lower, upper, act) -> bool:
+    """Whether ``step`` pushes a free joint at its limit beyond it; ``act`` (in place): ``free``
+    without those joints."""
+    held = False
+    for c in range(q.shape[0]):
+        act[c] = free[c]
+        if free[c] != 0.0 and ((q[c] <= lower[c] and step[c] < 0.0) or
+                               (q[c] >= upper[c] and step[c] > 0.0)):
+            act[c] = 0.0
+            held = True
+    return held
+
+
+@nb.njit(cache=True, nogil=True)
 def _descend(points, coef, anchor, pl, p, q, free, m, k, iterations, lower, upper):
     """Gauss-Newton on the blended forward model from ``q`` (in place); returns the miss it
     predicts at the end. Its blends search the :data:`CANDIDATES` neurons around where it is
@@ -381,11 +404,16 @@ def _descend(points, coef, anchor, pl, p, q, free, m, k, iterations, lower, uppe
     n_cand = min(max(CANDIDATES, 2 * k), points.shape[0])
     cand, sub = np.empty(n_cand, np.int64), np.empty((n_cand, dim))
     centre, radius = np.empty(dim), np.zeros(1)
+    act = np.empty(dim)
     for _ in range(iterations):
         _nearest_within(points, q, k, idx, d2, cand, sub, centre, radius)
         _blend(coef, anchor, pl, q, m, idx, d2, h, jac)
         J = jac * free  # stuck joints do not move
         step = _damped_step(J, p - h)
+        if _held_at_limits(q, step, free, lower, upper, act):
+            # a joint at its limit that the step pushes on cannot take its share: the others
+            # take a step without it (clipped, the step would lose what that joint was to do)
+            step = _damped_step(jac * act, p - h)
         for c in range(dim):
             q[c] = min(max(q[c] + step[c] * free[c], lower[c]), upper[c])
         if np.sqrt((step ** 2).sum()) < CONVERGED:
@@ -502,6 +530,9 @@ def inverse_reference(points, coef, anchor, outputs, P, *, starts_from=None, fix
             for _ in range(iterations):
                 h, J = _blend_reference(points, coef, anchor, q, m, pool)
                 step = _damped_step_reference(J * free, p - h)
+                held = (free != 0.0) & (((q <= lower) & (step < 0)) | ((q >= upper) & (step > 0)))
+                if held.any():  # as _held_at_limits: the others step without those joints
+                    step = _damped_step_reference(J * np.where(held, 0.0, free), p - h)
                 q = np.clip(q + step * free, lower, upper)
                 if np.linalg.norm(step) < CONVERGED:
                     break

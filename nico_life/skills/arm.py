@@ -18,6 +18,8 @@ linked by the association ``arm``.
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from nico_life.body import RIGHT_ARM, schema
@@ -51,7 +53,26 @@ CORRECTIONS = 2  # ... at most this many times a move (a weak servo; gravity sag
 MODEL_PARAMS = ModelParams(degree=2, neighbours=30, ridge=1e-2, forgetting=0.99, blend=8,
                            quadratic_mass=15.0)
 MODELLED_MAX_NEURONS = 3000
+log = logging.getLogger(__name__)
+
 STALE_WEIGHT = 0.02  # a row from before a turnover, in a fit over every row (the chain readouts)
+# After a surprise under a sensing, the body schema's hand at every motor neuron is folded back
+# into the weakened models at this weight (a sensed sample counts 1): what the senses have not
+# revisited since falls back on the URDF's body, not on what the bodies before left there. After
+# a second change (a repair) the stale models were the first change's, learnt only where the hand
+# put balls down: their fits were flat across the rest of the joint space, and the inverse found
+# false answers there (an encoder repaired: the probe 100 -> 62-71 % for 300 steps)
+SCHEMA_PRIOR_WEIGHT = 0.05
+# ... and once RECALIBRATION_ROWS rows were seen since, the schema refitted to them (each joint's
+# zero and what reaches in the palm: an encoder offset, a held tool, a repair;
+# :func:`~nico_life.body.schema.fit_hand`) replaces the prior everywhere: the models are weakened
+# by RECALIBRATION_STALE and the refitted schema's hand at every motor neuron folded in as sensed
+# samples are. Only when it explains the rows to RECALIBRATION_FIT_CM at the median (the eyes
+# place a let-go ball to 0.23 cm): a change no kinematic chain explains (an eye turned in its
+# mount) is left to the senses' samples alone
+RECALIBRATION_ROWS = 120
+RECALIBRATION_FIT_CM = 0.5
+RECALIBRATION_STALE = 0.1
 
 
 def arm_angles(body) -> np.ndarray:
@@ -74,6 +95,9 @@ class ArmSkill(MapPairSkill):
     def __init__(self, **kwargs):
         self.health = JointHealth(RIGHT_ARM)
         self.corrects = False  # re-command joints that fell short (the lifelong agent's arm)
+        # the rows seen since a surprise, until the schema is refitted to them (None: no refit due)
+        self._since_surprise: list[list[float]] | None = None
+        self.schema_fit: schema.SchemaFit | None = None  # the last refitted schema
         super().__init__(**kwargs)
 
     def _bind(self, readout: Readout) -> None:
@@ -85,11 +109,29 @@ class ArmSkill(MapPairSkill):
                                             "hand_cm", "arm_deg", stale=STALE_WEIGHT))
 
     def get_state(self) -> dict:
-        return {"health": self.health.get_state()}
+        state = {"health": self.health.get_state()}
+        if self._since_surprise is not None:
+            state["since_surprise"] = self._since_surprise
+        if self.schema_fit is not None:
+            state["schema_fit"] = {"zeros_deg": list(self.schema_fit.zeros_deg),
+                                   "tip_in_palm_m": list(self.schema_fit.tip_in_palm_m),
+                                   "residual_cm": self.schema_fit.residual_cm}
+        return state
 
     def set_state(self, state: dict) -> None:
         if "health" in state:
             self.health.set_state(state["health"])
+        self._since_surprise = state.get("since_surprise")
+        fit = state.get("schema_fit")
+        self.schema_fit = None if fit is None else schema.SchemaFit(
+            tuple(fit["zeros_deg"]), tuple(fit["tip_in_palm_m"]), float(fit["residual_cm"]))
+
+    def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
+        super().learn(rows, epochs=epochs)
+        if self._since_surprise is not None and len(rows):
+            self._since_surprise.extend(np.asarray(rows, np.float64).tolist())
+            if len(self._since_surprise) >= RECALIBRATION_ROWS:
+                self._recalibrate()
 
     # ------------------------------------------------------------------------------- babbling
     def collect(self, world: World, iterations: int, *, samples: int | None = None,
@@ -143,6 +185,36 @@ class ArmSkill(MapPairSkill):
                 blend(joints, hands, f["arm_deg"], 12)
         out[pick] = np.linalg.norm(predicted - f["hand_cm"], axis=1)
         return out
+
+    def after_surprise(self, world: World) -> None:
+        """Under a sensing with a readout that reads the motor neurons' models: fold the body
+        schema's hand at every motor neuron into them at :data:`SCHEMA_PRIOR_WEIGHT` (a prior
+        that the senses' samples outweigh where they come; the simulator's learner babbles the
+        whole joint space with the physics' hand and needs none)."""
+        if not (world.senses_only and self.readout.uses_models and self.model.n_models):
+            return
+        joints = self.motor.weights.copy()
+        self.model.learn(joints, schema.hand_cm(joints), weight=SCHEMA_PRIOR_WEIGHT)
+        self._since_surprise = []  # refit the schema once enough rows are seen
+
+    def _recalibrate(self) -> None:
+        """Refit the schema to the rows seen since the surprise; when it explains them, fold it
+        into the motor neurons' models (see :data:`RECALIBRATION_ROWS`)."""
+        f = self.fields(np.array(self._since_surprise))
+        self._since_surprise = None
+        fit = schema.fit_hand(f["arm_deg"], f["hand_cm"])
+        self.schema_fit = fit
+        if fit.residual_cm > RECALIBRATION_FIT_CM:
+            log.info("the arm's schema refitted to %d seen rows misses them by %.2f cm: not used",
+                     len(f["arm_deg"]), fit.residual_cm)
+            return
+        joints = self.motor.weights.copy()
+        self.model.weaken(RECALIBRATION_STALE)
+        self.model.learn(joints, fit.hand_cm(joints))
+        log.info("the arm's schema refitted to %d seen rows (zeros %s deg, reaching point %s cm "
+                 "in the palm; %.2f cm): folded into its models", len(f["arm_deg"]),
+                 np.round(fit.zeros_deg, 2).tolist(),
+                 np.round(100 * np.asarray(fit.tip_in_palm_m), 1).tolist(), fit.residual_cm)
 
     # -------------------------------------------------------------------------------- control
     def move(self, body, command: np.ndarray) -> np.ndarray:

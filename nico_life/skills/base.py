@@ -167,6 +167,10 @@ class Skill(ABC):
         prediction), in the unit of :attr:`surprise_floor`: its evidence that something changed."""
         return np.full(len(rows), np.nan)
 
+    def after_surprise(self, world: World) -> None:
+        """What the skill does once its predictions failed, after its links and models from
+        before were weakened (nothing, unless a skill has a prior to fall back on)."""
+
     def get_state(self) -> dict:
         """What the skill keeps besides its maps, links and memory (JSON-able)."""
         return {}
