@@ -63,13 +63,15 @@ def test_a_descent_at_a_joint_limit_moves_the_other_joints():
     grid = np.linspace(-10, 10, 4001)
     best_x1 = grid[np.argmin(((np.column_stack([np.full_like(grid, 10.0), grid]) @ A.T - target) ** 2).sum(1))]
     kw = dict(fixed=np.zeros(2), free=np.ones(2), starts=2, m=4, iterations=30,
-              lower=np.full(2, -10.0), upper=np.full(2, 10.0))
+              lower=np.full(2, -10.0), upper=np.full(2, 10.0), at_limits=True)
     outputs = models.outputs_at_neurons()
     fast = K.inverse(points, coef, anchor, outputs, target[None], **kw)[0]
     ref = K.inverse_reference(points, coef, anchor, outputs, target[None], **kw)[0]
     np.testing.assert_allclose(fast, ref, atol=1e-6)
     assert fast[0] == pytest.approx(10.0) and fast[1] == pytest.approx(best_x1, abs=0.05), (fast, best_x1)
     assert abs(best_x1 - 3.0) > 1.0  # what the unconstrained step would leave it at
+    clipped = K.inverse(points, coef, anchor, outputs, target[None], **{**kw, "at_limits": False})[0]
+    assert abs(clipped[1] - best_x1) > 0.5  # clipped steps (the simulator's protocol) stop short
 
 
 def test_the_kernels_match_their_numpy_references():

@@ -6,8 +6,9 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import TINY, cli, one_error_line, stats_json
+from conftest import TINY, cli, one_error_line, run_and_stop_after, stats_json
 
+from nico_life.agent.replica import replica
 from nico_life.body import HEAD, RIGHT_ARM, NicoBody, schema
 from nico_life.senses import Senses
 from nico_life.skills.arm import REST_POSE
@@ -265,10 +266,11 @@ events:
 
 @pytest.mark.slow
 def test_an_encoder_offset_is_recovered_through_the_eyes(tmp_path):
-    """Under senses the eyes see where the hand puts the ball, and the arm relearns (its error
-    1.46 cm 18 steps after the offset, 0.93 after 48, with this small bootstrap); with the hand
+    """Under senses the eyes see where the hand puts the ball, and the arm relearns: its error
+    0.28 cm 18 steps after the offset, 0.27 after 48, with this small bootstrap (the schema
+    refitted to the seen rows after the surprise; 1.46 and 0.93 before the refit); with the hand
     placed by forward kinematics of the readings (schema) the arm stays off by the offset
-    (2.37, 2.42): the recovery is the eyes'."""
+    (2.38, 2.42): the recovery is the eyes'."""
     probe = {}
     for sensing in ("senses", "schema"):
         path = tmp_path / f"{sensing}.yaml"
@@ -283,5 +285,15 @@ def test_an_encoder_offset_is_recovered_through_the_eyes(tmp_path):
     # probe within 1 cm recovers some too: its eye-hand map learns views of balls put where the
     # wrong schema says, and its estimate drifts by the offset; the arm's error tells them apart)
     assert schema_[60]["arm_cm"] > 2.0 and schema_[60]["arm_cm"] > 0.95 * schema_[30]["arm_cm"]
-    assert senses[60]["arm_cm"] < 0.5 * schema_[60]["arm_cm"], (senses, schema_)
-    assert senses[60]["arm_cm"] < 0.75 * senses[30]["arm_cm"], (senses, schema_)
+    assert senses[30]["arm_cm"] < 0.25 * schema_[30]["arm_cm"], (senses, schema_)
+    assert senses[60]["arm_cm"] < 0.25 * schema_[60]["arm_cm"], (senses, schema_)
+    assert senses[60]["arm_cm"] < 1.25 * senses[0]["arm_cm"], (senses, schema_)  # as good as before
+    # stopped at the checkpoint of step 30, between two refits of the schema (its rows since the
+    # last one are in the checkpoint), and resumed: the memory of the run that went on
+    killed = tmp_path / "killed.db"
+    run_and_stop_after(tmp_path / "senses.yaml", killed, step=30)
+    with replica(killed) as agent:
+        assert agent.step >= 30 and agent.skills.arm.schema_fit is not None
+        assert agent.skills.arm.get_state()["since_surprise"]  # a refit under way
+    assert cli("resume", killed, "--quiet").returncode == 0
+    assert stats_json(killed)["digest"] == stats_json(tmp_path / "senses.db")["digest"]

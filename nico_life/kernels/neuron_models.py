@@ -391,7 +391,7 @@ def _held_at_limits(q, step, free, lower, upper, act) -> bool:
 
 
 @nb.njit(cache=True, nogil=True)
-def _descend(points, coef, anchor, pl, p, q, free, m, k, iterations, lower, upper):
+def _descend(points, coef, anchor, pl, p, q, free, m, k, iterations, lower, upper, at_limits):
     """Gauss-Newton on the blended forward model from ``q`` (in place); returns the miss it
     predicts at the end. Its blends search the :data:`CANDIDATES` neurons around where it is
     (gathered again when it leaves them): the same neurons as a search over all, a few full
@@ -410,7 +410,7 @@ def _descend(points, coef, anchor, pl, p, q, free, m, k, iterations, lower, uppe
         _blend(coef, anchor, pl, q, m, idx, d2, h, jac)
         J = jac * free  # stuck joints do not move
         step = _damped_step(J, p - h)
-        if _held_at_limits(q, step, free, lower, upper, act):
+        if at_limits and _held_at_limits(q, step, free, lower, upper, act):
             # a joint at its limit that the step pushes on cannot take its share: the others
             # take a step without it (clipped, the step would lose what that joint was to do)
             step = _damped_step(jac * act, p - h)
@@ -425,7 +425,7 @@ def _descend(points, coef, anchor, pl, p, q, free, m, k, iterations, lower, uppe
 
 @nb.njit(cache=True, nogil=True)
 def _inverse(points, coef, anchor, pl, outputs, starts_from, P, fixed, free, starts, m, k,
-             iterations, lower, upper, out):
+             iterations, lower, upper, at_limits, out):
     idx = np.empty((1, starts), np.int64)
     d2 = np.empty((1, starts))
     for i in range(P.shape[0]):
@@ -436,7 +436,8 @@ def _inverse(points, coef, anchor, pl, outputs, starts_from, P, fixed, free, sta
             for c in range(q.shape[0]):
                 if free[c] == 0.0:
                     q[c] = fixed[c]
-            miss = _descend(points, coef, anchor, pl, P[i], q, free, m, k, iterations, lower, upper)
+            miss = _descend(points, coef, anchor, pl, P[i], q, free, m, k, iterations, lower, upper,
+                            at_limits)
             if miss < best:
                 best = miss
                 out[i] = q
@@ -476,7 +477,7 @@ def servo_reference(points, coef, anchor, q, delta, *, free, m, lower, upper,
 
 
 def descend(points, coef, anchor, p, q, *, free, m, iterations, lower, upper,
-            pool: Pool | None = None) -> tuple[np.ndarray, float]:
+            pool: Pool | None = None, at_limits: bool = False) -> tuple[np.ndarray, float]:
     """One Gauss-Newton descent of :func:`inverse` from ``q``; returns the input it ends at and
     the miss the blended model predicts there."""
     q = np.array(q, np.float64)
@@ -484,12 +485,13 @@ def descend(points, coef, anchor, p, q, *, free, m, iterations, lower, upper,
     pl, k = _pool_args(pool, len(points), m, points.shape[1], coef.shape[1])
     miss = _descend(points, coef, anchor, pl, np.asarray(p, np.float64), q,
                     np.asarray(free, np.float64), m, k, int(iterations),
-                    np.asarray(lower, np.float64), np.asarray(upper, np.float64))
+                    np.asarray(lower, np.float64), np.asarray(upper, np.float64), bool(at_limits))
     return q, float(miss)
 
 
 def inverse(points, coef, anchor, outputs, P, *, starts_from=None, fixed, free, starts, m,
-            iterations, lower, upper, pool: Pool | None = None) -> np.ndarray:
+            iterations, lower, upper, pool: Pool | None = None,
+            at_limits: bool = False) -> np.ndarray:
     """Inputs (e.g. joints) whose blended forward model gives each target output (e.g. a hand).
 
     Args:
@@ -501,6 +503,9 @@ def inverse(points, coef, anchor, outputs, P, *, starts_from=None, fixed, free, 
         fixed, free: per input dimension, the value a stuck one keeps, and 1 (free) or 0 (stuck).
         m: neurons blended; iterations: Gauss-Newton steps; lower, upper: input limits.
         pool: the neurons' statistics, for the data-poor ones to pool (:class:`Pool`).
+        at_limits: a joint at its limit that a step pushes on is left out of that step, and the
+            others take one without it (False: the step is clipped, the joint's share lost; a
+            target out of reach then ends the descent far from the nearest the limits allow).
 
     Returns:
         (Q, dim) the inputs.
@@ -513,12 +518,13 @@ def inverse(points, coef, anchor, outputs, P, *, starts_from=None, fixed, free, 
     _inverse(points, coef, anchor, pl, np.ascontiguousarray(outputs[starts_from]), starts_from, P,
              np.asarray(fixed, np.float64), np.asarray(free, np.float64),
              min(starts, len(starts_from)), m, k, int(iterations),
-             np.asarray(lower, np.float64), np.asarray(upper, np.float64), out)
+             np.asarray(lower, np.float64), np.asarray(upper, np.float64), bool(at_limits), out)
     return out
 
 
 def inverse_reference(points, coef, anchor, outputs, P, *, starts_from=None, fixed, free, starts,
-                      m, iterations, lower, upper, pool: Pool | None = None) -> np.ndarray:
+                      m, iterations, lower, upper, pool: Pool | None = None,
+                      at_limits: bool = False) -> np.ndarray:
     """:func:`inverse` in numpy."""
     starts_from = np.arange(len(points)) if starts_from is None else np.asarray(starts_from)
     out = []
@@ -531,7 +537,7 @@ def inverse_reference(points, coef, anchor, outputs, P, *, starts_from=None, fix
                 h, J = _blend_reference(points, coef, anchor, q, m, pool)
                 step = _damped_step_reference(J * free, p - h)
                 held = (free != 0.0) & (((q <= lower) & (step < 0)) | ((q >= upper) & (step > 0)))
-                if held.any():  # as _held_at_limits: the others step without those joints
+                if at_limits and held.any():  # as _held_at_limits: the others step without those joints
                     step = _damped_step_reference(J * np.where(held, 0.0, free), p - h)
                 q = np.clip(q + step * free, lower, upper)
                 if np.linalg.norm(step) < CONVERGED:

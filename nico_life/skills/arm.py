@@ -73,6 +73,11 @@ SCHEMA_PRIOR_WEIGHT = 0.05
 RECALIBRATION_ROWS = 120
 RECALIBRATION_FIT_CM = 0.5
 RECALIBRATION_STALE = 0.1
+# ... and refitted again every RECALIBRATION_ROWS rows after that, until the next surprise, each
+# refit folded in at this weight: the neurons beside those the hand visits learn from samples a
+# dozen degrees away, and once the senses' samples have outweighed the refit there their fits
+# extrapolate (a held tool's probe 80 % at 50 steps after the change, 68 % at 400, refitted once)
+RECALIBRATION_KEEP_WEIGHT = 0.25
 
 
 def arm_angles(body) -> np.ndarray:
@@ -97,7 +102,9 @@ class ArmSkill(MapPairSkill):
         self.corrects = False  # re-command joints that fell short (the lifelong agent's arm)
         # the rows seen since a surprise, until the schema is refitted to them (None: no refit due)
         self._since_surprise: list[list[float]] | None = None
+        self._refits = 0  # schemas refitted since the last surprise
         self.schema_fit: schema.SchemaFit | None = None  # the last refitted schema
+        self._at_limits = False
         super().__init__(**kwargs)
 
     def _bind(self, readout: Readout) -> None:
@@ -107,11 +114,23 @@ class ArmSkill(MapPairSkill):
                                         samples=lambda: self.remembered("hand_cm", "arm_deg"),
                                         weighted=lambda: self.remembered_weighted(
                                             "hand_cm", "arm_deg", stale=STALE_WEIGHT))
+        self.plan_at_limits(self._at_limits)
+
+    def plan_at_limits(self, on: bool) -> None:
+        """Whether the readout's descents leave a joint at its limit out of the steps that push
+        on it, the other joints taking them (a ``maps`` readout's; the others' plans are as
+        they are). On for the senses' arm (:func:`~nico_life.skills.nico.build_nico`): a held
+        tool's targets at the edge of its reach, 5-20 cm off with clipped steps; off under the
+        simulator, whose protocol keeps the paper's seeded figures."""
+        self._at_limits = bool(on)
+        if hasattr(self._inverse, "at_limits"):
+            self._inverse.at_limits = self._at_limits
 
     def get_state(self) -> dict:
         state = {"health": self.health.get_state()}
         if self._since_surprise is not None:
             state["since_surprise"] = self._since_surprise
+            state["refits"] = self._refits
         if self.schema_fit is not None:
             state["schema_fit"] = {"zeros_deg": list(self.schema_fit.zeros_deg),
                                    "tip_in_palm_m": list(self.schema_fit.tip_in_palm_m),
@@ -122,6 +141,7 @@ class ArmSkill(MapPairSkill):
         if "health" in state:
             self.health.set_state(state["health"])
         self._since_surprise = state.get("since_surprise")
+        self._refits = int(state.get("refits", 0))
         fit = state.get("schema_fit")
         self.schema_fit = None if fit is None else schema.SchemaFit(
             tuple(fit["zeros_deg"]), tuple(fit["tip_in_palm_m"]), float(fit["residual_cm"]))
@@ -186,6 +206,12 @@ class ArmSkill(MapPairSkill):
         out[pick] = np.linalg.norm(predicted - f["hand_cm"], axis=1)
         return out
 
+    def _motor_joints(self) -> np.ndarray:
+        """Every motor neuron's joints, in the order of their ids (a restored map may hold its
+        neurons in another order: the folds' samples come in one order, so a resumed run
+        learns what the run that went on did)."""
+        return self.motor.weights[np.argsort(self.motor.ids, kind="stable")]
+
     def after_surprise(self, world: World) -> None:
         """Under a sensing with a readout that reads the motor neurons' models: fold the body
         schema's hand at every motor neuron into them at :data:`SCHEMA_PRIOR_WEIGHT` (a prior
@@ -193,22 +219,26 @@ class ArmSkill(MapPairSkill):
         whole joint space with the physics' hand and needs none)."""
         if not (world.senses_only and self.readout.uses_models and self.model.n_models):
             return
-        joints = self.motor.weights.copy()
+        joints = self._motor_joints()
         self.model.learn(joints, schema.hand_cm(joints), weight=SCHEMA_PRIOR_WEIGHT)
-        self._since_surprise = []  # refit the schema once enough rows are seen
+        self._since_surprise, self._refits = [], 0  # refit the schema once enough rows are seen
 
     def _recalibrate(self) -> None:
         """Refit the schema to the rows seen since the surprise; when it explains them, fold it
         into the motor neurons' models (see :data:`RECALIBRATION_ROWS`)."""
         f = self.fields(np.array(self._since_surprise))
-        self._since_surprise = None
+        self._since_surprise = []  # the next refit's rows
         fit = schema.fit_hand(f["arm_deg"], f["hand_cm"])
         self.schema_fit = fit
         if fit.residual_cm > RECALIBRATION_FIT_CM:
             log.info("the arm's schema refitted to %d seen rows misses them by %.2f cm: not used",
                      len(f["arm_deg"]), fit.residual_cm)
             return
-        joints = self.motor.weights.copy()
+        joints = self._motor_joints()
+        self._refits += 1
+        if self._refits > 1:  # kept up: folded in beside what the senses taught since
+            self.model.learn(joints, fit.hand_cm(joints), weight=RECALIBRATION_KEEP_WEIGHT)
+            return
         self.model.weaken(RECALIBRATION_STALE)
         self.model.learn(joints, fit.hand_cm(joints))
         log.info("the arm's schema refitted to %d seen rows (zeros %s deg, reaching point %s cm "

@@ -106,6 +106,7 @@ def build_nico(*, seed: int, workspace: str, method: str, epochs: int,
     skills = Repertoire(rng=streams, epochs=epochs, readout=readout,
                         experience_capacity=experience_capacity,
                         arm_motor_activity=arm_motor_activity)
+    skills.arm.plan_at_limits(sensing != SIMULATOR)
     if robot is None:
         body = NicoBody(seed=seed, table=workspace == "table")
         world = make_world(body, Eye(body, rng=streams("eye")), streams, workspace,

@@ -56,6 +56,10 @@ class ModelInverse:
         self.assoc, self.models = assoc, models
         self.lower = np.asarray(lower, np.float64)
         self.upper = np.asarray(upper, np.float64)
+        # a joint at its limit sits out the steps that push on it (the senses' arm: a held
+        # tool's targets at the edge of its reach); off, steps are clipped (the paper's
+        # protocol under the simulator keeps its seeded figures)
+        self.at_limits = False
 
     def __call__(self, targets, *, fixed: dict[int, float] | None = None) -> np.ndarray:
         """Joint vectors for the target hand positions (``fixed``: stuck joints by index)."""
@@ -77,7 +81,7 @@ class ModelInverse:
             starts_from = np.flatnonzero(near) if near.any() else None
         kw = dict(fixed=value, free=free, starts=STARTS, m=self.models.params.blend,
                   iterations=ITERATIONS, lower=self.lower, upper=self.upper,
-                  pool=self.models.pool())
+                  pool=self.models.pool(), at_limits=self.at_limits)
         outputs = self.models.outputs_at_neurons()
         found = K.inverse(points, coef, anchor, outputs, targets, starts_from=starts_from, **kw)
         if starts_from is None:
