@@ -288,6 +288,11 @@ def test_an_encoder_offset_is_recovered_through_the_eyes(tmp_path):
     assert senses[30]["arm_cm"] < 0.25 * schema_[30]["arm_cm"], (senses, schema_)
     assert senses[60]["arm_cm"] < 0.25 * schema_[60]["arm_cm"], (senses, schema_)
     assert senses[60]["arm_cm"] < 1.25 * senses[0]["arm_cm"], (senses, schema_)  # as good as before
+    fit = stats_json(tmp_path / "senses.db")["schema_fit"]  # what stats says of the refit
+    assert fit["used"] and fit["residual_cm"] < 0.5 and fit["step"] > 12, fit
+    assert "the arm's schema refitted to the eyes at step" in cli("stats", tmp_path / "senses.db").stdout
+    assert stats_json(tmp_path / "schema.db")["schema_fit"] is None or \
+        abs(stats_json(tmp_path / "schema.db")["schema_fit"]["zeros_deg"][3]) < 0.5
     # stopped at the checkpoint of step 30, between two refits of the schema (its rows since the
     # last one are in the checkpoint), and resumed: the memory of the run that went on
     killed = tmp_path / "killed.db"

@@ -85,7 +85,10 @@ def memory_report(path) -> dict:
     metrics of :mod:`~nico_life.agent.probe_report`), ``learner`` (the run's ``method`` and
     ``sensing``: what its learner knew of its hand), ``turnovers`` (each surprise that turned
     a skill's memory over: its step, the skill and the rows it made stale) and ``joints`` (what
-    the arm's proprioception says at the last checkpoint: :func:`joint_health`), ``body``
+    the arm's proprioception says at the last checkpoint: :func:`joint_health`), ``schema_fit``
+    (the arm's body schema as last refitted to what the eyes saw after a surprise: each joint's
+    zero, the reaching point in the palm, the median miss, its step and whether it was used;
+    None before any), ``body``
     (what the run last learnt on: ``simulated``, ``virtual bus`` or ``physical``) and
     ``touch_rate`` (where there was no truth: the share of reaches the hand felt touch)."""
     report = stats(path)
@@ -93,6 +96,7 @@ def memory_report(path) -> dict:
         with st.snapshot():
             state = st.state() if st.last_step() is not None else {}
             report["joints"] = joint_health(state)
+            report["schema_fit"] = ((state.get("skills") or {}).get(ARM.name) or {}).get("schema_fit")
             report["body"] = state.get("body") or "simulated"
             touches = [v for _, _, v in st.metrics("reach_touched")]
             report["touch_rate"] = sum(touches) / len(touches) if touches else None

@@ -5,11 +5,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import typer
 from rich import box
 from rich.console import Console
 from rich.table import Table
 
+from nico_life.body.kinematics import GRASP_IN_PALM, RIGHT_ARM
 from nico_life.body.mechanics import ROBOT_SPEED_DEG_S
 from nico_life.cli.errors import fail
 
@@ -67,6 +69,12 @@ def _print_learner(console: Console, report: dict) -> None:
     console.print(line, highlight=False)
 
 
+def _print_arm(console: Console, report: dict) -> None:
+    """What the arm knows of itself: its joints' health and its refitted schema."""
+    _print_joints(console, report)
+    _print_schema_fit(console, report)
+
+
 def _print_joints(console: Console, report: dict) -> None:
     """Which arm joints proprioception takes to be stuck or held, when the memory says."""
     joints = report.get("joints")
@@ -77,6 +85,21 @@ def _print_joints(console: Console, report: dict) -> None:
     held = {j: a for j, a in joints["held"].items() if j not in joints["stuck"]}
     console.print(f"arm joints: stuck {deg(joints['stuck'])}; held still by the recent moves "
                   f"{deg(held)}", highlight=False)
+
+
+def _print_schema_fit(console: Console, report: dict) -> None:
+    """The arm's schema as last refitted to the eyes after a surprise, when it was."""
+    fit = report.get("schema_fit")
+    if not fit:
+        return
+    zeros = ", ".join(f"{j} {z:+.1f}°" for j, z in zip(RIGHT_ARM, fit["zeros_deg"]))
+    reach_cm = 100 * float(np.linalg.norm(np.subtract(fit["tip_in_palm_m"], GRASP_IN_PALM)))
+    use = "folded into the arm's models" if fit.get("used", True) else \
+        "not used (no kinematic change explains them)"
+    at = "" if fit.get("step") is None else f" at step {fit['step']}"
+    console.print(f"the arm's schema refitted to the eyes{at}: zeros {zeros}; "
+                  f"what reaches {reach_cm:.1f} cm from the grasp point; misses the seen hands "
+                  f"by {fit['residual_cm']:.2f} cm: {use}", highlight=False)
 
 
 def _maps_table(report: dict):
@@ -111,7 +134,7 @@ def stats_command(
                   f"schema {report['schema_version']}, digest {report['digest'][:16]}")
     _print_learner(console, report)
     _print_moves(console, report)
-    _print_joints(console, report)
+    _print_arm(console, report)
     console.print(_maps_table(report))
     links = _table("association", "links", "experience", "rows", title="links and experience")
     names = list(report["associations"].items())
