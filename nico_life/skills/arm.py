@@ -147,8 +147,8 @@ class ArmSkill(MapPairSkill):
         fit = state.get("schema_fit")
         self.schema_fit = None if fit is None else schema.SchemaFit(
             tuple(fit["zeros_deg"]), tuple(fit["tip_in_palm_m"]), float(fit["residual_cm"]))
-        self._fit_step = None if fit is None else fit["step"]
-        self._fit_used = None if fit is None else fit["used"]
+        self._fit_step = None if fit is None else fit.get("step")
+        self._fit_used = None if fit is None else fit.get("used", True)
 
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
         super().learn(rows, epochs=epochs)
