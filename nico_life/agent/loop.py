@@ -347,8 +347,10 @@ class Agent:
     def _notice(self, skill: Skill, new: np.ndarray) -> None:
         """Test the skill's predictions on the new rows; after a surprise its memory turns over
         (the rows from before now stale), its links and neuron models from before weaken (new
-        co-activations and samples outweigh them) and ``turnover:<skill>`` records how many rows
-        went stale."""
+        co-activations and samples outweigh them), the skill falls back on its prior where it has
+        one (:meth:`~nico_life.skills.base.Skill.after_surprise`: the senses' arm, its body schema
+        refitted to what the eyes see) and ``turnover:<skill>`` records how many rows went
+        stale."""
         surprise = self.surprises[skill.name]
         surprise.observe(skill.prediction_errors(new))
         if surprise.surprised():

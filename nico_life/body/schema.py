@@ -8,6 +8,8 @@ can be triangulated, and a point seen by one eye put on a known plane (the table
 arm's readings it gives where the grasp point would be. Each is what a real robot would
 compute: right as long as the body is as its URDF says, and wrong, as a real robot's is, when an
 encoder reads off or an eye turns in its mount (only the other senses can tell then).
+:func:`fit_hand` is the schema corrected by those senses: the arm's chain refitted (each joint's
+zero, what reaches in the palm) to hands the eyes saw.
 
 Pixel coordinates are those of :mod:`nico_life.vision` (80 x 60, the top-left pixel's centre at
 (0, 0), x right, y down); positions are cm in the torso frame.

@@ -34,6 +34,8 @@ from nico_life.skills.tools.readouts import Readout
 from nico_life.skills.tools.workspace import joint_bounds
 from nico_life.store.experience import ExperienceLayout
 
+log = logging.getLogger(__name__)
+
 __all__ = ["ArmSkill", "SENSORY_PARAMS", "MOTOR_PARAMS", "ARM_SAMPLES", "REST_POSE", "arm_angles"]
 
 SENSORY_PARAMS = GWRParams(0.5, 0.7)
@@ -53,8 +55,6 @@ CORRECTIONS = 2  # ... at most this many times a move (a weak servo; gravity sag
 MODEL_PARAMS = ModelParams(degree=2, neighbours=30, ridge=1e-2, forgetting=0.99, blend=8,
                            quadratic_mass=15.0)
 MODELLED_MAX_NEURONS = 3000
-log = logging.getLogger(__name__)
-
 STALE_WEIGHT = 0.02  # a row from before a turnover, in a fit over every row (the chain readouts)
 # After a surprise under a sensing, the body schema's hand at every motor neuron is folded back
 # into the weakened models at this weight (a sensed sample counts 1): what the senses have not
