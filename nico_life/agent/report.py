@@ -96,7 +96,7 @@ def memory_report(path) -> dict:
         with st.snapshot():
             state = st.state() if st.last_step() is not None else {}
             report["joints"] = joint_health(state)
-            report["schema_fit"] = ((state.get("skills") or {}).get(ARM.name) or {}).get("schema_fit")
+            report["schema_fit"] = _arm_state(state).get("schema_fit")
             report["body"] = state.get("body") or "simulated"
             touches = [v for _, _, v in st.metrics("reach_touched")]
             report["touch_rate"] = sum(touches) / len(touches) if touches else None
@@ -118,11 +118,16 @@ def memory_report(path) -> dict:
     return report
 
 
+def _arm_state(state: dict) -> dict:
+    """The arm skill's own record in an agent state ({} when it has none)."""
+    return (state.get("skills") or {}).get(ARM.name) or {}
+
+
 def joint_health(state: dict) -> dict | None:
     """The arm's joints its proprioception takes to be stuck (not following their commands) and
     held (kept still by its recent moves, stuck ones among them), from an agent state:
     {"stuck": {joint: degrees}, "held": {joint: degrees}}; None when the state has no record."""
-    record = ((state.get("skills") or {}).get(ARM.name) or {}).get("health")
+    record = _arm_state(state).get("health")
     if not record:
         return None
     health = JointHealth(RIGHT_ARM)

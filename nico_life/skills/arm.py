@@ -104,7 +104,7 @@ class ArmSkill(MapPairSkill):
         self._since_surprise: list[list[float]] | None = None
         self._refits = 0  # schemas refitted since the last surprise
         self.schema_fit: schema.SchemaFit | None = None  # the last refitted schema ...
-        self._fit_step, self._fit_used = None, None  # ... at which step, and whether it was used
+        self._fit_step: int | None = None  # ... and its step
         self._at_limits = False
         super().__init__(**kwargs)
 
@@ -136,7 +136,8 @@ class ArmSkill(MapPairSkill):
             state["schema_fit"] = {"zeros_deg": list(self.schema_fit.zeros_deg),
                                    "tip_in_palm_m": list(self.schema_fit.tip_in_palm_m),
                                    "residual_cm": self.schema_fit.residual_cm,
-                                   "step": self._fit_step, "used": self._fit_used}
+                                   "step": self._fit_step,
+                                   "used": self.schema_fit.residual_cm <= RECALIBRATION_FIT_CM}
         return state
 
     def set_state(self, state: dict) -> None:
@@ -148,7 +149,6 @@ class ArmSkill(MapPairSkill):
         self.schema_fit = None if fit is None else schema.SchemaFit(
             tuple(fit["zeros_deg"]), tuple(fit["tip_in_palm_m"]), float(fit["residual_cm"]))
         self._fit_step = None if fit is None else fit.get("step")
-        self._fit_used = None if fit is None else fit.get("used", True)
 
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
         super().learn(rows, epochs=epochs)
@@ -234,8 +234,7 @@ class ArmSkill(MapPairSkill):
         self._since_surprise = []  # the next refit's rows
         fit = schema.fit_hand(f["arm_deg"], f["hand_cm"])
         self.schema_fit, self._fit_step = fit, int(self.memory.step)
-        self._fit_used = fit.residual_cm <= RECALIBRATION_FIT_CM
-        if not self._fit_used:
+        if fit.residual_cm > RECALIBRATION_FIT_CM:
             log.info("the arm's schema refitted to %d seen rows misses them by %.2f cm: not used",
                      len(f["arm_deg"]), fit.residual_cm)
             return
