@@ -75,3 +75,31 @@ def test_two_eyes_place_a_ball_from_a_few_looks_in_the_heads_basis():
     few = ChainSight(samples=lambda: (inputs[:2], points[:2]), disparity_weight=1.0,
                      fallback=lambda X: np.zeros((len(X), 3)))
     assert np.all(few(inputs[test]) == 0.0), "too few rows: the fallback answers"
+
+
+def _centring_change_deg(px):
+    """A pan-tilt eye at its axes' crossing, the 80 x 60 image's 60 degrees across: the head
+    change that centres a ball seen at ``px`` (pan from the column, tilt from the row)."""
+    from nico_life.skills.tools.perception import CENTRE_PX
+
+    f = CENTRE_PX[0] / np.tan(np.radians(30.0))
+    u, v = (np.asarray(px) - CENTRE_PX).T
+    return np.degrees(np.stack([-np.arctan2(u, f), np.arctan2(v, np.hypot(f, u))], axis=1))
+
+
+def test_the_gaze_fit_learns_the_centring_change_from_a_few_dozen_looks():
+    from nico_life.skills.tools.gaze_fits import MIN_ROWS, GazeFit
+
+    rng = np.random.default_rng(4)
+    looks, test = rng.uniform((2, 2), (77, 57), (40, 2)), rng.uniform((2, 2), (77, 57), (200, 2))
+    rows: dict = {}
+    fit = GazeFit(samples=lambda: rows["now"], fallback=lambda X: np.full((len(X), 2), -1.0))
+    rows["now"] = looks[:MIN_ROWS - 1], _centring_change_deg(looks[:MIN_ROWS - 1])
+    assert np.all(fit(test) == -1.0), "too few looks: the fallback answers"
+    rows["now"] = looks[:12], _centring_change_deg(looks[:12])  # a straight line below 30
+    linear = np.abs(fit(test) - _centring_change_deg(test))
+    assert np.median(linear) < 0.6 and linear.max() < 2.5  # degrees; 0.75 a pixel
+    rows["now"] = looks, _centring_change_deg(looks)  # the cubic: a fraction of a pixel
+    cubic = np.abs(fit(test) - _centring_change_deg(test))
+    assert cubic.max() < 0.3 and np.median(cubic) < np.median(linear) / 10
+    assert np.abs(fit(np.array([[39.5, 29.5]]))).max() < 0.02, "centred: (nearly) no change"

@@ -201,6 +201,8 @@ class Agent:
         self.bootstrapped = True
 
     def _state(self) -> AgentState:
+        if self.body is not None:  # go on from here as a body restored from here does
+            self.body.rederive()
         body = self.body.get_state() if self.body is not None else {
             "physics": None, "locks": {}, "ball_in_hand": self.robot.ball_in_hand,
             "changes": None}  # a physical NICO: the robot is where it is
@@ -399,10 +401,12 @@ class Agent:
         for event in events:
             self.apply_event(event)
         # frozen (learning: false): no practice and nothing learnt, the reaches only
-        babbled = {s.name: self.skills.practise(s, self.world, sc.schedule.babble[s.name]).rows
-                   for s in self.skills} if sc.learning else {}
-        errors, reached = self._reach_attempts()
-        new = {s.name: np.vstack([babbled[s.name], *reached.get(s.name, [])])
+        with self.skills.learning_along() as along:
+            babbled = {s.name: self.skills.practise(s, self.world, sc.schedule.babble[s.name])
+                       .rows for s in self.skills} if sc.learning else {}
+            errors, reached = self._reach_attempts()
+        new = {s.name: np.vstack([babbled[s.name], *reached.get(s.name, []),
+                                  *along.get(s.name, [])])
                for s in self.skills} if sc.learning else {}
         for skill in self.skills if sc.learning else ():
             self._learn(skill, new[skill.name], self._evidence(skill, new))

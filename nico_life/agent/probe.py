@@ -111,18 +111,15 @@ class Probe:
             Per target: ``error_cm`` (hand -> ball), ``estimate_cm`` (eye-hand estimate -> ball),
             ``arm_cm`` (hand -> estimate), both NaN where the eye did not centre the ball.
         """
-        state = body.get_state()
         rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(_PROBE_KEY, step)))
         world = make_world(body, Eye(body if robot is None else robot, rng=rng,
                                      noise_px=noise_px), SingleStream(rng),
                            self.workspace, sensing=self.sensing, robot=robot)
         out = np.full((len(self.targets_cm), 3), np.nan)
-        try:
+        with body.kept():  # exactly: a probe changes nothing the run learns next
             for i, target in enumerate(self.targets_cm):
                 t = reach_trial(world, skills.reacher, target, truth=body)
                 out[i] = t.error_cm, t.estimate_error_cm, t.arm_error_cm
-        finally:
-            body.set_state(state)
         return dict(zip(("error_cm", "estimate_cm", "arm_cm"), out.T))
 
     def run(self, skills, body, *, step: int, noise_px: float = 0.0,

@@ -10,6 +10,7 @@ intrinsics), and a third-person scene camera for people, render headless through
 
 from __future__ import annotations
 
+import copy
 import math
 import warnings
 from contextlib import contextmanager
@@ -622,6 +623,26 @@ class NicoBody:
         self.changes = BodyChanges.from_json(state.get("changes"))
         self._apply_changes()
         mujoco.mj_forward(self.model, self.data)
+
+    def rederive(self) -> None:
+        """Recompute every quantity the physics derives from the state, as :meth:`set_state`
+        does: after a move they are the last physics step's (see :meth:`kept`); a memory
+        checkpointed after this resumes bit for bit what the run goes on to do."""
+        mujoco.mj_forward(self.model, self.data)
+
+    @contextmanager
+    def kept(self) -> Iterator[None]:
+        """Whatever moves inside, the body is afterwards exactly as it was: its state
+        (:meth:`set_state`) and every quantity the physics derives from it. A restored state's
+        derived quantities are recomputed for its joints, where after a move they are those of
+        the physics step before (a camera's pose 4e-8 m away): a ball shown before that camera
+        then lands a pixel's edge elsewhere, and what the body learns next differs."""
+        state, data = self.get_state(), copy.copy(self.data)
+        try:
+            yield
+        finally:
+            self.set_state(state)
+            mujoco.mj_copyData(self.data, self.model, data)
 
     # ----------------------------------------------------------------------------- lifetime
     def close(self) -> None:

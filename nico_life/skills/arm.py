@@ -78,6 +78,14 @@ RECALIBRATION_STALE = 0.1
 # dozen degrees away, and once the senses' samples have outweighed the refit there their fits
 # extrapolate (a held tool's probe 80 % at 50 steps after the change, 68 % at 400, refitted once)
 RECALIBRATION_KEEP_WEIGHT = 0.25
+# A readout that fits every remembered row (the chain readouts: a start from nothing) refits the
+# schema every CHAIN_RECALIBRATION_ROWS rows since a surprise (a chain fit needs ~100 rows of the
+# new body, a schema of seven numbers a dozen: a held tool from nothing was back after 500
+# motions); while the last refit explains its rows, the refitted hand at every remembered
+# posture joins the fit, each at CHAIN_PRIOR_WEIGHT: the rows from before the change, corrected
+CHAIN_RECALIBRATION_ROWS = 15
+CHAIN_RECALIBRATION_MAX_ROWS = 150  # refitted no more after these (the new rows outweigh it)
+CHAIN_PRIOR_WEIGHT = 0.25
 
 
 def arm_angles(body) -> np.ndarray:
@@ -106,6 +114,7 @@ class ArmSkill(MapPairSkill):
         self.schema_fit: schema.SchemaFit | None = None  # the last refitted schema ...
         self._fit_step: int | None = None  # ... and its step
         self._at_limits = False
+        self._prior_rows: tuple | None = None  # (fingerprint, the prior fit's hands) cached
         super().__init__(**kwargs)
 
     def _bind(self, readout: Readout) -> None:
@@ -113,8 +122,7 @@ class ArmSkill(MapPairSkill):
         self._inverse = readout.inverse(self.assoc, *joint_bounds(RIGHT_ARM), neighbours=12,
                                         iterations=5, models=self.model,
                                         samples=lambda: self.remembered("hand_cm", "arm_deg"),
-                                        weighted=lambda: self.remembered_weighted(
-                                            "hand_cm", "arm_deg", stale=STALE_WEIGHT))
+                                        weighted=self._weighted_rows)
         self.plan_at_limits(self._at_limits)
 
     def plan_at_limits(self, on: bool) -> None:
@@ -152,10 +160,40 @@ class ArmSkill(MapPairSkill):
 
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
         super().learn(rows, epochs=epochs)
-        if self._since_surprise is not None and len(rows):
+        full = not self.readout.uses_models and self._since_surprise is not None and \
+            len(self._since_surprise) >= CHAIN_RECALIBRATION_MAX_ROWS  # the last fit stays
+        if self._since_surprise is not None and len(rows) and not full:
+            seen = len(self._since_surprise)
             self._since_surprise.extend(np.asarray(rows, np.float64).tolist())
-            if len(self._since_surprise) >= RECALIBRATION_ROWS:
+            if not self.readout.uses_models:  # refitted to every row since, each 15 more
+                if len(self._since_surprise) // CHAIN_RECALIBRATION_ROWS > \
+                        seen // CHAIN_RECALIBRATION_ROWS:
+                    self._recalibrate(keep=True)
+            elif len(self._since_surprise) >= RECALIBRATION_ROWS:
                 self._recalibrate()
+
+    def _weighted_rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every remembered (hand, joints) row and its weight, for a readout that fits them all
+        (a stale row weighs :data:`STALE_WEIGHT`); with :meth:`prior_fit`, its hand at every
+        remembered posture too (:data:`CHAIN_PRIOR_WEIGHT` each)."""
+        H, Q, w = self.remembered_weighted("hand_cm", "arm_deg", stale=STALE_WEIGHT)
+        fit = self.prior_fit()
+        if fit is None or not len(Q):
+            return H, Q, w
+        key = (id(fit), len(Q), float(Q.sum()), Q[-1].tobytes())
+        if self._prior_rows is None or self._prior_rows[0] != key:
+            self._prior_rows = (key, fit.hand_cm(Q))
+        return (np.vstack([H, self._prior_rows[1]]), np.vstack([Q, Q]),
+                np.concatenate([w, np.full(len(Q), CHAIN_PRIOR_WEIGHT)]))
+
+    def prior_fit(self) -> schema.SchemaFit | None:
+        """The schema refitted since the last surprise, when it explained its rows and the
+        readout fits every row (None otherwise)."""
+        fit = self.schema_fit
+        if self.readout.uses_models or self._since_surprise is None or not self._refits or \
+                fit is None or fit.residual_cm > RECALIBRATION_FIT_CM:
+            return None
+        return fit
 
     # ------------------------------------------------------------------------------- babbling
     def collect(self, world: World, iterations: int, *, samples: int | None = None,
@@ -210,6 +248,14 @@ class ArmSkill(MapPairSkill):
         out[pick] = np.linalg.norm(predicted - f["hand_cm"], axis=1)
         return out
 
+    def expected_hand(self, arm_deg: np.ndarray) -> np.ndarray | None:
+        """Where the readout's own forward model puts the hand for joints (cm), or None when it
+        has none (the chain readouts have one) or knows nothing yet."""
+        forward = getattr(self._inverse, "predict_hand", None)
+        if forward is None or self.knows_nothing:
+            return None
+        return forward(np.asarray(arm_deg, np.float64))[0]
+
     def _motor_joints(self) -> np.ndarray:
         """Every motor neuron's joints, in the order of their ids (a restored map may hold its
         neurons in another order: the folds' samples come in one order, so a resumed run
@@ -221,25 +267,35 @@ class ArmSkill(MapPairSkill):
         schema's hand at every motor neuron into them at :data:`SCHEMA_PRIOR_WEIGHT` (a prior
         that the senses' samples outweigh where they come; the simulator's learner babbles the
         whole joint space with the physics' hand and needs none)."""
-        if not (world.senses_only and self.readout.uses_models and self.model.n_models):
+        if not world.senses_only:
             return
-        joints = self._motor_joints()
-        self.model.learn(joints, schema.hand_cm(joints), weight=SCHEMA_PRIOR_WEIGHT)
+        if self.readout.uses_models:
+            if not self.model.n_models:
+                return
+            joints = self._motor_joints()
+            self.model.learn(joints, schema.hand_cm(joints), weight=SCHEMA_PRIOR_WEIGHT)
+        elif not self.readout.fits_all_rows:
+            return
         self._since_surprise, self._refits = [], 0  # refit the schema once enough rows are seen
 
-    def _recalibrate(self) -> None:
+    def _recalibrate(self, *, keep: bool = False) -> None:
         """Refit the schema to the rows seen since the surprise; when it explains them, fold it
-        into the motor neurons' models (see :data:`RECALIBRATION_ROWS`)."""
+        into the motor neurons' models (see :data:`RECALIBRATION_ROWS`) or, for a readout that
+        fits every row, let that fit read it (:meth:`prior_fit`; ``keep``: the rows stay for the
+        next refit)."""
         f = self.fields(np.array(self._since_surprise))
-        self._since_surprise = []  # the next refit's rows
+        if not keep:
+            self._since_surprise = []  # the next refit's rows
         fit = schema.fit_hand(f["arm_deg"], f["hand_cm"])
         self.schema_fit, self._fit_step = fit, int(self.memory.step)
         if fit.residual_cm > RECALIBRATION_FIT_CM:
             log.info("the arm's schema refitted to %d seen rows misses them by %.2f cm: not used",
                      len(f["arm_deg"]), fit.residual_cm)
             return
-        joints = self._motor_joints()
         self._refits += 1
+        if not self.readout.uses_models:  # the fit over every row reads it (:meth:`prior_fit`)
+            return
+        joints = self._motor_joints()
         if self._refits > 1:  # kept up: folded in beside what the senses taught since
             self.model.learn(joints, fit.hand_cm(joints), weight=RECALIBRATION_KEEP_WEIGHT)
             return

@@ -20,6 +20,9 @@ h_T 0.3), linked by the association ``gaze``.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+from typing import Iterator
+
 import numpy as np
 
 from nico_life.body import HEAD
@@ -40,6 +43,7 @@ MOTOR_PARAMS = GWRParams(0.9, 0.3)
 GAZE_SAMPLES = 6410  # the paper's augmented data set size for 1000 babbling motions
 MAX_CHANGE_DEG = np.array([28.0, 21.0])  # within the half field of view (30 x 23.5 degrees)
 BALL_DEPTH_CM = (25.0, 55.0)
+CENTRED_PX = 0.75  # how near the image centre a centring stops (see :meth:`GazeSkill.centre`)
 # where the head looks when the ball is out of view: the centre first, then further out
 SEARCH_POSES = [(0, 0), (-30, 10), (30, 10), (-30, -15), (30, -15), (0, 20), (-55, 15), (55, 15),
                 (-55, -20), (55, -20), (0, -30)]
@@ -88,11 +92,15 @@ class GazeSkill(MapPairSkill):
     sensory_field, motor_field = "ball_px", "head_change_deg"
     sensory_params, motor_params = SENSORY_PARAMS, MOTOR_PARAMS
     model_params = MAPPING_PARAMS  # each sensory neuron: the head change for pixels near it
+    _saccade_rows: list | None = None  # open: :meth:`learning_from_saccades`
+    centred_px = CENTRED_PX  # how near the image centre a centring stops
     # no surprise test: the gaze reads its maps and links, not remembered rows (a turnover would
     # change only what it replays), and its errors vary with the ball's offset by tens of times
 
     def _bind(self, readout: Readout) -> None:
-        self._command = readout.mapping(self.assoc, models=self.model)
+        self._command = readout.gaze_mapping(
+            self.assoc, models=self.model,
+            samples=lambda: self.remembered("ball_px", "head_change_deg"))
 
     # ------------------------------------------------------------------------------- babbling
     def collect(self, world: World, iterations: int, *, samples: int | None = None,
@@ -124,7 +132,7 @@ class GazeSkill(MapPairSkill):
         """The head change (degrees, head_z and head_y) that centres a ball seen at ``s``."""
         return self._command(np.asarray(s, np.float64)[None])[0]
 
-    def centre(self, world: World, *, max_saccades: int = 6, tol_px: float = 0.75,
+    def centre(self, world: World, *, max_saccades: int = 6, tol_px: float | None = None,
                search: bool = True) -> np.ndarray | None:
         """Saccade until the ball is centred; search the scene when it is out of view.
 
@@ -134,6 +142,7 @@ class GazeSkill(MapPairSkill):
         """
         if self.knows_nothing:
             return None
+        tol_px = self.centred_px if tol_px is None else tol_px
         body, eye = world.body, world.eye
         s = eye.look()
         if s is None and search:
@@ -144,11 +153,41 @@ class GazeSkill(MapPairSkill):
                     break
         if s is None:
             return None
+        looks = []  # (where the ball was seen, the head's angles then) before each saccade
         for _ in range(max_saccades):
             if np.linalg.norm(s - CENTRE_PX) <= tol_px:
+                self._keep_saccades(looks, body.angles_of(HEAD) + self.command(s))
                 return s
+            looks.append((s, body.angles_of(HEAD)))
             body.change_angles(dict(zip(HEAD, self.command(s))))
             s = eye.look()
             if s is None:
                 return None
         return s if np.linalg.norm(s - CENTRE_PX) <= 3 * tol_px else None
+
+    @contextmanager
+    def centring_within(self, px: float) -> Iterator[None]:
+        """While open, a centring stops within ``px`` of the image centre (a look whose head
+        angles the readout refines by the gaze's change for what is left: one saccade less)."""
+        before, self.centred_px = self.centred_px, float(px)
+        try:
+            yield
+        finally:
+            self.centred_px = before
+
+    @contextmanager
+    def learning_from_saccades(self) -> Iterator[list[np.ndarray]]:
+        """While open, every centring that ends centred keeps its looks as rows, yielded: a look
+        at ``s`` with the head at ``h`` and the head at ``h_end`` once the ball is centred is a
+        sample (s, h_end - h) of the change that centres it (the ball did not move); ``h_end``
+        has the change for what is left of the offset added (a fraction of a degree)."""
+        self._saccade_rows = rows = []
+        try:
+            yield rows
+        finally:
+            self._saccade_rows = None
+
+    def _keep_saccades(self, looks: list, centred_deg: np.ndarray) -> None:
+        if self._saccade_rows is not None:
+            self._saccade_rows.extend(self.layout.join(ball_px=s[None], head_change_deg=(
+                centred_deg - h)[None]) for s, h in looks)

@@ -51,6 +51,10 @@ GAZE_NOISE_DEG_PER_PX = 0.4
 MISSED_CM = 20.0  # the error of an attempt whose hand the eyes could not place
 MISSED_PX = 40.0  # ... whose ball the eye lost
 GAZE_SAMPLES_PER_MOTION = 6  # stops that record a row on a gaze goal's motion (the paper's 6.41)
+# a practice look stops centring this near the image centre (the readout refines the head
+# angles by the gaze's change for what is left; 0.75 px, the reaches' and the probe's, costs
+# 1.4 saccades a look): 14 seeds from nothing, 95 % after 251 motions at the median
+PRACTICE_CENTRED_PX = 2.0
 HEAD_WANDER = 0.6  # the head goes back near the middle when it is this far to a limit
 HAND_CELLS = {"table": (4, 4, 1), "free": (3, 3, 3)}
 GAZE_CELLS = (4, 3)
@@ -146,7 +150,8 @@ class GoalBabbling:
             else:  # the inverse as it is now, and exploratory noise
                 command = np.clip(aim(goal) + rng.normal(0.0, sd, len(lo)), lo, hi)
             eh.carry_ball_to(body, command)
-            row = look(world, goal)
+            with self.gaze_skill.centring_within(PRACTICE_CENTRED_PX):
+                row = look(world, goal)
             if row is None:
                 cancelled += 1
                 self.hand_goals.update(goal, MISSED_CM)

@@ -51,6 +51,10 @@ TOUCH_HALVINGS = 3  # the stop that met the table, halved: the hand stops within
 # first put-downs, and the ball, let go, lay on the table far from where the joints said)
 TOUCH_SPAN_DEG = 0.25
 MIN_LOOKS = 16  # remembered looks before the nearest one aims the head (the schema before)
+# ... when its joints are this near the hand's (a readout with a forward model of the arm: else
+# the head centres where that model puts the hand; a start from nothing's novel postures, whose
+# nearest look was far: 1 look in 3 did not see the ball put down, seed 47)
+NEAR_LOOK_DEG = 10.0
 MAX_HALVINGS = 12
 
 
@@ -252,14 +256,26 @@ class TablePractice:
         """The head angles to look where the hand let the ball go: those of the remembered look
         with the nearest joints, or (fewer than :data:`MIN_LOOKS` remembered: a start from
         nothing's first looks, whose nearest may be far) those that centre where the body
-        schema puts the hand ({}: it cannot be centred)."""
+        schema puts the hand, or (the nearest look's joints further than
+        :data:`NEAR_LOOK_DEG`, and the arm's readout has a forward model) where that model puts
+        it; {} where it cannot be centred, but for a readout with a forward model, whose head
+        turns as far as it goes."""
         eh = self.eye_hand
+        expected = eh.arm.expected_hand(released_deg)  # None: the readout has no forward model
         if len(eh.memory) >= MIN_LOOKS:
             heads, arms = eh.remembered("head_deg", "arm_deg")
-            return dict(zip(HEAD, heads[np.argmin(((arms - released_deg) ** 2).sum(1))]))
-        head, ok = centring_head_angles(schema.hand_cm(released_deg)[None])
+            d2 = ((arms - released_deg) ** 2).sum(1)
+            if expected is None or d2.min() <= NEAR_LOOK_DEG ** 2:
+                return dict(zip(HEAD, heads[np.argmin(d2)]))
+        point = schema.hand_cm(released_deg) if expected is None or len(eh.memory) < MIN_LOOKS \
+            else expected
+        head, ok = centring_head_angles(point[None])
+        if not ok[0] and expected is None:
+            return {}  # the head stays (the readouts without a forward model: their figures)
         lo, hi = joint_bounds(HEAD)
-        return dict(zip(HEAD, np.clip(head[0], lo, hi))) if ok[0] else {}
+        # out of the head's range (a hand low and near: head_y 27-33 deg where it stops at 25)
+        # it turns as far as it goes: the ball is seen off centre, and the gaze centres it
+        return dict(zip(HEAD, np.clip(head[0], lo, hi)))
 
     def _after_reach_sensed(self, world: World, reach: Reach) -> np.ndarray:
         """:meth:`after_reach` from the senses: the hand touched the ball or nothing is learnt;

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from typing import Iterator
 
 import numpy as np
@@ -84,6 +85,17 @@ class Repertoire:
         skill's :class:`~nico_life.skills.practice.TablePractice`; goal babbling after
         :meth:`explore`), else its babbling."""
         return self._practise.get(skill.name, skill.practise)(world, iterations)
+
+    @contextmanager
+    def learning_along(self) -> Iterator[dict[str, list[np.ndarray]]]:
+        """While open, the rows the skills' own control gives along the way, by skill name
+        (goal babbling: each centring's looks, the gaze's exact samples); nothing otherwise (the
+        paper's curriculum learns from its babbling only)."""
+        if self.goals is None:
+            yield {}
+            return
+        with self.gaze.learning_from_saccades() as looks:
+            yield {self.gaze.name: looks}
 
     def get_state(self) -> dict:
         """What the repertoire keeps besides its skills' own: the goals' interest."""

@@ -40,6 +40,8 @@ DAMPING = 1e-2  # of the Gauss-Newton steps, cm^2 per rad^2
 STEPS = 25
 MAX_STEP_DEG = 10.0
 MIN_SIGHT_ROWS = 4  # rows before the sight's fit answers (the local blend before)
+_ORDER = (_FACTORS > 0).sum(1)  # how many joints each feature varies with
+FULL_ORDER_ROWS, LOW_ORDER = 40, 2
 
 
 def _solve(X: np.ndarray, Y: np.ndarray, weights: np.ndarray | None, ridge: float) -> np.ndarray:
@@ -80,12 +82,17 @@ def _feature_jacobian(q_deg: np.ndarray) -> np.ndarray:
 
 
 class ChainForward:
-    """Least squares of hand positions on :func:`chain_features` of the joints."""
+    """Least squares of hand positions on :func:`chain_features` of the joints; from fewer than
+    :data:`FULL_ORDER_ROWS` rows, on the features of at most two joints each (33 of the 81: the
+    products of three and four joints are left out until the rows can tell them apart; 24-32
+    table postures: reaches 1.4-1.8 cm off at the median where all 81 gave 2.3-2.4)."""
 
     def __init__(self, Q_deg: np.ndarray, H_cm: np.ndarray, *, ridge: float = RIDGE,
                  weights: np.ndarray | None = None):
         X = chain_features(Q_deg)
-        self.W = _solve(X, np.asarray(H_cm, np.float64), weights, ridge)  # (81, 3)
+        self.W = np.zeros((len(_FACTORS), 3))  # (81, 3)
+        used = _ORDER <= (_JOINTS if len(X) >= FULL_ORDER_ROWS else LOW_ORDER)
+        self.W[used] = _solve(X[:, used], np.asarray(H_cm, np.float64), weights, ridge)
 
     def predict(self, Q_deg: np.ndarray) -> np.ndarray:
         return chain_features(Q_deg) @ self.W
@@ -107,6 +114,10 @@ class ChainInverse:
     def __init__(self, lower, upper, *, samples):
         self.lower, self.upper = np.asarray(lower, np.float64), np.asarray(upper, np.float64)
         self.samples = samples
+        # a joint at its limit that a step pushes on sits that step out, the others taking it
+        # (the senses' arm: :meth:`~nico_life.skills.arm.ArmSkill.plan_at_limits`); else the
+        # clipped steps stall: targets near the body, the elbow at its limit, 3.4-3.7 cm off
+        self.at_limits = False
         self._fitted: tuple | None = None  # (fingerprint of the rows, model, hands, joints)
 
     def model(self) -> tuple[ChainForward, np.ndarray, np.ndarray] | None:
@@ -152,10 +163,20 @@ class ChainInverse:
             error = target - forward.predict(q)[0]
             if error @ error < 1e-6:
                 break
-            J = forward.jacobian(q)[:, free]
-            step = J.T @ np.linalg.solve(J @ J.T + DAMPING * np.eye(3), error)
+            J = forward.jacobian(q)
+            moving = free.copy()
+            for _ in range(_JOINTS):
+                Jm = J[:, moving]
+                step = Jm.T @ np.linalg.solve(Jm @ Jm.T + DAMPING * np.eye(3), error)
+                if not self.at_limits:
+                    break
+                qm, lo, hi = q[moving], self.lower[moving], self.upper[moving]
+                pushing = ((qm <= lo) & (step < 0)) | ((qm >= hi) & (step > 0))
+                if not pushing.any() or pushing.all():
+                    break
+                moving[np.flatnonzero(moving)[pushing]] = False
             step = np.clip(step, -MAX_STEP_DEG, MAX_STEP_DEG)
-            q[free] = np.clip(q[free] + step, self.lower[free], self.upper[free])
+            q[moving] = np.clip(q[moving] + step, self.lower[moving], self.upper[moving])
         return q
 
 

@@ -16,7 +16,7 @@ answer the skills need:
 | ``stereo`` | ``local``, and the eye-hand skill adds the disparity between the two eyes (:mod:`~nico_life.skills.stereo`) | two |
 | ``maps`` | from the maps alone: the blended models of the neurons nearest the query (:mod:`~nico_life.neuron_models`; a data-poor neuron pools its neighbours' statistics); the arm's, Gauss-Newton on its motor neurons' quadratic forward models (3000 neurons), keeping the joints its recent moves kept still; the eye sights a ball by its outline | one |
 | ``maps-stereo`` | ``maps``, with the two eyes of ``stereo`` | two |
-| ``chain`` | ``local``, but the arm's: a forward model over every remembered row in the basis of a chain of revolute joints, exact from about 100 rows (:mod:`~nico_life.skills.tools.chain_fits`), inverted by Gauss-Newton; for a start from nothing | one |
+| ``chain`` | ``local``, but the arm's: a forward model over every remembered row in the basis of a chain of revolute joints, exact from about 100 rows (:mod:`~nico_life.skills.tools.chain_fits`), inverted by Gauss-Newton; the gaze's, a cubic in the ball's offset over every remembered look (:mod:`~nico_life.skills.tools.gaze_fits`); for a start from nothing | one |
 | ``chain-stereo`` | ``chain``, with the two eyes of ``stereo``, whose estimate is a fit over every remembered row in the head's chain basis times (1, 1 / disparity) | two |
 
 A readout that ``uses_models`` has every skill teach its maps' neuron models from each sample
@@ -62,6 +62,8 @@ class Readout:
             readouts' starting points); when false the skills learn no links, and a map that
             only links read (:attr:`~nico_life.skills.base.MapPairSkill.unmodelled`) is not
             grown: nothing would read either (half the memory of a ``maps`` run, and its time).
+        fits_all_rows: the arm's answers are one fit over every remembered row, weighted (after
+            a surprise under a sensing, the arm adds its refitted schema's rows to them).
     """
 
     name: ClassVar[str] = "paper"
@@ -71,6 +73,7 @@ class Readout:
     sights_outline: ClassVar[bool] = False
     keeps_held_joints: ClassVar[bool] = False
     reads_links: ClassVar[bool] = True
+    fits_all_rows: ClassVar[bool] = False
 
     def mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
                 models=None) -> Mapping:
@@ -83,6 +86,11 @@ class Readout:
             models: the sensory map's neuron models (input -> output), for a readout that uses them.
         """
         return lambda X: assoc.predict(np.atleast_2d(np.asarray(X, np.float64)))
+
+    def gaze_mapping(self, assoc, *, samples: Samples = None, models=None) -> Mapping:
+        """The gaze's mapping (ball pixels -> head change): a :meth:`mapping` unless a readout
+        fits the remembered looks (``samples``) as a whole."""
+        return self.mapping(assoc, models=models)
 
     def stereo_mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
                        models=None, weighted: Samples = None,
@@ -178,6 +186,7 @@ class ChainReadout(LocalReadout):
 
     name = "chain"
     keeps_held_joints = True
+    fits_all_rows = True
 
     def inverse(self, assoc, lower, upper, *, samples: Samples = None, neighbours: int = 16,
                 iterations: int = 3, models=None, weighted: Samples = None
@@ -193,6 +202,11 @@ class ChainReadout(LocalReadout):
 
         return ChainSight(samples=weighted or samples, disparity_weight=disparity_weight,
                           fallback=self.mapping(assoc, samples=samples, k=k, models=models))
+
+    def gaze_mapping(self, assoc, *, samples: Samples = None, models=None) -> Mapping:
+        from nico_life.skills.tools.gaze_fits import GazeFit
+
+        return GazeFit(samples=samples, fallback=self.mapping(assoc, models=models))
 
 
 class ChainStereoReadout(ChainReadout):
