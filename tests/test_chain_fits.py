@@ -103,3 +103,22 @@ def test_the_gaze_fit_learns_the_centring_change_from_a_few_dozen_looks():
     cubic = np.abs(fit(test) - _centring_change_deg(test))
     assert cubic.max() < 0.3 and np.median(cubic) < np.median(linear) / 10
     assert np.abs(fit(np.array([[39.5, 29.5]]))).max() < 0.02, "centred: (nearly) no change"
+
+
+def test_the_inverse_with_its_joints_at_their_limits_reaches_what_clipped_steps_stall_on():
+    lo, hi = joint_bounds()
+    Q, H, _ = sample_arm_configs(np.random.default_rng(5), 300, "table")
+    rng = np.random.default_rng(6)
+    near = np.column_stack([rng.uniform(-20, 20, 40), rng.uniform(0, 40, 40),
+                            rng.uniform(-80, -20, 40), np.full(40, lo[3])])
+    targets = _hand(near)  # each reached with the elbow at its limit ...
+    # ... and remembered postures there with the other joints 8 degrees off: the descents start
+    # at the limit, and a clipped step loses the elbow's share
+    starts = near + np.column_stack([rng.normal(0, 8, (40, 3)), np.zeros(40)])
+    Q, H = np.vstack([Q, starts]), np.vstack([H, _hand(starts)])
+    inverse = ChainInverse(lo, hi, samples=lambda: (H, Q))
+    clipped = np.linalg.norm(_hand(inverse(targets)) - targets, axis=1)
+    inverse.at_limits = True
+    active = np.linalg.norm(_hand(inverse(targets)) - targets, axis=1)
+    assert np.all(active < 1.0) and np.median(active) < 0.1
+    assert np.mean(clipped < 1.0) < 0.95, "clipped steps stall short of some (88 %)"

@@ -172,3 +172,53 @@ def test_goal_babbling_practises_under_every_sensing_from_nothing(sensing):
         hand = skills.practise(skills.eye_hand, world, 3)
         assert nico.body.motions > before and len(hand.rows) + hand.cancelled == 3
         assert sum(map(len, skills.goals.hand_goals.errors)) == 3
+
+
+def test_a_probe_changes_nothing_a_run_from_nothing_learns(tmp_path):
+    """Restored from its state alone, the body's derived quantities were the present joints'
+    where the run's were the last physics step's: a camera pose 4e-8 m away, a ball shown a pixel's
+    edge elsewhere, and a run with probes learnt another memory than one without."""
+    text = FROM_NOTHING.format(steps=8, goals="interest").replace("method: stereo",
+                                                                   "method: chain-stereo")
+    digests = []
+    for every in (2, 0):
+        scenario = tmp_path / f"probe{every}.yaml"
+        scenario.write_text(text.replace("probe: {every: 4, targets: 8}",
+                                         f"probe: {{every: {every}, targets: 8}}").replace(
+            "seed: 3", "seed: 7"))
+        out = cli("run", scenario, "--db", tmp_path / f"probe{every}.db", "--quiet")
+        assert out.returncode == 0, out.stderr
+        digests.append(stats_json(tmp_path / f"probe{every}.db")["digest"])
+    assert digests[0] == digests[1]
+
+
+def test_a_centring_gives_the_gaze_exact_samples_under_goal_babbling():
+    from nico_life.body import HEAD
+    from nico_life.skills.gaze import show_ball
+    from nico_life.skills.nico import build_nico
+    from nico_life.skills.tools.perception import CENTRE_PX
+
+    with build_nico(seed=2, workspace="table", method="chain-stereo", epochs=1,
+                    sensing="senses") as nico:
+        skills, world, body = nico.skills, nico.world, nico.body
+        skills.explore("random", workspace="table")
+        skills.gaze.learn(skills.practise(skills.gaze, world, 4).rows)
+        with skills.learning_along() as along:
+            pass
+        assert set(along) == {"gaze"} and along["gaze"] == [], "nothing centred: no rows"
+        kept = []
+        for change in ((12.0, -8.0), (-15.0, 6.0)):
+            show_ball(world, 40.0)
+            start = body.angles_of(HEAD) + change
+            body.move_to(dict(zip(HEAD, start)))
+            with skills.learning_along() as along:
+                assert skills.gaze.centre(world) is not None
+            rows = skills.gaze.fields(np.vstack(along["gaze"]))
+            assert len(rows["ball_px"]) >= 1
+            body.move_to(dict(zip(HEAD, start + rows["head_change_deg"][0])))
+            kept.append(np.linalg.norm(nico.eye.look() - CENTRE_PX))
+        assert max(kept) < 1.0, "the first look's change centres the ball (within a pixel)"
+        plain = build_nico(seed=2, workspace="table", method="chain-stereo", epochs=1,
+                           sensing="senses")
+        with plain, plain.skills.learning_along() as along:
+            assert along == {}, "the paper's curriculum learns from its babbling only"

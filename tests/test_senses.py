@@ -15,7 +15,7 @@ from nico_life.skills.arm import REST_POSE
 from nico_life.skills.base import World
 from nico_life.skills.tools.perception import Eye
 from nico_life.skills.tools.sight import held_ball_cm, resting_ball_cm, seen_ball_cm
-from nico_life.skills.tools.workspace import PosePool, sample_arm_configs
+from nico_life.skills.tools.workspace import PosePool, centring_head_angles, sample_arm_configs
 
 TRUTH = ("hand_position_cm", "ball_position_cm", "point_cm", "camera_pose", "locked",
          "reach_limits")
@@ -302,3 +302,83 @@ def test_an_encoder_offset_is_recovered_through_the_eyes(tmp_path):
         assert agent.skills.arm.get_state()["since_surprise"]  # a refit under way
     assert cli("resume", killed, "--quiet").returncode == 0
     assert stats_json(killed)["digest"] == stats_json(tmp_path / "senses.db")["digest"]
+
+
+def test_a_turned_eye_is_refitted_as_the_eyes_frame_not_the_arms_chain():
+    """An eye turned in its mount bends where two eyes place the hand (3-4 cm, unevenly): no
+    joint zero or reaching point explains it, a quadratic map of the URDF's hand does, to under
+    a centimetre over the whole table (:func:`~nico_life.body.schema.fit_seen`, the chain arm's
+    prior for it)."""
+    rng = np.random.default_rng(8)
+    q_all, _, _ = sample_arm_configs(rng, 60, "table")
+    with NicoBody(seed=0) as body:
+        world = _world(body)
+        body.set_camera_offset("right", yaw_deg=2.0, pitch_deg=1.0)
+        q, seen = [], []
+        for pose in q_all:
+            body.move_to(dict(zip(RIGHT_ARM, pose)))
+            at = body.angles_of(RIGHT_ARM)
+            body.place_ball(body.hand_position_cm())
+            head, _ = centring_head_angles(schema.hand_cm(at)[None])
+            body.move_to({**REST_POSE, **dict(zip(HEAD, np.clip(head[0], -40, 20)))})
+            where = seen_ball_cm(world, eyes=2, fresh=True, whole=True)
+            if where is not None:
+                q.append(at)
+                seen.append(where)
+    q, seen = np.array(q), np.array(seen)
+    assert len(q) >= 40
+    shift = np.linalg.norm(seen - schema.hand_cm(q), axis=1)
+    assert np.median(shift) > 2.0, "the turned eye places the hand centimetres off"
+    for n in (15, 40):  # over the whole table (a run's rows since a change lie nearer: 0.2-0.3)
+        chain = schema.fit_hand(q[:n], seen[:n])
+        fit = schema.fit_seen(q[:n], seen[:n])
+        held_out = np.linalg.norm(fit.hand_cm(q[n:]) - seen[n:], axis=1)
+        assert chain.residual_cm > 2.0 and fit.residual_cm < 1.0, (n, chain, fit)
+        assert np.median(held_out) < 1.0 < np.median(shift) / 2, n
+    assert schema.fit_seen(q, schema.hand_cm(q)).residual_cm < 1e-6, "no change: the identity"
+
+
+def test_the_chain_arm_falls_back_on_its_schema_refitted_after_a_surprise():
+    """A chain arm's fit over every row, after a surprise under a sensing: the seen rows of a
+    held tool refit the schema (ten), and its hand at every remembered posture joins the fit (the
+    rows from before, corrected), so the arm reaches with the tool at once; state round trip."""
+    from types import SimpleNamespace
+
+    from nico_life.body.kinematics import tool_tip_in_palm
+    from nico_life.skills.arm import CHAIN_FIRST_RECALIBRATION_ROWS as FIRST, ArmSkill
+    from nico_life.skills.tools.readouts import readout_named
+
+    tool = schema.SchemaFit((0.0,) * 4, tool_tip_in_palm(10.0), 0.0)
+    q, _, _ = sample_arm_configs(np.random.default_rng(9), 240, "table")
+    targets_q, _, _ = sample_arm_configs(np.random.default_rng(10), 40, "table")
+    targets = tool.hand_cm(targets_q)  # what the tool's tip reaches
+    noise = np.random.default_rng(11).normal(0.0, 0.2, (FIRST, 3))
+
+    def arm_after_the_tool(*, prior: bool) -> ArmSkill:
+        arm = ArmSkill(rng=np.random.default_rng(0), epochs=1,
+                       readout=readout_named("chain-stereo"))
+        arm.plan_at_limits(True)
+        arm.learn(arm.layout.join(hand_cm=schema.hand_cm(q[:200]), arm_deg=q[:200]))
+        arm.memory.step = 1
+        arm.memory.turn_over(1)
+        if prior:
+            arm.after_surprise(SimpleNamespace(senses_only=True))
+        new = q[200:200 + FIRST]
+        arm.learn(arm.layout.join(hand_cm=tool.hand_cm(new) + noise, arm_deg=new))
+        return arm
+
+    def miss(arm):
+        reached = np.array([arm.command(t) for t in targets])
+        return np.median(np.linalg.norm(tool.hand_cm(reached) - targets, axis=1))
+
+    arm = arm_after_the_tool(prior=True)
+    fit = arm.prior_fit()
+    assert isinstance(fit, schema.SchemaFit) and fit.residual_cm < 0.5
+    assert np.linalg.norm(np.subtract(fit.tip_in_palm_m, tool.tip_in_palm_m)) < 0.015  # m
+    without = arm_after_the_tool(prior=False)
+    assert without.prior_fit() is None
+    assert miss(arm) < 0.5 and miss(without) > 2 * miss(arm), (miss(arm), miss(without))
+    again = ArmSkill(rng=np.random.default_rng(0), epochs=1, readout=readout_named("chain-stereo"))
+    again.memory.add(arm.memory.rows)
+    again.set_state(arm.get_state())
+    assert again.prior_fit() == fit

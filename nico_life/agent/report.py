@@ -88,7 +88,9 @@ def memory_report(path) -> dict:
     the arm's proprioception says at the last checkpoint: :func:`joint_health`), ``schema_fit``
     (the arm's body schema as last refitted to what the eyes saw after a surprise: each joint's
     zero, the reaching point in the palm, the median miss, its step and whether it was used;
-    None before any), ``body``
+    None before any), ``seen_fit`` (where that refit missed and the arm's readout fits every
+    row: the eyes' frame refitted instead, its left-one-out miss and whether it was used),
+    ``body``
     (what the run last learnt on: ``simulated``, ``virtual bus`` or ``physical``) and
     ``touch_rate`` (where there was no truth: the share of reaches the hand felt touch)."""
     report = stats(path)
@@ -97,6 +99,9 @@ def memory_report(path) -> dict:
             state = st.state() if st.last_step() is not None else {}
             report["joints"] = joint_health(state)
             report["schema_fit"] = _arm_state(state).get("schema_fit")
+            seen = _arm_state(state).get("seen_fit")
+            report["seen_fit"] = None if seen is None else \
+                {k: seen[k] for k in ("residual_cm", "used")}
             report["body"] = state.get("body") or "simulated"
             touches = [v for _, _, v in st.metrics("reach_touched")]
             report["touch_rate"] = sum(touches) / len(touches) if touches else None

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from nico_life.body.kinematics import GRASP_IN_PALM, HEAD, RIGHT_ARM, forward_cm, frames
 from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH
 
-__all__ = ["FOCAL_PX", "SchemaFit", "eye_rays", "fit_hand", "hand_cm", "on_plane_cm",
+__all__ = ["FOCAL_PX", "SchemaFit", "SeenFit", "eye_rays", "fit_hand", "fit_seen", "hand_cm", "on_plane_cm",
            "triangulate_cm"]
 
 # the eyes' focal length in pixels of the 80 x 60 image (MuJoCo's pinhole: fovy spans the height)
@@ -166,3 +166,55 @@ def fit_hand(arm_deg, seen_cm, *, iterations: int = 15) -> SchemaFit:
     fit = SchemaFit(tuple(map(float, x[:4])), tuple(map(float, x[4:] / 100.0)), 0.0)
     miss = np.linalg.norm(fit.hand_cm(q) - seen, axis=1)
     return SchemaFit(fit.zeros_deg, fit.tip_in_palm_m, float(np.median(miss)))
+
+
+@dataclass(frozen=True)
+class SeenFit:
+    """Where the eyes see the URDF's hand when their own frame is off (an eye turned in its
+    mount: a ball triangulated with the turned eye lands 3-4 cm from where it is, bent through
+    the table's space, not a change of the arm's chain): a quadratic map of the URDF's hand.
+
+    Attributes:
+        coefficients: (10, 3) of the monomials up to the second degree of the hand's offset from
+            ``centre_cm``, in ``scale_cm`` units.
+        centre_cm, scale_cm: (3,) and the scale of the offsets.
+        residual_cm: the median leave-one-out miss of the seen hands.
+    """
+
+    coefficients: tuple[tuple[float, ...], ...]
+    centre_cm: tuple[float, ...]
+    scale_cm: float
+    residual_cm: float
+
+    def hand_cm(self, arm_deg) -> np.ndarray:
+        """Where the eyes would see the hand for the readings ((N, 4) -> (N, 3), cm)."""
+        return _seen_features(hand_cm(np.atleast_2d(np.asarray(arm_deg, np.float64))),
+                              self.centre_cm, self.scale_cm) @ np.asarray(self.coefficients)
+
+
+def _seen_features(H: np.ndarray, centre, scale: float) -> np.ndarray:
+    x, y, z = ((np.atleast_2d(H) - np.asarray(centre)) / scale).T
+    return np.stack([np.ones_like(x), x, y, z, x * x, x * y, x * z, y * y, y * z, z * z], axis=1)
+
+
+_SEEN_RIDGE = 1e-3  # per row, towards the map that changes nothing
+
+
+def fit_seen(arm_deg, seen_cm) -> SeenFit:
+    """The quadratic map of the URDF's hand that best explains where the eyes saw it (least
+    squares, pulled a little towards the identity; its residual left-one-out, as ten terms an
+    axis fit a dozen rows to nothing)."""
+    q = np.atleast_2d(np.asarray(arm_deg, np.float64))
+    seen = np.atleast_2d(np.asarray(seen_cm, np.float64))
+    urdf = hand_cm(q)
+    centre, scale = urdf.mean(axis=0), 10.0
+    F = _seen_features(urdf, centre, scale)
+    identity = np.zeros((F.shape[1], 3))
+    identity[0], identity[1:4] = centre, scale * np.eye(3)
+    ridge = _SEEN_RIDGE * len(F) * np.eye(F.shape[1])
+    inverse = np.linalg.inv(F.T @ F + ridge)
+    W = identity + inverse @ F.T @ (seen - F @ identity)
+    leverage = np.einsum("ij,jk,ik->i", F, inverse, F)
+    loo = np.linalg.norm(seen - F @ W, axis=1) / np.maximum(1.0 - leverage, 1e-6)
+    return SeenFit(tuple(map(tuple, W.tolist())), tuple(map(float, centre)), scale,
+                   float(np.median(loo)))

@@ -97,6 +97,14 @@ def _print_schema_fit(console: Console, report: dict) -> None:
     use = "folded into the arm's models" if fit.get("used", True) else \
         "not used (no kinematic change explains them)"
     at = "" if fit.get("step") is None else f" at step {fit['step']}"
+    chain = (report.get("learner") or {}).get("method", "").startswith("chain")
+    if chain and fit.get("used", True):  # a fit over every row reads it, no models
+        use = "the arm's fit reads it"
+    seen = report.get("seen_fit")
+    if seen:  # the chain missed: the eyes' own frame refitted instead
+        use = (f"not used; the eyes' frame refitted instead misses them by "
+               f"{seen['residual_cm']:.2f} cm: " + ("the arm's fit reads it" if seen["used"]
+                                                    else "not used"))
     console.print(f"the arm's schema refitted to the eyes{at}: zeros {zeros}; "
                   f"what reaches {reach_cm:.1f} cm from the grasp point; misses the seen hands "
                   f"by {fit['residual_cm']:.2f} cm: {use}", highlight=False)

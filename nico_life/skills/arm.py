@@ -79,11 +79,15 @@ RECALIBRATION_STALE = 0.1
 # extrapolate (a held tool's probe 80 % at 50 steps after the change, 68 % at 400, refitted once)
 RECALIBRATION_KEEP_WEIGHT = 0.25
 # A readout that fits every remembered row (the chain readouts: a start from nothing) refits the
-# schema every CHAIN_RECALIBRATION_ROWS rows since a surprise (a chain fit needs ~100 rows of the
-# new body, a schema of seven numbers a dozen: a held tool from nothing was back after 500
-# motions); while the last refit explains its rows, the refitted hand at every remembered
-# posture joins the fit, each at CHAIN_PRIOR_WEIGHT: the rows from before the change, corrected
-CHAIN_RECALIBRATION_ROWS = 15
+# schema to every row since a surprise once CHAIN_FIRST_RECALIBRATION_ROWS are seen and each
+# CHAIN_RECALIBRATION_ROWS more (a chain fit needs ~100 rows of the new body, a schema of seven
+# numbers a dozen: a held tool from nothing was back after 500 motions); while the last refit
+# explains its rows, the refitted hand at every remembered posture joins the fit, each at
+# CHAIN_PRIOR_WEIGHT, in place of the rows from before the change: they, corrected. Where the
+# chain's refit misses (an eye turned in its mount), the eyes' frame is refitted instead
+# (:func:`~nico_life.body.schema.fit_seen`)
+CHAIN_FIRST_RECALIBRATION_ROWS = 10
+CHAIN_RECALIBRATION_ROWS = 5
 CHAIN_RECALIBRATION_MAX_ROWS = 150  # refitted no more after these (the new rows outweigh it)
 CHAIN_PRIOR_WEIGHT = 0.25
 
@@ -112,6 +116,7 @@ class ArmSkill(MapPairSkill):
         self._since_surprise: list[list[float]] | None = None
         self._refits = 0  # schemas refitted since the last surprise
         self.schema_fit: schema.SchemaFit | None = None  # the last refitted schema ...
+        self.seen_fit: schema.SeenFit | None = None  # ... and the eyes' frame, when it missed
         self._fit_step: int | None = None  # ... and its step
         self._at_limits = False
         self._prior_rows: tuple | None = None  # (fingerprint, the prior fit's hands) cached
@@ -146,6 +151,12 @@ class ArmSkill(MapPairSkill):
                                    "residual_cm": self.schema_fit.residual_cm,
                                    "step": self._fit_step,
                                    "used": self.schema_fit.residual_cm <= RECALIBRATION_FIT_CM}
+        if self.seen_fit is not None:
+            state["seen_fit"] = {"coefficients": [list(c) for c in self.seen_fit.coefficients],
+                                 "centre_cm": list(self.seen_fit.centre_cm),
+                                 "scale_cm": self.seen_fit.scale_cm,
+                                 "residual_cm": self.seen_fit.residual_cm,
+                                 "used": self.seen_fit.residual_cm <= RECALIBRATION_FIT_CM}
         return state
 
     def set_state(self, state: dict) -> None:
@@ -157,6 +168,10 @@ class ArmSkill(MapPairSkill):
         self.schema_fit = None if fit is None else schema.SchemaFit(
             tuple(fit["zeros_deg"]), tuple(fit["tip_in_palm_m"]), float(fit["residual_cm"]))
         self._fit_step = None if fit is None else fit.get("step")
+        seen = state.get("seen_fit")
+        self.seen_fit = None if seen is None else schema.SeenFit(
+            tuple(map(tuple, seen["coefficients"])), tuple(seen["centre_cm"]),
+            float(seen["scale_cm"]), float(seen["residual_cm"]))
 
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
         super().learn(rows, epochs=epochs)
@@ -165,9 +180,10 @@ class ArmSkill(MapPairSkill):
         if self._since_surprise is not None and len(rows) and not full:
             seen = len(self._since_surprise)
             self._since_surprise.extend(np.asarray(rows, np.float64).tolist())
-            if not self.readout.uses_models:  # refitted to every row since, each 15 more
-                if len(self._since_surprise) // CHAIN_RECALIBRATION_ROWS > \
-                        seen // CHAIN_RECALIBRATION_ROWS:
+            if not self.readout.uses_models:  # refitted to every row since, each 5 more
+                n = len(self._since_surprise)
+                if n >= CHAIN_FIRST_RECALIBRATION_ROWS and \
+                        n // CHAIN_RECALIBRATION_ROWS > seen // CHAIN_RECALIBRATION_ROWS:
                     self._recalibrate(keep=True)
             elif len(self._since_surprise) >= RECALIBRATION_ROWS:
                 self._recalibrate()
@@ -175,25 +191,28 @@ class ArmSkill(MapPairSkill):
     def _weighted_rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Every remembered (hand, joints) row and its weight, for a readout that fits them all
         (a stale row weighs :data:`STALE_WEIGHT`); with :meth:`prior_fit`, its hand at every
-        remembered posture too (:data:`CHAIN_PRIOR_WEIGHT` each)."""
+        remembered posture too (:data:`CHAIN_PRIOR_WEIGHT` each) and the stale rows nothing."""
         H, Q, w = self.remembered_weighted("hand_cm", "arm_deg", stale=STALE_WEIGHT)
         fit = self.prior_fit()
         if fit is None or not len(Q):
             return H, Q, w
-        key = (id(fit), len(Q), float(Q.sum()), Q[-1].tobytes())
+        key = (fit, len(Q), float(Q.sum()), Q[-1].tobytes())
         if self._prior_rows is None or self._prior_rows[0] != key:
             self._prior_rows = (key, fit.hand_cm(Q))
+        # the rows from before the change give way to themselves corrected
         return (np.vstack([H, self._prior_rows[1]]), np.vstack([Q, Q]),
-                np.concatenate([w, np.full(len(Q), CHAIN_PRIOR_WEIGHT)]))
+                np.concatenate([np.where(w < 1.0, 0.0, w), np.full(len(Q), CHAIN_PRIOR_WEIGHT)]))
 
-    def prior_fit(self) -> schema.SchemaFit | None:
-        """The schema refitted since the last surprise, when it explained its rows and the
+    def prior_fit(self) -> schema.SchemaFit | schema.SeenFit | None:
+        """The schema last refitted since the surprise (the arm's chain, or else the eyes'
+        frame: :func:`~nico_life.body.schema.fit_seen`) when it explained its rows and the
         readout fits every row (None otherwise)."""
-        fit = self.schema_fit
-        if self.readout.uses_models or self._since_surprise is None or not self._refits or \
-                fit is None or fit.residual_cm > RECALIBRATION_FIT_CM:
+        if self.readout.uses_models or self._since_surprise is None or not self._refits:
             return None
-        return fit
+        for fit in (self.schema_fit, self.seen_fit):
+            if fit is not None and fit.residual_cm <= RECALIBRATION_FIT_CM:
+                return fit
+        return None
 
     # ------------------------------------------------------------------------------- babbling
     def collect(self, world: World, iterations: int, *, samples: int | None = None,
@@ -287,8 +306,16 @@ class ArmSkill(MapPairSkill):
         if not keep:
             self._since_surprise = []  # the next refit's rows
         fit = schema.fit_hand(f["arm_deg"], f["hand_cm"])
-        self.schema_fit, self._fit_step = fit, int(self.memory.step)
+        self.schema_fit, self._fit_step, self.seen_fit = fit, int(self.memory.step), None
         if fit.residual_cm > RECALIBRATION_FIT_CM:
+            if not self.readout.uses_models:  # no change of the chain: of the eyes' frame?
+                self.seen_fit = seen = schema.fit_seen(f["arm_deg"], f["hand_cm"])
+                if seen.residual_cm <= RECALIBRATION_FIT_CM:
+                    self._refits += 1
+                    log.info("the eyes' frame refitted to %d seen rows (the arm's chain missed "
+                             "them by %.2f cm): %.2f cm", len(f["arm_deg"]), fit.residual_cm,
+                             seen.residual_cm)
+                    return
             log.info("the arm's schema refitted to %d seen rows misses them by %.2f cm: not used",
                      len(f["arm_deg"]), fit.residual_cm)
             return
