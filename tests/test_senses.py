@@ -382,3 +382,27 @@ def test_the_chain_arm_falls_back_on_its_schema_refitted_after_a_surprise():
     again.memory.add(arm.memory.rows)
     again.set_state(arm.get_state())
     assert again.prior_fit() == fit
+
+
+def test_stats_says_which_refit_the_chain_arm_reads():
+    from rich.console import Console
+
+    from nico_life.cli.stats_cmd import _print_schema_fit
+
+    fit = {"zeros_deg": [0.5, -6.8, -9.7, -0.2], "tip_in_palm_m": [-0.01, 0.09, -0.08],
+           "residual_cm": 3.43, "step": 65, "used": False}
+    lines = {}
+    for name, report in {
+            "eye": {"schema_fit": fit, "seen_fit": {"residual_cm": 0.31, "used": True},
+                    "learner": {"method": "chain-stereo"}},
+            "tool": {"schema_fit": dict(fit, residual_cm=0.2, used=True),
+                     "learner": {"method": "chain-stereo"}},
+            "maps": {"schema_fit": dict(fit, residual_cm=0.2, used=True),
+                     "learner": {"method": "maps-stereo"}}}.items():
+        console = Console(record=True, width=400)
+        _print_schema_fit(console, report)
+        lines[name] = console.export_text()
+    assert "the eyes' frame refitted instead misses them by 0.31 cm: the arm's fit reads it" \
+        in lines["eye"] and "by 3.43 cm: not used" in lines["eye"]
+    assert lines["tool"].strip().endswith("by 0.20 cm: the arm's fit reads it")
+    assert lines["maps"].strip().endswith("folded into the arm's models")
