@@ -162,6 +162,7 @@ class NicoBody:
         self._hi = np.array([JOINTS[j].upper_deg for j in ALL_JOINTS])
         self._locks: dict[str, float] = {}
         self._ball_in_hand = False
+        self._kept: tuple | None = None  # (state, physics data) between keep and restore_kept
         self.last_move_settled = True
         self.last_move_steps = 0
         # what learning costs: settled (or given-up) moves; commanded motions (a move that goes
@@ -637,12 +638,23 @@ class NicoBody:
         derived quantities are recomputed for its joints, where after a move they are those of
         the physics step before (a camera's pose 4e-8 m away): a ball shown before that camera
         then lands a pixel's edge elsewhere, and what the body learns next differs."""
-        state, data = self.get_state(), copy.copy(self.data)
+        self.keep()
         try:
             yield
         finally:
-            self.set_state(state)
-            mujoco.mj_copyData(self.data, self.model, data)
+            self.restore_kept()
+
+    def keep(self) -> None:
+        """Remember the body exactly as it is (what :meth:`kept` opens with)."""
+        self._kept = (self.get_state(), copy.copy(self.data))
+
+    def restore_kept(self) -> None:
+        """Put the body back exactly as :meth:`keep` found it (what :meth:`kept` closes with)."""
+        if self._kept is None:
+            raise RuntimeError("restore_kept: nothing kept; call keep() first")
+        (state, data), self._kept = self._kept, None
+        self.set_state(state)
+        mujoco.mj_copyData(self.data, self.model, data)
 
     # ----------------------------------------------------------------------------- lifetime
     def close(self) -> None:

@@ -9,7 +9,8 @@ arm's readings it gives where the grasp point would be. Each is what a real robo
 compute: right as long as the body is as its URDF says, and wrong, as a real robot's is, when an
 encoder reads off or an eye turns in its mount (only the other senses can tell then).
 :func:`fit_hand` is the schema corrected by those senses: the arm's chain refitted (each joint's
-zero, what reaches in the palm) to hands the eyes saw.
+zero, what reaches in the palm) to hands the eyes saw; :func:`fit_seen`, where the eyes' own
+frame is what changed (an eye turned in its mount), a smooth map of where they see the hand.
 
 Pixel coordinates are those of :mod:`nico_life.vision` (80 x 60, the top-left pixel's centre at
 (0, 0), x right, y down); positions are cm in the torso frame.
@@ -25,8 +26,8 @@ from dataclasses import dataclass
 from nico_life.body.kinematics import GRASP_IN_PALM, HEAD, RIGHT_ARM, forward_cm, frames
 from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH
 
-__all__ = ["FOCAL_PX", "SchemaFit", "SeenFit", "eye_rays", "fit_hand", "fit_seen", "hand_cm", "on_plane_cm",
-           "triangulate_cm"]
+__all__ = ["FOCAL_PX", "SchemaFit", "SeenFit", "eye_rays", "fit_hand", "fit_seen", "hand_cm",
+           "on_plane_cm", "triangulate_cm"]
 
 # the eyes' focal length in pixels of the 80 x 60 image (MuJoCo's pinhole: fovy spans the height)
 FOCAL_PX = (SMALL_HEIGHT / 2) / np.tan(np.deg2rad(EYE_FOVY_DEG) / 2)

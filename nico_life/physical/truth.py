@@ -9,6 +9,9 @@ object: it moves the robot over the bus and sees through the cameras.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+from typing import Iterator
+
 from nico_life.physical.rpc import RpcClient
 
 __all__ = ["SimulatedTruth"]
@@ -18,12 +21,14 @@ __all__ = ["SimulatedTruth"]
 _METHODS = ("get_state", "set_state", "place_ball", "place_ball_in_hand", "let_go_ball",
             "touches", "ball_position_cm", "hand_position_cm", "point_cm", "camera_pose",
             "reach_limits", "locked", "lock_joint", "unlock_joint", "set_encoder_offset",
-            "set_camera_offset", "set_tool", "set_strength", "set_ball_radius", "angles")
+            "set_camera_offset", "set_tool", "set_strength", "set_ball_radius", "angles",
+            "keep", "restore_kept", "rederive")
 
 
 # those that change nothing the robot's encoders read
 _READS = frozenset({"ball_position_cm", "hand_position_cm", "point_cm", "camera_pose",
-                    "reach_limits", "locked", "touches", "angles", "get_state"})
+                    "reach_limits", "locked", "touches", "angles", "get_state", "keep",
+                    "rederive"})
 
 
 class SimulatedTruth:
@@ -52,6 +57,15 @@ class SimulatedTruth:
             finally:  # the joints may have moved (a state set, a lock, an encoder's offset)
                 self._on_change()
         return change
+
+    @contextmanager
+    def kept(self) -> Iterator[None]:
+        """:meth:`~nico_life.body.nico_body.NicoBody.kept` behind the wire (the probe's)."""
+        self.keep()
+        try:
+            yield
+        finally:
+            self.restore_kept()
 
     @property
     def ball_in_hand(self) -> bool:

@@ -175,18 +175,21 @@ class ArmSkill(MapPairSkill):
 
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
         super().learn(rows, epochs=epochs)
-        full = not self.readout.uses_models and self._since_surprise is not None and \
-            len(self._since_surprise) >= CHAIN_RECALIBRATION_MAX_ROWS  # the last fit stays
-        if self._since_surprise is not None and len(rows) and not full:
-            seen = len(self._since_surprise)
-            self._since_surprise.extend(np.asarray(rows, np.float64).tolist())
-            if not self.readout.uses_models:  # refitted to every row since, each 5 more
-                n = len(self._since_surprise)
-                if n >= CHAIN_FIRST_RECALIBRATION_ROWS and \
-                        n // CHAIN_RECALIBRATION_ROWS > seen // CHAIN_RECALIBRATION_ROWS:
-                    self._recalibrate(keep=True)
-            elif len(self._since_surprise) >= RECALIBRATION_ROWS:
+        since = self._since_surprise
+        if since is None or not len(rows):
+            return
+        if self.readout.uses_models:  # refitted to the rows since the last refit
+            since.extend(np.asarray(rows, np.float64).tolist())
+            if len(since) >= RECALIBRATION_ROWS:
                 self._recalibrate()
+            return
+        seen = len(since)  # a fit over every row: refitted to every row since, each 5 more
+        if seen >= CHAIN_RECALIBRATION_MAX_ROWS:
+            return  # the last refit stays
+        since.extend(np.asarray(rows, np.float64).tolist())
+        if len(since) >= CHAIN_FIRST_RECALIBRATION_ROWS and \
+                len(since) // CHAIN_RECALIBRATION_ROWS > seen // CHAIN_RECALIBRATION_ROWS:
+            self._recalibrate(keep=True)
 
     def _weighted_rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Every remembered (hand, joints) row and its weight, for a readout that fits them all
@@ -285,7 +288,8 @@ class ArmSkill(MapPairSkill):
         """Under a sensing with a readout that reads the motor neurons' models: fold the body
         schema's hand at every motor neuron into them at :data:`SCHEMA_PRIOR_WEIGHT` (a prior
         that the senses' samples outweigh where they come; the simulator's learner babbles the
-        whole joint space with the physics' hand and needs none)."""
+        whole joint space with the physics' hand and needs none); with either, or a readout
+        that fits every row, refit the schema once enough rows are seen (:meth:`learn`)."""
         if not world.senses_only:
             return
         if self.readout.uses_models:

@@ -156,7 +156,8 @@ class GazeSkill(MapPairSkill):
         looks = []  # (where the ball was seen, the head's angles then) before each saccade
         for _ in range(max_saccades):
             if np.linalg.norm(s - CENTRE_PX) <= tol_px:
-                self._keep_saccades(looks, body.angles_of(HEAD) + self.command(s))
+                if self._saccade_rows is not None and looks:
+                    self._keep_saccades(looks, body.angles_of(HEAD) + self.command(s))
                 return s
             looks.append((s, body.angles_of(HEAD)))
             body.change_angles(dict(zip(HEAD, self.command(s))))
@@ -188,6 +189,5 @@ class GazeSkill(MapPairSkill):
             self._saccade_rows = None
 
     def _keep_saccades(self, looks: list, centred_deg: np.ndarray) -> None:
-        if self._saccade_rows is not None:
-            self._saccade_rows.extend(self.layout.join(ball_px=s[None], head_change_deg=(
-                centred_deg - h)[None]) for s, h in looks)
+        self._saccade_rows.extend(self.layout.join(ball_px=s[None], head_change_deg=(
+            centred_deg - h)[None]) for s, h in looks)

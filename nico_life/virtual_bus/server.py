@@ -45,7 +45,8 @@ WORLD_CALLS = frozenset({
     "get_state", "set_state", "place_ball", "place_ball_in_hand", "let_go_ball", "touches",
     "ball_position_cm", "hand_position_cm", "point_cm", "camera_pose", "reach_limits", "locked",
     "lock_joint", "unlock_joint", "set_encoder_offset", "set_camera_offset", "set_tool",
-    "set_strength", "set_ball_radius", "ball_in_hand", "ball_radius_cm", "angles"})
+    "set_strength", "set_ball_radius", "ball_in_hand", "ball_radius_cm", "angles", "keep",
+    "restore_kept", "rederive"})
 
 
 class VirtualBus:

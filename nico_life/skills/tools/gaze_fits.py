@@ -26,7 +26,7 @@ RIDGE = 1e-6  # per row, on features of order one
 
 def gaze_features(ball_px: np.ndarray, *, cubic: bool = True) -> np.ndarray:
     """(N, 10) the monomials of the offset from the image centre up to the third degree, in
-    half-image units (x / 40, y / 30); (N, 3) up to the first degree when not ``cubic``."""
+    half-image units (about x / 40, y / 30); (N, 3) up to the first degree when not ``cubic``."""
     u, v = (np.atleast_2d(np.asarray(ball_px, np.float64)) - CENTRE_PX).T / CENTRE_PX[:, None]
     one = np.ones_like(u)
     if not cubic:
