@@ -163,8 +163,7 @@ class NicoBody:
         self._locks: dict[str, float] = {}
         self._ball_in_hand = False
         self._kept: tuple | None = None  # (state, physics data) between keep and restore_kept
-        self.last_move_settled = True
-        self.last_move_steps = 0
+        self.last_move_settled, self.last_move_steps = True, 0
         # what learning costs: settled (or given-up) moves; commanded motions (a move that goes
         # on along the motion before it, a stop on its way, is no new one); the robot's clock,
         # microseconds at ROBOT_SPEED_DEG_S, whole so that totals add up alike in any process
