@@ -2,6 +2,7 @@
 learning costs the robot (motions, and the robot's clock)."""
 
 import json
+import re
 import signal
 import subprocess
 import time
@@ -9,7 +10,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import cli, cmd, one_error_line, stats_json
+from conftest import ROOT, cli, cmd, one_error_line, stats_json
 from nico_life.body.mechanics import ROBOT_SPEED_DEG_S
 from nico_life.scenario import ScenarioError, parse_scenario
 from nico_life.skills.tools.interest import FLOOR, Interest
@@ -222,3 +223,27 @@ def test_a_centring_gives_the_gaze_exact_samples_under_goal_babbling():
                            sensing="senses")
         with plain, plain.skills.learning_along() as along:
             assert along == {}, "the paper's curriculum learns from its babbling only"
+
+
+def test_a_start_from_nothing_refits_its_schema_to_a_held_tool_from_the_cli(tmp_path):
+    """The shipped start from nothing handed a 10 cm stick at step 40: the arm's surprise turns
+    its memory over, its schema refitted to the rows since finds the stick's tip, and the chain
+    fit reads it (``stats`` and ``stats --json``)."""
+    from nico_life.body.kinematics import GRASP_IN_PALM, tool_tip_in_palm
+
+    text = (ROOT / "scenarios" / "from_nothing.yaml").read_text()
+    text = re.sub(r"(?m)^steps: .*$", "steps: 46", text)
+    text = re.sub(r"(?m)^probe: .*$", "probe: {every: 0, targets: 50}", text)
+    scenario = tmp_path / "tool.yaml"
+    scenario.write_text(text + "events:\n  - at: 40\n    tool: {length_cm: 10}\n")
+    out = cli("run", scenario, "--db", tmp_path / "tool.db", "--quiet")
+    assert out.returncode == 0, out.stderr
+    s = stats_json(tmp_path / "tool.db")
+    assert [t["skill"] for t in s["turnovers"] if t["step"] >= 40] == ["arm"]
+    fit = s["schema_fit"]
+    assert fit["used"] and fit["step"] > 40 and s["seen_fit"] is None
+    tip = np.subtract(fit["tip_in_palm_m"], GRASP_IN_PALM)
+    assert np.linalg.norm(np.subtract(fit["tip_in_palm_m"], tool_tip_in_palm(10.0))) < 0.015
+    assert 0.085 < np.linalg.norm(tip) < 0.115  # m: the stick's 10 cm
+    shown = cli("stats", tmp_path / "tool.db").stdout
+    assert "the arm's fit reads it" in " ".join(shown.split())

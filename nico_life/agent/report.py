@@ -98,8 +98,8 @@ def memory_report(path) -> dict:
         with st.snapshot():
             state = st.state() if st.last_step() is not None else {}
             report["joints"] = joint_health(state)
-            report["schema_fit"] = _arm_state(state).get("schema_fit")
-            seen = _arm_state(state).get("seen_fit")
+            arm = _arm_state(state)
+            report["schema_fit"], seen = arm.get("schema_fit"), arm.get("seen_fit")
             report["seen_fit"] = None if seen is None else \
                 {k: seen[k] for k in ("residual_cm", "used")}
             report["body"] = state.get("body") or "simulated"

@@ -622,7 +622,7 @@ class NicoBody:
         self._ball_in_hand = bool(state.get("ball_in_hand", False))
         self.changes = BodyChanges.from_json(state.get("changes"))
         self._apply_changes()
-        mujoco.mj_forward(self.model, self.data)
+        self.rederive()
 
     def rederive(self) -> None:
         """Recompute every quantity the physics derives from the state, as :meth:`set_state`

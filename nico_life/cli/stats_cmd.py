@@ -94,17 +94,18 @@ def _print_schema_fit(console: Console, report: dict) -> None:
         return
     zeros = ", ".join(f"{j} {z:+.1f}°" for j, z in zip(RIGHT_ARM, fit["zeros_deg"]))
     reach_cm = 100 * float(np.linalg.norm(np.subtract(fit["tip_in_palm_m"], GRASP_IN_PALM)))
-    use = "folded into the arm's models" if fit.get("used", True) else \
-        "not used (no kinematic change explains them)"
     at = "" if fit.get("step") is None else f" at step {fit['step']}"
+    # a chain readout's fit over every row reads a refit; the maps' models have it folded in
     chain = (report.get("learner") or {}).get("method", "").startswith("chain")
-    if chain and fit.get("used", True):  # a fit over every row reads it, no models
-        use = "the arm's fit reads it"
+    read = "the arm's fit reads it" if chain else "folded into the arm's models"
     seen = report.get("seen_fit")
-    if seen:  # the chain missed: the eyes' own frame refitted instead
+    if fit.get("used", True):
+        use = read
+    elif seen:  # the chain missed: the eyes' own frame refitted instead
         use = (f"not used; the eyes' frame refitted instead misses them by "
-               f"{seen['residual_cm']:.2f} cm: " + ("the arm's fit reads it" if seen["used"]
-                                                    else "not used"))
+               f"{seen['residual_cm']:.2f} cm: " + (read if seen["used"] else "not used"))
+    else:
+        use = "not used (no kinematic change explains them)"
     console.print(f"the arm's schema refitted to the eyes{at}: zeros {zeros}; "
                   f"what reaches {reach_cm:.1f} cm from the grasp point; misses the seen hands "
                   f"by {fit['residual_cm']:.2f} cm: {use}", highlight=False)

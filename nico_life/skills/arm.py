@@ -189,7 +189,7 @@ class ArmSkill(MapPairSkill):
         since.extend(np.asarray(rows, np.float64).tolist())
         if len(since) >= CHAIN_FIRST_RECALIBRATION_ROWS and \
                 len(since) // CHAIN_RECALIBRATION_ROWS > seen // CHAIN_RECALIBRATION_ROWS:
-            self._recalibrate(keep=True)
+            self._recalibrate()
 
     def _weighted_rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Every remembered (hand, joints) row and its weight, for a readout that fits them all
@@ -301,14 +301,14 @@ class ArmSkill(MapPairSkill):
             return
         self._since_surprise, self._refits = [], 0  # refit the schema once enough rows are seen
 
-    def _recalibrate(self, *, keep: bool = False) -> None:
+    def _recalibrate(self) -> None:
         """Refit the schema to the rows seen since the surprise; when it explains them, fold it
-        into the motor neurons' models (see :data:`RECALIBRATION_ROWS`) or, for a readout that
-        fits every row, let that fit read it (:meth:`prior_fit`; ``keep``: the rows stay for the
-        next refit)."""
+        into the motor neurons' models (see :data:`RECALIBRATION_ROWS`; the next refit's rows
+        start over) or, for a readout that fits every row, let that fit read it
+        (:meth:`prior_fit`; the rows stay for the next refit)."""
         f = self.fields(np.array(self._since_surprise))
-        if not keep:
-            self._since_surprise = []  # the next refit's rows
+        if self.readout.uses_models:
+            self._since_surprise = []
         fit = schema.fit_hand(f["arm_deg"], f["hand_cm"])
         self.schema_fit, self._fit_step, self.seen_fit = fit, int(self.memory.step), None
         if fit.residual_cm > RECALIBRATION_FIT_CM:
