@@ -23,7 +23,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Iterator
 
-from nico_life.agent.probe import PROBE_FIELDS
+from nico_life.agent.probe_result import PROBE_FIELDS
 from nico_life.agent.probe_report import COSTS, stored_probe_curve
 from nico_life.agent.signals import stop_on_signals
 from nico_life.agent.state import stored_scenario

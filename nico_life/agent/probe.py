@@ -16,10 +16,9 @@ share of the targets the current body could reach within 3 cm at all
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
-
 import numpy as np
 
+from nico_life.agent.probe_result import PROBE_FIELDS, ProbeResult
 from nico_life.senses import SIMULATOR
 from nico_life.skills.nico import make_world
 from nico_life.skills.tools.perception import Eye
@@ -31,39 +30,6 @@ from nico_life.streams import SingleStream
 __all__ = ["PROBE_FIELDS", "Probe", "ProbeResult"]
 
 _PROBE_KEY = 0x9B0BE  # the probe's branch of the scenario's seed sequence
-
-
-@dataclass(frozen=True)
-class ProbeResult:
-    """One probe: medians and shares over its targets.
-
-    Attributes:
-        step: the steps of practice done when it ran.
-        success_rate: share of targets reached within 3 cm.
-        success_1cm_rate: share of targets reached within 1 cm (memories written before it
-            have none).
-        median_cm: median distance from the hand to the ball.
-        estimate_cm: median distance from the eye-hand estimate to the ball (targets seen).
-        arm_cm: median distance from the hand to the estimate (targets seen).
-        seen_rate: share of targets the eye found and centred.
-        ceiling: share the current body could reach within 3 cm (forward kinematics).
-    """
-
-    step: int
-    success_rate: float
-    success_1cm_rate: float
-    median_cm: float
-    estimate_cm: float
-    arm_cm: float
-    seen_rate: float
-    ceiling: float
-
-    def metrics(self) -> dict[str, float]:
-        """{metric name: value} as the memory stores them (``probe:success_rate``, ...)."""
-        return {f"probe:{k}": float(v) for k, v in asdict(self).items() if k != "step"}
-
-
-PROBE_FIELDS = tuple(f.name for f in fields(ProbeResult) if f.name != "step")
 
 
 class Probe:

@@ -24,7 +24,7 @@ import bisect
 
 import numpy as np
 
-from nico_life.agent.probe import PROBE_FIELDS
+from nico_life.agent.probe_result import PROBE_FIELDS
 from nico_life.events import event_kind
 from nico_life.scenario import Event
 
