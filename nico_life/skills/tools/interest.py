@@ -13,6 +13,11 @@ probability proportional to its interest, uniformly inside it; a share of goals
 attempts counts as the most interesting one (it has never been measured). ``random`` goals, the
 baseline, are uniform over the whole space.
 
+What the choice can gain is bounded by measurement (``benchmarks/diagnose_goals.py``): on a table
+with the chain readout from nothing, hand goals drawn where the probe's targets lie reach its 95 %
+in 0.95 of random goals' motions at the median and 1.00 in the mean (14 seeds), less than the
+seeds scatter them; every outcome teaches the arm's one model everywhere.
+
 | state field | what |
 |---|---|
 | ``errors`` | per region (row-major over the grid), its latest ``2 x window`` errors, oldest first |
