@@ -70,3 +70,18 @@ def test_imports_flow_one_way():
                 parts = module.split(".")
                 if parts[0] == "nico_life" and len(parts) > 1:
                     assert parts[1] not in forbidden, f"{path}: imports {module}"
+
+
+def test_a_report_of_a_memory_imports_no_body_skills_or_loop():
+    # `nico-life stats` on a running daemon's memory answers without loading MuJoCo or the skills
+    import subprocess
+
+    script = ("import sys, nico_life, nico_life.agent.report\n"
+              "heavy = [m for m in ('mujoco', 'nico_life.agent.loop', 'nico_life.skills.nico')"
+              " if m in sys.modules]\n"
+              "assert not heavy, heavy\n"
+              "from nico_life.agent import Agent\n"
+              "assert Agent.__module__ == 'nico_life.agent.loop'\n")
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         timeout=120)
+    assert run.returncode == 0, run.stderr
