@@ -70,7 +70,8 @@ def _one(job: tuple[str, int, int, str, str]) -> list[tuple[int, float, float]]:
     text = re.sub(r"(?m)^(\s*)goals: .*$", rf"\g<1>goals: {'random' if mode == 'reachable' else mode}",
                   text)
     if mode == "reachable":
-        _draw_reachable(re.search(r"(?m)^workspace: (\w+)", text).group(1))
+        workspace = re.search(r"(?m)^workspace: (\w+)", text)
+        _draw_reachable(workspace.group(1) if workspace else "table")  # the scenario's default
     scenario, db = Path(out) / f"{mode}_{seed}.yaml", Path(out) / f"{mode}_{seed}.db"
     scenario.write_text(text)
     db.unlink(missing_ok=True)
