@@ -29,6 +29,7 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
+from bench_from_nothing import _first, _scenario  # this folder: one scenario rewrite, one count
 
 ROOT = Path(__file__).resolve().parents[1]
 MODES = ("interest", "random", "reachable")
@@ -61,14 +62,12 @@ def _draw_reachable(workspace: str) -> None:
     interest.Interest.choose = choose
 
 
-def _one(job: tuple[str, int, int, str, str]) -> list[tuple[int, float, float]]:
+def _one(job: tuple[str, int, int, str, str]) -> list[dict]:
     mode, seed, steps, text, out = job
     import nico_life
 
-    text = re.sub(r"(?m)^seed: .*$", f"seed: {seed}", text)
-    text = re.sub(r"(?m)^steps: .*$", f"steps: {steps}", text)
-    text = re.sub(r"(?m)^(\s*)goals: .*$", rf"\g<1>goals: {'random' if mode == 'reachable' else mode}",
-                  text)
+    text = _scenario(text, seed=seed, goals="random" if mode == "reachable" else mode,
+                     steps=steps)
     if mode == "reachable":
         workspace = re.search(r"(?m)^workspace: (\w+)", text)
         _draw_reachable(workspace.group(1) if workspace else "table")  # the scenario's default
@@ -76,12 +75,12 @@ def _one(job: tuple[str, int, int, str, str]) -> list[tuple[int, float, float]]:
     scenario.write_text(text)
     db.unlink(missing_ok=True)
     nico_life.run(scenario, db)
-    probe = nico_life.open(db).probe()
-    return list(zip(probe["motions"], probe["success_rate"], probe["success_1cm_rate"]))
+    return nico_life.open(db).probe().to_dict("records")
 
 
-def _first(curve, column: int, goal: float) -> float:
-    return next((float(p[0]) for p in curve if (p[column] or 0) >= goal - 1e-9), np.inf)
+def _motions_to(probes: list[dict], field: str, goal: float) -> float:
+    p = _first(probes, field, goal)
+    return np.inf if p is None else float(p["motions"])
 
 
 def main() -> None:
@@ -102,19 +101,21 @@ def main() -> None:
         curves = dict(zip([(m, s) for m, s, *_ in jobs], pool.map(_one, jobs)))
     print(f"{Path(args.scenario).name}, {args.steps} steps, seeds {args.seeds}; memories in {out}")
     print("motions to the first probe >= 95 % within 3 cm | >= 90 % within 1 cm (inf: not reached)")
-    random = None
+    at95 = {}
     for mode in args.modes:
-        at95 = np.array([_first(curves[mode, s], 1, 0.95) for s in args.seeds])
-        at90 = np.array([_first(curves[mode, s], 2, 0.90) for s in args.seeds])
-        if mode == "random":
-            random = at95
-        print(f"  {mode:9s} 95 %: median {np.median(at95):.0f}, mean {np.mean(at95):.0f} "
-              f"(per seed {at95.astype(int) if np.isfinite(at95).all() else at95.tolist()}) | "
+        at95[mode] = a = np.array([_motions_to(curves[mode, s], "success_rate", 0.95)
+                                   for s in args.seeds])
+        at90 = np.array([_motions_to(curves[mode, s], "success_1cm_rate", 0.90)
+                         for s in args.seeds])
+        print(f"  {mode:9s} 95 %: median {np.median(a):.0f}, mean {np.mean(a):.0f} "
+              f"(per seed {a.astype(int) if np.isfinite(a).all() else a.tolist()}) | "
               f"1 cm: median {np.median(at90):.0f}, mean {np.mean(at90):.0f}")
-    if random is not None and "reachable" in args.modes:
-        best = np.array([_first(curves["reachable", s], 1, 0.95) for s in args.seeds])
-        with np.errstate(invalid="ignore"):  # inf / inf: not reached within the steps
-                print(f"reachable goals against random: {np.median(best) / np.median(random):.2f} of "
+    if {"random", "reachable"} <= at95.keys():
+        best, random = at95["reachable"], at95["random"]
+        if not np.isfinite(random).all():
+            print("random goals did not reach 95 % for every seed: give more --steps")
+        else:
+            print(f"reachable goals against random: {np.median(best) / np.median(random):.2f} of "
                   f"the median, {np.mean(best) / np.mean(random):.2f} of the mean, fewer motions "
                   f"for {int((best < random).sum())} of {len(args.seeds)} seeds")
 
