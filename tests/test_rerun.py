@@ -1,6 +1,8 @@
 """Rerun recordings (the [rerun] extra): a memory's recording and a run's live stream, read back
 with Rerun's own dataframe API (rerun.chunk's store and its DataFusion reader)."""
 
+import os
+import signal
 import socket
 import subprocess
 import sys
@@ -127,9 +129,13 @@ def rerun_server(save_to):
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     log = Path(str(save_to) + ".log")
+    # `rerun` is rerun-sdk's Python launcher of its binary, a child of its own: the two in a
+    # process group of their own, stopped together (a SIGTERM to the launcher alone left the
+    # server running after the suite)
     with open(log, "w") as err:
         server = subprocess.Popen([str(Path(sys.executable).parent / "rerun"), "--port", str(port),
-                                   "--save", str(save_to)], stdout=err, stderr=err)
+                                   "--save", str(save_to)], stdout=err, stderr=err,
+                                  start_new_session=True)
     try:
         deadline = time.monotonic() + 60
         while "Listening for gRPC connections" not in log.read_text():
@@ -137,9 +143,26 @@ def rerun_server(save_to):
             time.sleep(0.1)
         yield f"127.0.0.1:{port}"
     finally:
-        _settled(Path(save_to))
-        server.terminate()  # it writes what it gets as it gets it (SIGINT's shutdown can hang)
-        server.wait(timeout=60)
+        try:
+            _settled(Path(save_to))
+        finally:
+            _stop_group(server)
+
+
+def _stop_group(proc: subprocess.Popen, *, within_s: float = 10.0) -> None:
+    """SIGTERM to ``proc``'s process group (the server writes what it gets as it gets it;
+    SIGINT's shutdown can hang), then SIGKILL to whatever of it is left after ``within_s``."""
+    try:
+        os.killpg(proc.pid, signal.SIGTERM)
+        deadline = time.monotonic() + within_s
+        while time.monotonic() < deadline:
+            proc.poll()  # reap the launcher: a zombie still counts as one of the group
+            os.killpg(proc.pid, 0)  # ProcessLookupError once every process of it has ended
+            time.sleep(0.1)
+        os.killpg(proc.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    proc.wait(timeout=10)
 
 
 def _settled(path: Path, *, quiet_s: float = 0.5, within_s: float = 30.0) -> None:
