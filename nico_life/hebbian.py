@@ -212,6 +212,13 @@ class Association:
         return sum(len(row) for row in self._w.values())
 
     @property
+    def has_links(self) -> bool:
+        """Whether any link exists (what a readout asks before each answer: ``n_links`` counts
+        every row, 5.4 million generator steps in 100 steps of the speed benchmark)."""
+        self._prune()
+        return bool(self._w)  # a sensory neuron's row goes with its last link
+
+    @property
     def links(self) -> tuple[np.ndarray, np.ndarray]:
         """(pairs, weights): k x 2 (sensory id, motor id) sorted, and their weights."""
         self._prune()

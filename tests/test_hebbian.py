@@ -155,3 +155,26 @@ def test_a_blend_over_links_reads_the_means_it_needs_to_the_bit(trained):
     readout = Blend(assoc, k=12)
     got = np.vstack([readout(x) for x in X])  # one query at a time, as the gaze asks
     assert np.array_equal(got, want)
+
+
+def test_has_links_says_whether_any_link_is_left():
+    """``has_links`` (what the readouts ask before each answer) agrees with ``n_links``: none
+    before learning, and as links are made and dropped with the neurons that leave a map."""
+    rng = np.random.default_rng(2)
+    params = GWRParams(0.5, 0.7, max_age=2, epochs=3)
+    S0 = rng.normal(0, 1, (400, 2))
+    sensory = GWR(2, params, rng=rng).fit(S0)
+    motor = GWR(2, params, rng=rng).fit(S0 * 2)
+    assoc = Association(sensory, motor)
+    assert not assoc.has_links and assoc.n_links == 0
+    assoc.learn(S0[:1], 2 * S0[:1])
+    assert assoc.has_links and assoc.n_links == 1
+    removed = sensory.removed_total
+    for shift in range(1, 8):  # the data moves away: old neurons die, their links with them
+        S = rng.normal(shift * 1.5, 1, (400, 2))
+        sensory.fit(S)
+        motor.fit(S * 2)
+        assert assoc.has_links == (assoc.n_links > 0)
+        assoc.learn(S[:5], 2 * S[:5])
+        assert assoc.has_links == (assoc.n_links > 0)
+    assert sensory.removed_total > removed

@@ -150,7 +150,7 @@ class Skill(ABC):
         """Whether the skill's readout has nothing to answer from yet (a start from nothing
         before its maps started): no link (what the paper's and the local readouts start
         from) and no neuron model (what the maps readouts read)."""
-        return not any(link.assoc.n_links for link in self.links()) and \
+        return not any(link.assoc.has_links for link in self.links()) and \
             not any(m.n_models for m in self.models().values())
 
     def starts(self, rows: np.ndarray) -> bool:

@@ -37,7 +37,7 @@ class ModelMapping:
     def __call__(self, X) -> np.ndarray:
         X = np.atleast_2d(np.asarray(X, np.float64))
         if self.models is None or self.models.n_models == 0:
-            if self.assoc.n_links == 0:
+            if not self.assoc.has_links:
                 return np.zeros((len(X), self.assoc.motor.dim))
             return self.assoc.predict(X)
         return self.models.predict(X)
@@ -65,7 +65,7 @@ class ModelInverse:
         """Joint vectors for the target hand positions (``fixed``: stuck joints by index)."""
         targets = np.atleast_2d(np.asarray(targets, np.float64))
         if self.models is None or self.models.n_models < 2:
-            if self.assoc.n_links == 0:
+            if not self.assoc.has_links:
                 middle = (self.lower + self.upper) / 2
                 for j, angle in (fixed or {}).items():
                     middle[j] = angle
