@@ -191,7 +191,11 @@ def main() -> None:
         against(args.against, args.runs, argv + mine, argv + base)
         return
     timed(NicoBody, "render_eye", "rendering")
-    timed(NicoBody, "_settle", "physics")
+    if hasattr(NicoBody, "_settle"):  # code from before the moves ran as generators
+        timed(NicoBody, "_settle", "physics")
+    else:  # a move's physics steps (its generator runs them between the skills' work)
+        import mujoco
+        timed(mujoco, "mj_step", "physics")
     for owner, name in ((GWR, "fit"), (GWR, "partial_fit"), (Association, "learn")):
         timed(owner, name, "learning")
     timed(readout.Blend, "__call__", "readout")
@@ -224,7 +228,7 @@ def main() -> None:
     print(f"  {'other':14s} {100 * other / total:5.1f} %  (target sampling, vision, bookkeeping)")
     print(f"  frames rendered: {frames} in all (bootstrap included)")
     print(f"  per step: {CALLS['rendering'] / args.steps:.1f} renders, {CALLS['physics'] / args.steps:.1f} "
-          f"settled moves, {CALLS['readout'] / args.steps:.1f} readouts (probes included)")
+          f"physics calls, {CALLS['readout'] / args.steps:.1f} readouts (probes included)")
     if SPENT.get("probe"):
         print(f"  of all that, the probe: {100 * SPENT['probe'] / total:.1f} %  "
               f"({SPENT['probe']:.1f} s; its bootstrap probe not counted)")
