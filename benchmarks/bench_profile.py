@@ -34,7 +34,7 @@ import cProfile
 import inspect
 import io
 import pstats
-import shutil
+import sqlite3
 import subprocess
 import sys
 import tempfile
@@ -143,7 +143,8 @@ def instrument(clock: PhaseClock) -> None:
             setattr(cls, name, clock.wrap(vars(cls)[name], phase))
     for module in (local_fits, chain_fits, model_fits):
         for cls in vars(module).values():
-            if inspect.isclass(cls) and cls.__module__ == module.__name__ and "__call__" in vars(cls):
+            if inspect.isclass(cls) and cls.__module__ == module.__name__ \
+                    and "__call__" in vars(cls):
                 cls.__call__ = clock.wrap(vars(cls)["__call__"], "readouts")
     for cls in [Skill, *Skill.__subclasses__()]:
         if "replay" in vars(cls):
@@ -178,7 +179,11 @@ def open_life(args, folder: Path) -> tuple[Agent, MemoryStore]:
     """An agent ready to step: a fresh one bootstrapped, or a copy of ``--memory`` resumed."""
     if args.memory is not None:
         db = folder / "life.db"
-        shutil.copy(args.memory, db)
+        # SQLite's backup, not a file copy: a memory's last checkpoints may lie in its WAL file
+        source, copy = sqlite3.connect(f"file:{args.memory}?mode=ro", uri=True), sqlite3.connect(db)
+        source.backup(copy)
+        source.close()
+        copy.close()
         store = MemoryStore.open(db, writer=True)
         return Agent(stored_scenario(store), store), store
     sc = load_scenario(args.scenario) if args.scenario else parse_scenario(
