@@ -12,7 +12,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from nico_life.kernels.nearest import _k_nearest
+from nico_life.kernels.nearest import NO_INDEX, SortedIndex, _k_nearest_indexed
 
 __all__ = ["blend", "blend_at", "blend_reference", "link_means_into", "inverse_steps",
            "inverse_steps_reference"]
@@ -42,19 +42,22 @@ def _blend_fit(points, means, X, idx, d2, out):
 
 
 @nb.njit(cache=True, nogil=True)
-def _blend(points, means, X, k, out):
+def _blend(points, means, X, k, order, keys, axis, out):
     idx = np.empty((X.shape[0], k), np.int64)
     d2 = np.empty((X.shape[0], k))
-    _k_nearest(points, X, k, idx, d2)
+    _k_nearest_indexed(points, order, keys, axis, X, k, idx, d2)
     _blend_fit(points, means, X, idx, d2, out)
 
 
-def blend(points: np.ndarray, means: np.ndarray, X: np.ndarray, k: int) -> np.ndarray:
+def blend(points: np.ndarray, means: np.ndarray, X: np.ndarray, k: int, *,
+          index: SortedIndex = NO_INDEX) -> np.ndarray:
     """Locally weighted linear regression at each row of ``X`` over its ``k`` nearest ``points``.
 
     Args:
         points: (N, dim) inputs; means: (N, out) the outputs they stand for; N >= k >= 1.
         X: (Q, dim) queries.
+        index: :func:`~nico_life.kernels.nearest.sorted_index` of ``points`` (the same answers,
+            sooner over many points).
 
     Returns:
         (Q, out): the fit's value at each query (a weighted mean when k <= dim + 1). Weights are
@@ -66,7 +69,7 @@ def blend(points: np.ndarray, means: np.ndarray, X: np.ndarray, k: int) -> np.nd
     if not 1 <= k <= len(points):
         raise ValueError(f"blend: k must lie in 1..{len(points)}, got {k}")
     out = np.empty((len(X), means.shape[1]))
-    _blend(points, means, X, k, out)
+    _blend(points, means, X, k, index.order, index.keys, index.axis, out)
     return out
 
 
@@ -139,13 +142,13 @@ def blend_reference(points: np.ndarray, means: np.ndarray, X: np.ndarray, k: int
 
 
 @nb.njit(cache=True, nogil=True)
-def _inverse_steps(Q, H, p, q, free, k, iterations, lower, upper):
+def _inverse_steps(Q, H, p, q, free, k, iterations, lower, upper, order, keys, axis):
     n_joints = q.shape[0]
     idx = np.empty((1, k), np.int64)
     d2s = np.empty((1, k))
     q = q.copy()
     for _ in range(iterations):
-        _k_nearest(Q, q.reshape(1, -1), k, idx, d2s)
+        _k_nearest_indexed(Q, order, keys, axis, q.reshape(1, -1), k, idx, d2s)
         near, d2 = idx[0], d2s[0]
         sigma2 = max(np.median(d2), 1e-6)
         w = np.exp(-d2 / (2.0 * sigma2))
@@ -176,7 +179,7 @@ def _inverse_steps(Q, H, p, q, free, k, iterations, lower, upper):
 
 def inverse_steps(joints: np.ndarray, hands: np.ndarray, target: np.ndarray, start: np.ndarray,
                   free: np.ndarray, *, k: int, iterations: int, lower: np.ndarray,
-                  upper: np.ndarray) -> np.ndarray:
+                  upper: np.ndarray, index: SortedIndex = NO_INDEX) -> np.ndarray:
     """Gauss-Newton steps from ``start`` towards the joints that put the hand at ``target``.
 
     Each step fits a local linear forward model (joints -> hand) to the ``k`` remembered samples
@@ -187,13 +190,16 @@ def inverse_steps(joints: np.ndarray, hands: np.ndarray, target: np.ndarray, sta
         joints: (N, J) remembered joint vectors; hands: (N, 3) the hand positions they gave.
         target: (3,) the hand position wanted; start: (J,) joints to start from.
         free: (J,) bool, the joints that may move.
+        index: :func:`~nico_life.kernels.nearest.sorted_index` of ``joints`` (the same answer,
+            sooner over many rows).
 
     Returns:
         (J,) joints.
     """
     args = [np.asarray(a, np.float64) for a in (joints, hands, target, start, lower, upper)]
     Q, H, p, q, lo, hi = args
-    return _inverse_steps(Q, H, p, q, np.asarray(free, np.bool_), int(k), int(iterations), lo, hi)
+    return _inverse_steps(Q, H, p, q, np.asarray(free, np.bool_), int(k), int(iterations), lo, hi,
+                          index.order, index.keys, index.axis)
 
 
 def inverse_steps_reference(joints, hands, target, start, free, *, k, iterations, lower, upper):

@@ -23,7 +23,7 @@ from nico_life.hebbian import Association
 from nico_life.neuron_models import ModelParams, NeuronModels
 from nico_life.senses import SIMULATOR
 from nico_life.skills.tools.readouts import PaperReadout, Readout
-from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
+from nico_life.store.experience import ExperienceBuffer, ExperienceLayout, Remembered
 from nico_life.streams import Streams, as_streams
 
 if TYPE_CHECKING:  # the simulator is imported by whoever builds a world, not by this module
@@ -182,10 +182,11 @@ class Skill(ABC):
         """``rows`` split into this skill's named fields."""
         return self.layout.split(rows)
 
-    def remembered(self, *names: str) -> tuple[np.ndarray, ...]:
-        """The named fields of every remembered row, in the order asked for."""
+    def remembered(self, *names: str) -> Remembered:
+        """The named fields of every remembered row, in the order asked for (keyed by the
+        memory's version: a readout's index over them lasts while the rows do)."""
         f = self.fields(self.memory.rows)
-        return tuple(f[n] for n in names)
+        return Remembered((f[n] for n in names), key=(id(self.memory), self.memory.version))
 
     def remembered_weighted(self, *names: str, stale: float) -> tuple[np.ndarray, ...]:
         """The named fields of every remembered row, stale ones too, and each row's weight (1;

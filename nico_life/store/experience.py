@@ -28,8 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ExperienceBuffer", "ExperienceChanges", "ExperienceLayout", "TRUSTED_MIN_ROWS",
-           "TRUSTED_MIN_SHARE"]
+__all__ = ["ExperienceBuffer", "ExperienceChanges", "ExperienceLayout", "Remembered",
+           "TRUSTED_MIN_ROWS", "TRUSTED_MIN_SHARE"]
 
 TRUSTED_MIN_ROWS = 2000  # new rows a turned-over memory needs before it fits them alone ...
 TRUSTED_MIN_SHARE = 0.25  # ... or this share of the memory, if fewer
@@ -97,6 +97,16 @@ class ExperienceLayout:
         return "ExperienceLayout(" + ", ".join(f"{n}={w}" for n, w in self.fields) + ")"
 
 
+class Remembered(tuple):
+    """Fields of a memory's rows (a tuple of arrays, unpacked as one), and ``key``: while the key
+    is the same, so are the rows (what an index over them may rely on)."""
+
+    def __new__(cls, fields, *, key):
+        self = super().__new__(cls, fields)
+        self.key = key
+        return self
+
+
 @dataclass(frozen=True)
 class ExperienceChanges:
     """Slots written since the last drain, with their current rows and the step they came at."""
@@ -140,6 +150,7 @@ class ExperienceBuffer:
         self.step = 0  # stamped on rows added without an explicit step
         self._dirty: dict[int, None] = {}
         self._view: np.ndarray | None = None  # the rows a turned-over memory offers
+        self.version = 0  # changes whenever :attr:`rows` may have (an index over them is stale)
         self._trust(None)  # sets trusted_from: a turnover's step, rows stamped before are stale
 
     def __len__(self) -> int:
@@ -172,6 +183,7 @@ class ExperienceBuffer:
         Their count and the first slot that may hold one are kept up to date by :meth:`add`, so
         that a turnover's new rows find the stale slots without a pass over every row."""
         self.trusted_from, self._view = (None if step is None else int(step)), None
+        self.version += 1
         self._stale = 0 if step is None else int(self._stale_mask().sum())
         self._stale_cursor = 0  # no stale slot below it
 
@@ -222,6 +234,7 @@ class ExperienceBuffer:
             self._steps[slot] = step
             self._dirty[slot] = None
             self._view = None
+            self.version += 1
         if self.trusted_from is not None and not self.stale:
             self._trust(None)  # every stale row replaced: the reservoir goes on
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from nico_life.kernels.local_fit import blend, blend_at, inverse_steps, link_means_into
-from nico_life.kernels.nearest import k_nearest
+from nico_life.kernels.nearest import NO_INDEX, SortedIndex, k_nearest, sorted_index
 from nico_life.hebbian import Association
 
 RESTART_CM = 1.0  # an inverse whose answer the local model says misses by more starts again,
@@ -67,13 +67,31 @@ class _LinkedNeurons:
         return self._means
 
 
+class _RowIndex:
+    """The index of the remembered inputs a readout searches, rebuilt only when its memory's
+    rows change (:class:`~nico_life.store.experience.Remembered`'s key): rows are added once a
+    step, at learning, and searched hundreds of times a step."""
+
+    def __init__(self):
+        self._key = None
+        self._index = NO_INDEX
+
+    def of(self, points: np.ndarray, found) -> SortedIndex:
+        key = getattr(found, "key", None)
+        if key is None:  # samples that say nothing of their version: search them whole
+            return NO_INDEX
+        if key != self._key:
+            self._key, self._index = key, sorted_index(points)
+        return self._index
+
+
 def _remembered(samples) -> tuple[np.ndarray, np.ndarray] | None:
     """The remembered (sensory, motor) samples of a ``samples`` callable, or None when it is
     None or holds none."""
     if samples is not None:
-        inputs, outputs = samples()
-        if len(inputs):
-            return inputs, outputs
+        found = samples()  # as it came (a Remembered keeps its key)
+        if len(found[0]):
+            return found
     return None
 
 
@@ -110,6 +128,7 @@ class Blend:
         self.k = k
         self.samples = samples  # callable -> (sensory, motor) rows of raw experience, or None
         self._linked = _LinkedNeurons(assoc)
+        self._index = _RowIndex()
 
     def __call__(self, X) -> np.ndarray:
         X = np.atleast_2d(np.asarray(X, np.float64))
@@ -117,7 +136,8 @@ class Blend:
         found = _remembered(self.samples)
         if found is not None:
             points, means = found
-            return blend(points, means, X, min(k_wanted, len(points)))
+            return blend(points, means, X, min(k_wanted, len(points)),
+                         index=self._index.of(points, found))
         points = self._linked.points()
         k = min(k_wanted, len(points))
         if k < 1:
@@ -145,9 +165,12 @@ class LocalInverse:
         self.iterations = iterations
         # the local fits are around joint vectors: the motor neurons stand in for samples
         self._source = _MotorSource(assoc, samples)
+        self._rows = _RowIndex()  # over the joints: the local fits search joint space
 
     def _refresh(self) -> None:
-        self._hands, self._joints = self._source()
+        found = self._source()
+        self._hands, self._joints = found
+        self._near = self._rows.of(self._joints, found)
 
     def __call__(self, targets, *, fixed: dict[int, float] | None = None) -> np.ndarray:
         """Joint vectors for the target hand positions.
@@ -181,7 +204,8 @@ class LocalInverse:
         for j, angle in fixed.items():
             q[j] = angle
             free[j] = False
-        steps = dict(k=k, iterations=self.iterations, lower=self.lower, upper=self.upper)
+        steps = dict(k=k, iterations=self.iterations, lower=self.lower, upper=self.upper,
+                     index=self._near)
         found = inverse_steps(Q, H, p, q, free, **steps)
         miss = self._predicted_miss(found, p, k)
         if miss <= RESTART_CM:
@@ -207,4 +231,5 @@ class LocalInverse:
     def _predicted_miss(self, q: np.ndarray, p: np.ndarray, k: int) -> float:
         """How far from ``p`` the local forward model (the remembered samples nearest ``q`` in
         joint space) puts the hand for joints ``q``, cm."""
-        return float(np.linalg.norm(blend(self._joints, self._hands, q[None], k)[0] - p))
+        return float(np.linalg.norm(blend(self._joints, self._hands, q[None], k,
+                                          index=self._near)[0] - p))
