@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-__all__ = ["BallObservation", "ball_outline_centre", "find_ball", "DOWNSCALE", "SMALL_WIDTH",
-           "SMALL_HEIGHT"]
+__all__ = ["BallObservation", "ball_outline_centre", "find_ball", "redness", "DOWNSCALE",
+           "SMALL_WIDTH", "SMALL_HEIGHT"]
 
 DOWNSCALE = 8
 SMALL_WIDTH, SMALL_HEIGHT = 80, 60
@@ -71,6 +71,12 @@ def _small(image: np.ndarray) -> np.ndarray:
     return cv2.resize(image, (w // DOWNSCALE, h // DOWNSCALE), interpolation=cv2.INTER_AREA)
 
 
+def redness(image: np.ndarray) -> np.ndarray:
+    """:func:`red_weight` of the image at 80 x 60 (what :func:`find_ball` and
+    :func:`ball_outline_centre` read; computed once, it serves both)."""
+    return red_weight(_small(np.asarray(image)))
+
+
 def _centroid(weight: np.ndarray) -> tuple[float, float, float] | None:
     mom = cv2.moments(weight, binaryImage=False)
     if mom["m00"] <= 0:
@@ -78,12 +84,14 @@ def _centroid(weight: np.ndarray) -> tuple[float, float, float] | None:
     return mom["m10"] / mom["m00"], mom["m01"] / mom["m00"], mom["m00"]
 
 
-def find_ball(image: np.ndarray) -> BallObservation | None:
+def find_ball(image: np.ndarray, *, redness_80x60: np.ndarray | None = None
+              ) -> BallObservation | None:
     """Find the red ball in an RGB camera image.
 
     Args:
         image: uint8 RGB image, (H, W, 3): 640 x 480 from :meth:`NicoBody.render_eye` (downscaled
             here by 8 with INTER_AREA), or an image rendered at 80 x 60 directly.
+        redness_80x60: :func:`redness` of ``image``, when the caller has it already.
 
     Returns:
         The ball's centroid at 80 x 60 (and at full resolution), or None when no ball is in view.
@@ -94,7 +102,7 @@ def find_ball(image: np.ndarray) -> BallObservation | None:
                          f"{image.shape}")
     h, w = image.shape[:2]
     small = _small(image)
-    weight = red_weight(small)
+    weight = red_weight(small) if redness_80x60 is None else redness_80x60
     found = _centroid(weight)
     if found is None or found[2] < _MIN_AREA:
         return None
@@ -120,7 +128,8 @@ _OUTLINE_TRIM_PX = 0.5  # outline points this far inside the fitted circle are a
 _MIN_OUTLINE_POINTS = 12
 
 
-def ball_outline_centre(image: np.ndarray, *, iterations: int = 10) -> np.ndarray | None:
+def ball_outline_centre(image: np.ndarray, *, iterations: int = 10,
+                        redness_80x60: np.ndarray | None = None) -> np.ndarray | None:
     """The centre of the circle that fits the red ball's outline, pixels of the 80 x 60 image.
 
     The outline (where the redness crosses half its peak) is fitted by a circle; points well
@@ -131,11 +140,12 @@ def ball_outline_centre(image: np.ndarray, *, iterations: int = 10) -> np.ndarra
 
     Args:
         image: uint8 RGB, 80 x 60 or a size :func:`find_ball` accepts.
+        redness_80x60: :func:`redness` of ``image``, when the caller has it already.
 
     Returns:
         (x, y), or None when there is no ball or too little of its outline.
     """
-    weight = red_weight(_small(np.asarray(image)))
+    weight = redness(image) if redness_80x60 is None else redness_80x60
     peak = float(weight.max())
     if peak <= 0:
         return None

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from nico_life.body import NicoBody
-from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH, ball_outline_centre, find_ball
+from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH, ball_outline_centre, find_ball, redness
 
 __all__ = ["CENTRE_PX", "Eye", "disparity_px"]
 
@@ -45,6 +45,7 @@ class Eye:
         self.frames = 0  # images rendered, both eyes
         self._last: dict[str, np.ndarray] = {}  # each eye's last image
         self._area: dict[str, float] = {}  # the ball's area in it, pixels of 80 x 60 (0: none)
+        self._redness: dict[str, np.ndarray] = {}  # its redness at 80 x 60 (the outline's too)
 
     def look(self, *, eye: str = "right") -> np.ndarray | None:
         """The ball's centroid (x, y) at 80 x 60 in ``eye``'s image, or None when it is not in
@@ -53,7 +54,8 @@ class Eye:
                  else self.body.render_eye(eye=eye))
         self.frames += 1
         self._last[eye] = image
-        obs = find_ball(image)
+        self._redness[eye] = seen = redness(image)
+        obs = find_ball(image, redness_80x60=seen)
         self._area[eye] = 0.0 if obs is None else obs.area
         return None if obs is None else self._noisy(obs.xy)
 
@@ -77,7 +79,7 @@ class Eye:
         if eye not in self._last:
             raise RuntimeError(f"Eye.outline: the {eye} eye has not looked yet; call look(eye="
                                f"{eye!r}) first")
-        centre = ball_outline_centre(self._last[eye])
+        centre = ball_outline_centre(self._last[eye], redness_80x60=self._redness[eye])
         return None if centre is None else self._noisy(centre)
 
     def _noisy(self, s: np.ndarray) -> np.ndarray:
