@@ -60,8 +60,9 @@ def test_run_stats_and_report(tiny, tmp_path):
 
 
 def test_kill_and_resume_gives_the_same_memory(tmp_path):
-    # long enough that the run is still going after the checks below (a step takes ~40 ms)
-    steps = 200
+    # long enough that the run is still going after the checks below (a step of the tiny
+    # scenario takes 0.1-0.2 s, the checks a few seconds; the assertion before the kill says so)
+    steps = 100
     scenario = tmp_path / "longer.yaml"
     scenario.write_text(TINY.replace("steps: 16", f"steps: {steps}"))
     ref = cli("run", scenario, "--db", tmp_path / "ref.db", "--quiet")

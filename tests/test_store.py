@@ -160,7 +160,9 @@ def test_readers_never_block_the_writer_nor_see_half_a_checkpoint(tmp_path):
 
 @pytest.mark.slow
 def test_killed_at_random_moments_resumes_exactly(tmp_path):
-    steps = 1500
+    # more steps than the 30-odd killed attempts get through (each is killed within 0.2 s of its
+    # first step); the last attempt runs the rest
+    steps = 800
     ref = worker(tmp_path / "ref.db", steps)
     out, err = ref.communicate(timeout=300)
     assert ref.returncode == 0, err
