@@ -131,13 +131,17 @@ def pytest_configure(config):
         return  # a worker (the controller has compiled), or the cache is warm
     import tempfile
 
+    # four steps of the tiny life, without its event (at step 8)
+    text = TINY.split("events:")[0].replace("steps: 16", "steps: 4")
     with tempfile.TemporaryDirectory() as d:
         for method in WARM_UP_METHODS:
             scenario = Path(d) / f"{method}.yaml"
-            scenario.write_text(TINY.replace("method: local", f"method: {method}")
-                                .replace("steps: 16", "steps: 4"))
+            scenario.write_text(text.replace("method: local", f"method: {method}"))
             done = cli("run", scenario, "--db", Path(d) / f"{method}.db", "--quiet")
-            if done.returncode:  # the tests will say what is wrong, one by one
+            if done.returncode:  # said, not raised: the tests will say what is wrong, one by one
+                tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
+                print(f"conftest: compiling the kernels: `nico-life run` ({method}) failed: "
+                      f"{tail}", file=sys.stderr)
                 break
 
 

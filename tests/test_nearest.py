@@ -57,9 +57,11 @@ def test_the_index_serves_the_local_fits_to_the_bit():
     from nico_life.kernels.nearest import NO_INDEX, sorted_index
 
     rng = np.random.default_rng(11)
-    joints = rng.uniform(-40, 90, (5000, 4))
-    hands = np.column_stack([np.cos(np.radians(joints[:, 0])) * 30 + joints[:, 1] * 0.1,
-                             np.sin(np.radians(joints[:, 2])) * 20, joints[:, 3] * 0.2])
+    rows = np.empty((5000, 7))  # fields of one array of rows, as a skill's memory offers them
+    hands, joints = rows[:, :3], rows[:, 3:]
+    joints[:] = rng.uniform(-40, 90, (5000, 4))
+    hands[:] = np.column_stack([np.cos(np.radians(joints[:, 0])) * 30 + joints[:, 1] * 0.1,
+                                np.sin(np.radians(joints[:, 2])) * 20, joints[:, 3] * 0.2])
     index = sorted_index(joints)
     X = rng.uniform(-40, 90, (25, 4))
     np.testing.assert_array_equal(blend(joints, hands, X, 12, index=index),
