@@ -106,45 +106,6 @@ def run_and_stop_after(scenario: Path, db: Path, *, step: int) -> None:
     assert p.returncode == 0, rest
 
 
-def _kernels_cold() -> bool:
-    """Whether a kernel module of nico_life has no compiled code cached by numba since its source
-    last changed (a fresh clone: every one)."""
-    kernels = ROOT / "nico_life" / "kernels"
-    cached = {}
-    for f in (kernels / "__pycache__").glob("*.nbi"):
-        module = f.name.split(".", 1)[0]
-        cached[module] = max(cached.get(module, 0.0), f.stat().st_mtime)
-    return any(cached.get(src.stem, 0.0) < src.stat().st_mtime
-               for src in kernels.glob("*.py") if "njit" in src.read_text())
-
-
-# what compiles the kernels a run uses: the tiny life under each family of readouts
-WARM_UP_METHODS = ("local", "maps-stereo", "chain-stereo")
-
-
-def pytest_configure(config):
-    """On a cold kernel cache (a fresh clone), compile the kernels once, here, before the
-    workers start: else each worker, and each command a test starts before the cache is written,
-    compiles them for itself (a minute of CPU each; on a fresh clone the suite's first minutes
-    on 2 cores went to compiling the same kernels in parallel)."""
-    if hasattr(config, "workerinput") or not _kernels_cold():
-        return  # a worker (the controller has compiled), or the cache is warm
-    import tempfile
-
-    # four steps of the tiny life, without its event (at step 8)
-    text = TINY.split("events:")[0].replace("steps: 16", "steps: 4")
-    with tempfile.TemporaryDirectory() as d:
-        for method in WARM_UP_METHODS:
-            scenario = Path(d) / f"{method}.yaml"
-            scenario.write_text(text.replace("method: local", f"method: {method}"))
-            done = cli("run", scenario, "--db", Path(d) / f"{method}.db", "--quiet")
-            if done.returncode:  # said, not raised: the tests will say what is wrong, one by one
-                tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
-                print(f"conftest: compiling the kernels: `nico-life run` ({method}) failed: "
-                      f"{tail}", file=sys.stderr)
-                break
-
-
 @pytest.fixture(scope="session")
 def tiny(tmp_path_factory):
     """The tiny scenario and its uninterrupted run: (scenario path, memory path, stats, run)."""
