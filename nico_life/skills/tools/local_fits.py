@@ -165,12 +165,12 @@ class LocalInverse:
         self.iterations = iterations
         # the local fits are around joint vectors: the motor neurons stand in for samples
         self._source = _MotorSource(assoc, samples)
-        self._rows = _RowIndex()  # over the joints: the local fits search joint space
+        self._joint_index = _RowIndex()  # the local fits search joint space
 
     def _refresh(self) -> None:
         found = self._source()
         self._hands, self._joints = found
-        self._near = self._rows.of(self._joints, found)
+        self._near = self._joint_index.of(self._joints, found)
 
     def __call__(self, targets, *, fixed: dict[int, float] | None = None) -> np.ndarray:
         """Joint vectors for the target hand positions.
