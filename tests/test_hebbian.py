@@ -84,6 +84,8 @@ def test_hebbian_rule_is_alpha_times_activities():
 
 
 def test_links_of_removed_neurons_are_dropped():
+    """Links of neurons that left a map are dropped. ``has_links``, which the readouts ask
+    before each answer, agrees with ``n_links`` throughout."""
     rng = np.random.default_rng(2)
     params = GWRParams(0.5, 0.7, max_age=2, epochs=3)
     S0 = rng.normal(0, 1, (400, 2))
@@ -91,7 +93,9 @@ def test_links_of_removed_neurons_are_dropped():
     motor = GWR(2, params, rng=rng).fit(S0 * 2)
     assoc = Association(sensory, motor)
     replica = Association(sensory, motor)
+    assert not assoc.has_links and assoc.n_links == 0
     assoc.learn(S0, S0 * 2)
+    assert assoc.has_links and assoc.n_links > 0
     replica.apply_changes(assoc.drain_changes())
     before = set(map(tuple, assoc.links[0].tolist()))
     # the data moves away: old neurons lose their edges and die
@@ -99,7 +103,9 @@ def test_links_of_removed_neurons_are_dropped():
         S = rng.normal(shift * 1.5, 1, (400, 2))
         sensory.fit(S)
         motor.fit(S * 2)
+        assert assoc.has_links == (assoc.n_links > 0)
         assoc.learn(S, S * 2)
+        assert assoc.has_links == (assoc.n_links > 0)
     pairs, _ = assoc.links
     assert sensory.contains(pairs[:, 0]).all() and motor.contains(pairs[:, 1]).all()
     assert before - set(map(tuple, pairs.tolist())), "some links should have been dropped"
@@ -156,25 +162,3 @@ def test_a_blend_over_links_reads_the_means_it_needs_to_the_bit(trained):
     got = np.vstack([readout(x) for x in X])  # one query at a time, as the gaze asks
     assert np.array_equal(got, want)
 
-
-def test_has_links_says_whether_any_link_is_left():
-    """``has_links`` (what the readouts ask before each answer) agrees with ``n_links``: none
-    before learning, and as links are made and dropped with the neurons that leave a map."""
-    rng = np.random.default_rng(2)
-    params = GWRParams(0.5, 0.7, max_age=2, epochs=3)
-    S0 = rng.normal(0, 1, (400, 2))
-    sensory = GWR(2, params, rng=rng).fit(S0)
-    motor = GWR(2, params, rng=rng).fit(S0 * 2)
-    assoc = Association(sensory, motor)
-    assert not assoc.has_links and assoc.n_links == 0
-    assoc.learn(S0[:1], 2 * S0[:1])
-    assert assoc.has_links and assoc.n_links == 1
-    removed = sensory.removed_total
-    for shift in range(1, 8):  # the data moves away: old neurons die, their links with them
-        S = rng.normal(shift * 1.5, 1, (400, 2))
-        sensory.fit(S)
-        motor.fit(S * 2)
-        assert assoc.has_links == (assoc.n_links > 0)
-        assoc.learn(S[:5], 2 * S[:5])
-        assert assoc.has_links == (assoc.n_links > 0)
-    assert sensory.removed_total > removed

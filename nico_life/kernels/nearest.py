@@ -49,38 +49,46 @@ def sorted_index(points: np.ndarray) -> SortedIndex:
     return SortedIndex(order.astype(np.int64), np.ascontiguousarray(points[order, axis]), axis)
 
 
+@nb.njit(cache=True, nogil=True, inline="always")
+def _sq_distance(points, i, X, q):
+    d = 0.0
+    for c in range(points.shape[1]):
+        t = points[i, c] - X[q, c]
+        d += t * t
+    return d
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _insert(best_d, best_i, filled, k, d, i):
+    """Sample ``i`` at ``d`` into the k best so far, sorted by distance, then by row; returns
+    how many are held. The caller has checked that it belongs there."""
+    j = min(filled, k - 1)
+    while j > 0 and (best_d[j - 1] > d or (best_d[j - 1] == d and best_i[j - 1] > i)):
+        best_d[j] = best_d[j - 1]
+        best_i[j] = best_i[j - 1]
+        j -= 1
+    best_d[j] = d
+    best_i[j] = i
+    return filled + 1 if filled < k else filled
+
+
 @nb.njit(cache=True, nogil=True)
 def _k_nearest(points, X, k, out_idx, out_d2):
-    n, dim = points.shape
     for q in range(X.shape[0]):
-        best_d = out_d2[q]
-        best_i = out_idx[q]
+        best_d, best_i = out_d2[q], out_idx[q]
         best_d[:] = np.inf
         filled = 0
-        for i in range(n):
-            d = 0.0
-            for c in range(dim):
-                t = points[i, c] - X[q, c]
-                d += t * t
-            if filled < k or d < best_d[k - 1]:
-                # insertion into the sorted list of the k best so far
-                j = min(filled, k - 1)
-                while j > 0 and best_d[j - 1] > d:
-                    best_d[j] = best_d[j - 1]
-                    best_i[j] = best_i[j - 1]
-                    j -= 1
-                best_d[j] = d
-                best_i[j] = i
-                if filled < k:
-                    filled += 1
+        for i in range(points.shape[0]):
+            d = _sq_distance(points, i, X, q)
+            if filled < k or d < best_d[k - 1]:  # in row order: of two at one distance, the first
+                filled = _insert(best_d, best_i, filled, k, d, i)
 
 
 @nb.njit(cache=True, nogil=True)
 def _k_nearest_sorted(points, order, keys, axis, X, k, out_idx, out_d2):
-    n, dim = points.shape
+    n = points.shape[0]
     for q in range(X.shape[0]):
-        best_d = out_d2[q]
-        best_i = out_idx[q]
+        best_d, best_i = out_d2[q], out_idx[q]
         best_d[:] = np.inf
         filled = 0
         x = X[q, axis]
@@ -99,22 +107,10 @@ def _k_nearest_sorted(points, order, keys, axis, X, k, out_idx, out_d2):
             # the k-th distance on the nearer side, every sample left is further
             if filled == k and gap * gap > best_d[k - 1]:
                 break
-            d = 0.0
-            for c in range(dim):
-                t = points[i, c] - X[q, c]
-                d += t * t
-            if filled == k and (d > best_d[k - 1] or (d == best_d[k - 1] and i > best_i[k - 1])):
-                continue
-            # into the list sorted by distance, then row (the full search's order of ties)
-            j = min(filled, k - 1)
-            while j > 0 and (best_d[j - 1] > d or (best_d[j - 1] == d and best_i[j - 1] > i)):
-                best_d[j] = best_d[j - 1]
-                best_i[j] = best_i[j - 1]
-                j -= 1
-            best_d[j] = d
-            best_i[j] = i
-            if filled < k:
-                filled += 1
+            d = _sq_distance(points, i, X, q)
+            # out of row order: of two at one distance, the lower row, as the full search keeps
+            if filled < k or d < best_d[k - 1] or (d == best_d[k - 1] and i < best_i[k - 1]):
+                filled = _insert(best_d, best_i, filled, k, d, i)
 
 
 @nb.njit(cache=True, nogil=True)
