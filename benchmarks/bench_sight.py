@@ -28,7 +28,7 @@ from nico_life.senses import Senses
 from nico_life.skills.arm import REST_POSE
 from nico_life.skills.base import World
 from nico_life.skills.tools.perception import Eye
-from nico_life.skills.tools.sight import held_ball_cm, seen_ball_cm
+from nico_life.skills.tools.sight import seen_ball_cm
 from nico_life.skills.tools.workspace import TABLE_BALL_Z_CM, sample_arm_configs
 
 
@@ -58,7 +58,7 @@ def free_space(poses: int, seed: int) -> None:
                 seen = seen_ball_cm(world, eyes=2, fresh=False, whole=True)  # no share test
                 if seen is not None:
                     out["held"].append(np.linalg.norm(seen - hand))
-            seen = held_ball_cm(world, eyes=2)
+            seen = world.holding_hand_cm(eyes=2)
             if seen is not None:
                 out["held, visible-share test"].append(np.linalg.norm(seen - hand))
             body.let_go_ball()

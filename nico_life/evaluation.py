@@ -170,7 +170,7 @@ def _interpolated_arm(arm, world: World, iterations: int, tick) -> Collected:
     body.move_to(REST_POSE)  # where babbling starts from
     q = body.angles_of(RIGHT_ARM)
     # sensing, the first babbling is seeded by the body schema (as ArmSkill.collect's)
-    rest = arm.layout.join(hand_cm=schema.hand_cm(q) if world.senses_only else
+    rest = arm.layout.join(hand_cm=schema.hand_cm(q) if not world.reports_hand else
                            body.hand_position_cm(), arm_deg=q)
     recorded = arm.collect(world, iterations, samples=iterations, tick=tick).rows
     points = np.vstack([rest, recorded])

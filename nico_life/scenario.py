@@ -6,6 +6,7 @@ seed: 7
 steps: 3000            # agent steps; null runs until stopped
 checkpoint_every: 25   # steps
 workspace: table       # where targets lie: table | free
+world: nico            # nico (the senses) | paper (the paper's ideal simulator); sets sensing
 method: maps-stereo    # readout: paper | local | stereo (two eyes) | maps | maps-stereo
 sensing: senses        # what the learner knows of its hand: senses | schema | simulator
 bootstrap: {gaze_iterations: 1000, arm_iterations: 1000, eye_hand_iterations: 1000, epochs: 40}
@@ -47,7 +48,9 @@ from nico_life.events import EVENT_KINDS
 from nico_life.skills.tools.interest import GOALS
 from nico_life.skills.tools.options import METHODS, SENSES, SENSINGS, SIMULATOR, WORKSPACES
 from nico_life.skills.catalog import SKILLS
-from nico_life.skills.tools.readouts import LocalReadout, MapsStereoReadout, readout_named
+from nico_life.skills.tools.readouts import LocalReadout, MapsStereoReadout, readout_named, \
+    refusal_in_world
+from nico_life.worlds import NICO, PAPER, WORLDS, world_settings
 from nico_life.yaml_checks import Checker, describe, foreign_tags, is_null
 
 __all__ = ["BODIES", "BodySettings", "Bootstrap", "Event", "FIELDS", "Field", "GRID_FIELDS", "ProbeSchedule", "Scenario",
@@ -136,6 +139,10 @@ FIELDS: tuple[Field, ...] = (
           doc="agent steps (null: until stopped)"),
     Field("checkpoint_every", "integer", 25, minimum=1, doc="steps between checkpoints"),
     Field("workspace", "choice", "table", choices=WORKSPACES, doc="where reach targets lie"),
+    Field("world", "choice", NICO, choices=tuple(WORLDS),
+          doc="nico (NICO's world: the senses; the readouts fit for them) or paper (the paper's "
+              "world: its ideal simulator reports the hand; every readout): sets sensing, which "
+              "a scenario may still set alone (memories from before worlds: paper)"),
     Field("method", "choice", MapsStereoReadout.name, choices=METHODS,
           doc="the readout every skill is given (memories from before sensing: local)"),
     Field("sensing", "choice", SENSES, choices=SENSINGS,
@@ -278,6 +285,7 @@ class Scenario:
     steps: int | None
     checkpoint_every: int
     workspace: str
+    world: str
     method: str
     sensing: str
     bootstrap: Bootstrap
@@ -330,7 +338,7 @@ _TREE = _tree(f.path for f in FIELDS)
 
 
 # what a scenario without these fields meant to memories written before the field existed
-LEGACY_DEFAULTS = {"method": LocalReadout.name, "sensing": SIMULATOR}
+LEGACY_DEFAULTS = {"method": LocalReadout.name, "sensing": SIMULATOR, "world": PAPER}
 
 
 def parse_scenario(text: str, *, source: str = "<scenario>",
@@ -354,10 +362,12 @@ def parse_scenario(text: str, *, source: str = "<scenario>",
             ck.error(root, f.path, "required" + (" (null runs until stopped)" if f.nullable else ""))
     events = _events(ck, top["events"][1], found.get("steps")) if "events" in top else []
     values = {f.path: found.get(f.path, (defaults or {}).get(f.path, f.default)) for f in FIELDS}
+    _resolve_world(values, given, defaults or {}, from_nothing=no_bootstrap)
     if no_bootstrap:
         values.update({f"bootstrap.{s.name}_iterations": 0 for s in SKILLS})
     if combined and not ck.problems:
-        _check_sensing(ck, root, values)
+        refused = _check_world(ck, root, values, no_bootstrap)
+        _check_sensing(ck, root, values, method_refused=refused)
         _check_body(ck, root, values)
     if ck.problems:
         raise ScenarioError(ck.problems)
@@ -395,8 +405,29 @@ def _node(root, path: str):
     return node
 
 
-def _check_sensing(ck: Checker, root, values: dict) -> None:
-    """What a sensing other than the simulator cannot do, reported at the field that asks it."""
+def _resolve_world(values: dict, given: set, defaults: dict, *, from_nothing: bool) -> None:
+    """Put the world's settings (``from_nothing``: for a start from nothing) in ``values``
+    where the file does not set them: over ``defaults`` when the file names the world, under
+    them when it does not (a memory goes on with what it resolved)."""
+    settings = world_settings(values["world"]).fields(from_nothing=from_nothing)
+    for path, value in settings.items():
+        if path not in given and ("world" in given or path not in defaults):
+            values[path] = value
+
+
+def _check_world(ck: Checker, root, values: dict, from_nothing: bool) -> bool:
+    """A readout the world does not offer (or not from nothing), at the field that asks it;
+    whether it was refused."""
+    why = refusal_in_world(values["method"], world=world_settings(values["world"]),
+                           from_nothing=from_nothing)
+    if why:
+        ck.error(_node(root, "method") or _node(root, "world") or root, "method", why)
+    return bool(why)
+
+
+def _check_sensing(ck: Checker, root, values: dict, *, method_refused: bool = False) -> None:
+    """What a sensing other than the simulator cannot do, reported at the field that asks it
+    (the method's once: ``method_refused``, the world refused it already)."""
     sensing = values["sensing"]
     if sensing == SIMULATOR:
         return
@@ -405,7 +436,8 @@ def _check_sensing(ck: Checker, root, values: dict) -> None:
         ck.error(_node(root, "schedule.corrective") or where, "schedule.corrective",
                  f"a corrective sub-movement steps by the hand's seen error, which sensing "
                  f"{sensing} does not give of an empty hand; set it false, or sensing: simulator")
-    if values["workspace"] == "free" and readout_named(values["method"]).eyes != 2:
+    if values["workspace"] == "free" and readout_named(values["method"]).eyes != 2 and \
+            not method_refused:
         ck.error(_node(root, "method") or where, "method",
                  f"{values['method']} has one eye, which cannot sense a hand's depth off the "
                  f"table (sensing {sensing}, workspace free); use a two-eyed method (stereo, "

@@ -1,12 +1,12 @@
 # Two eyes, free space: the ball anywhere NICO can reach and see, its depth from the disparity
-# between the eyes (method stereo; monocular readouts reach ~30 % here). The right shoulder's
+# between the eyes (maps-stereo; one eye cannot sense a hand's depth here). The right shoulder's
 # r_shoulder_z servo locks at 0 degrees at step 500, as in shoulder_lock.yaml.
 name: free-stereo
 seed: 7
 steps: 1500
 checkpoint_every: 25
 workspace: free
-method: stereo
+method: maps-stereo
 bootstrap: {gaze_iterations: 1000, arm_iterations: 1000, eye_hand_iterations: 1000, epochs: 40}
 schedule:
   babble: {gaze: 2, arm: 5, eye_hand: 2}

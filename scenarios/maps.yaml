@@ -7,6 +7,8 @@ seed: 23
 steps: 1000
 checkpoint_every: 25
 workspace: table
+world: paper  # maps has one eye: a readout of the paper's world
+sensing: senses  # ... learning from the senses here, set alone, as its figures were measured
 method: maps
 experience_capacity: 0
 bootstrap: {gaze_iterations: 1000, arm_iterations: 1000, eye_hand_iterations: 1000, epochs: 40}

@@ -6,7 +6,7 @@ steps: 500
 checkpoint_every: 25
 workspace: table
 method: paper
-sensing: simulator  # the reproduction: the paper's simulator reported the hand to its model
+world: paper  # the reproduction: the paper's simulator reported the hand to its model
 bootstrap: {gaze_iterations: 1000, arm_iterations: 1000, eye_hand_iterations: 1000, epochs: 40}
 schedule:
   babble: {gaze: 2, arm: 5, eye_hand: 2}

@@ -5,6 +5,6 @@ scenario: ../scenarios/free_stereo.yaml
 seeds: {first: 1, count: 3}
 grid:
   method: [paper, local, stereo]
-  # one eye cannot sense a hand's depth in free space: the readouts side by side as the paper's
-  # simulator reported the hand
-  sensing: [simulator]
+  # one eye cannot sense a hand's depth in free space: the readouts side by side in the paper's
+  # world, whose simulator reports the hand
+  world: [paper]

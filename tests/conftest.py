@@ -23,6 +23,8 @@ seed: 5
 steps: 16
 checkpoint_every: 4
 workspace: table
+world: paper  # its readout, local (the fastest), is the paper's world's
+sensing: senses  # ... and its sensing NICO's world's, set alone
 method: local
 bootstrap: {gaze_iterations: 40, arm_iterations: 40, eye_hand_iterations: 40, epochs: 3}
 schedule:
@@ -112,7 +114,7 @@ def tiny(tmp_path_factory):
     return run_in(tmp_path_factory.mktemp("tiny"), TINY, name="tiny.yaml", db="ref.db")
 
 
-TINY_SIMULATOR = TINY.replace("method: local\n", "method: local\nsensing: simulator\n")
+TINY_SIMULATOR = TINY.replace("sensing: senses ", "sensing: simulator ")
 
 
 @pytest.fixture(scope="session")

@@ -329,8 +329,8 @@ seed: 2
 steps: 40
 checkpoint_every: 10
 workspace: table
+world: paper
 method: local
-sensing: simulator
 bootstrap: {gaze_iterations: 150, arm_iterations: 150, eye_hand_iterations: 150, epochs: 10}
 schedule:
   babble: {gaze: 1, arm: 3, eye_hand: 1}

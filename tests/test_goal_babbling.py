@@ -21,6 +21,8 @@ seed: 3
 steps: {steps}
 checkpoint_every: 2
 workspace: table
+world: paper  # stereo is its readout
+sensing: senses
 method: stereo
 bootstrap: none
 schedule:
@@ -195,7 +197,6 @@ def test_a_probe_changes_nothing_a_run_from_nothing_learns(tmp_path):
 
 def test_a_centring_gives_the_gaze_exact_samples_under_goal_babbling():
     from nico_life.body import HEAD
-    from nico_life.skills.gaze import show_ball
     from nico_life.skills.nico import build_nico
     from nico_life.skills.tools.perception import CENTRE_PX
 
@@ -209,7 +210,7 @@ def test_a_centring_gives_the_gaze_exact_samples_under_goal_babbling():
         assert set(along) == {"gaze"} and along["gaze"] == [], "nothing centred: no rows"
         kept = []
         for change in ((12.0, -8.0), (-15.0, 6.0)):
-            show_ball(world, 40.0)
+            world.show_ball(40.0)
             start = body.angles_of(HEAD) + change
             body.move_to(dict(zip(HEAD, start)))
             with skills.learning_along() as along:

@@ -18,6 +18,8 @@ seed: 3
 steps: 60
 checkpoint_every: 20
 workspace: table
+world: paper  # local is its readout
+sensing: senses
 method: local
 bootstrap: {gaze_iterations: 300, arm_iterations: 300, eye_hand_iterations: 150, epochs: 10}
 schedule:

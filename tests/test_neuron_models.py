@@ -458,7 +458,8 @@ def test_the_maps_arm_plans_without_a_joint_its_recent_moves_kept_still(taught_a
 def test_maps_without_raw_rows_run_resume_and_show_from_the_cli(tmp_path):
     text = TINY.replace("method: local", "method: maps").replace(
         "experience_capacity: 2000", "experience_capacity: 0").replace(
-        "reach_attempts: 3", "reach_attempts: 3\n  corrective: true\nsensing: simulator")
+        "reach_attempts: 3", "reach_attempts: 3\n  corrective: true").replace(
+        "sensing: senses ", "sensing: simulator ")
     scenario = tmp_path / "maps.yaml"
     scenario.write_text(text)
     ref = cli("run", scenario, "--db", tmp_path / "ref.db", "--quiet")

@@ -14,7 +14,7 @@ from nico_life.senses import Senses
 from nico_life.skills.arm import REST_POSE
 from nico_life.skills.base import World
 from nico_life.skills.tools.perception import Eye
-from nico_life.skills.tools.sight import held_ball_cm, resting_ball_cm, seen_ball_cm
+from nico_life.skills.tools.sight import seen_ball_cm
 from nico_life.skills.tools.workspace import PosePool, centring_head_angles, sample_arm_configs
 
 TRUTH = ("hand_position_cm", "ball_position_cm", "point_cm", "camera_pose", "locked",
@@ -71,7 +71,7 @@ SMALL = TINY.replace("gaze_iterations: 40, arm_iterations: 40, eye_hand_iteratio
 def test_no_learning_path_reads_the_truth(tripwire, tmp_path, method):
     """A bootstrap and lifelong steps (practice, reaches, learning, a probe) under senses: only
     the world's acts and the scorer read the truth."""
-    _agent_steps(SMALL.replace("method: local", f"method: {method}\nsensing: senses"), tmp_path)
+    _agent_steps(SMALL.replace("method: local", f"method: {method}"), tmp_path)
     callers = {c for _, c in tripwire}
     assert "nico_life.skills.tools.trial" in callers  # the scorer did score
     assert not any(c.startswith("nico_life.skills.") and not c.endswith(("trial", "reachability"))
@@ -82,7 +82,7 @@ def test_the_tripwire_catches_the_simulators_learner(tripwire, tmp_path):
     """The same agent with sensing: simulator reads the hand from its skills: the test above
     can fail."""
     with pytest.raises(TruthRead, match=r"nico_life\.skills\.\w+ read NicoBody\.\w+"):
-        _agent_steps(SMALL.replace("method: local", "method: local\nsensing: simulator"),
+        _agent_steps(SMALL.replace("sensing: senses ", "sensing: simulator "),
                      tmp_path, steps=0)
 
 
@@ -162,7 +162,7 @@ def test_the_eyes_locate_the_ball_and_the_held_hand():
         for qi, hand, head in zip(q, hands, heads):
             body.move_to({**dict(zip(RIGHT_ARM, qi)), **dict(zip(HEAD, head))})
             body.place_ball_in_hand()
-            seen = held_ball_cm(world, eyes=2)
+            seen = world.holding_hand_cm(eyes=2)
             if seen is not None:
                 held.append(np.linalg.norm(seen - body.hand_position_cm()))
             body.place_ball(hand)
@@ -182,12 +182,12 @@ def test_a_hidden_hand_gives_no_row():
         world = _world(body)
         body.move_to({**REST_POSE, "head_z": 60.0, "head_y": 20.0})
         body.place_ball_in_hand()
-        assert held_ball_cm(world, eyes=2) is None
+        assert world.holding_hand_cm(eyes=2) is None
         body.move_to({"r_shoulder_z": 0.0, "r_shoulder_y": 60.0, "r_arm_x": 0.0,
                       "r_elbow_y": -60.0, "head_z": 0.0, "head_y": -20.0})
         assert seen_ball_cm(world, eyes=1, fresh=True) is None  # one eye: no depth in the air
         body.let_go_ball()  # let go in free space: one eye still has no plane to put it on
-        assert resting_ball_cm(_world(body, "free"), eyes=1, released_deg=np.zeros(4),
+        assert _world(body, "free").resting_ball_cm(eyes=1, released_deg=np.zeros(4),
                                fresh=True) is None
 
 
@@ -214,7 +214,8 @@ def test_touch_from_contacts():
 @pytest.mark.parametrize("text, field, line", [
     ("sensing: eyes\n", "sensing", 2),
     ("sensing: senses\nschedule: {corrective: true}\n", "schedule.corrective", 3),
-    ("sensing: senses\nworkspace: free\nmethod: local\n", "method", 4),
+    ("world: paper\nsensing: senses\nworkspace: free\nmethod: local\n", "method", 5),
+    ("sensing: senses\nworkspace: free\nmethod: local\n", "method", 4),  # the world's refusal
 ])
 def test_sensing_is_checked(tmp_path, text, field, line):
     path = tmp_path / "bad.yaml"
@@ -362,7 +363,7 @@ def test_the_chain_arm_falls_back_on_its_schema_refitted_after_a_surprise():
         arm.memory.step = 1
         arm.memory.turn_over(1)
         if prior:
-            arm.after_surprise(SimpleNamespace(senses_only=True))
+            arm.after_surprise(SimpleNamespace(reports_hand=False))
         new = q[200:200 + FIRST]
         arm.learn(arm.layout.join(hand_cm=tool.hand_cm(new) + noise, arm_deg=new))
         return arm

@@ -19,6 +19,8 @@ seed: 5
 steps: 8
 checkpoint_every: 4
 workspace: table
+world: paper  # local is its readout
+sensing: senses
 method: local
 bootstrap: {gaze_iterations: 30, arm_iterations: 30, eye_hand_iterations: 30, epochs: 3}
 schedule:
@@ -320,8 +322,8 @@ def test_a_person_at_the_terminal_is_the_experimenter():
 
 
 def test_a_physical_scenario_cannot_ask_for_the_simulators_truth(tmp_path):
-    (tmp_path / "s.yaml").write_text(BUS_TINY + "sensing: simulator\nbody: {kind: physical, "
-                                                "port: /dev/null}\n")
+    (tmp_path / "s.yaml").write_text(BUS_TINY.replace("sensing: senses", "sensing: simulator") +
+                                     "body: {kind: physical, port: /dev/null}\n")
     out = cli("scenario", "validate", tmp_path / "s.yaml")
     assert out.returncode == 2
     assert "s.yaml:" in out.stderr and "a physical NICO has no simulator" in out.stderr

@@ -214,7 +214,7 @@ class Agent:
             skills={s.name: s.get_state() for s in self.skills}, body_changes=body["changes"],
             repertoire=self.skills.get_state() or None,
             moves=self.moves, motions=self.motions, clock_s=self.clock_us / 1e6,
-            sensing=self.scenario.sensing,
+            sensing=self.scenario.sensing, world=self.scenario.world,
             method=self.scenario.method, body=self.body_label,
             adaptation={s.name: {"trusted_from": s.memory.trusted_from,
                                  "surprise": self.surprises[s.name].get_state()}
@@ -371,7 +371,7 @@ class Agent:
         arm's too are the eye-hand rows' hands and joints (which it learns from by transfer):
         where the eyes see the hand is most of what the arm senses of itself."""
         arm, eye_hand = self.skills.arm, self.skills.eye_hand
-        if skill is not arm or not self.world.senses_only or not len(new[eye_hand.name]):
+        if skill is not arm or self.world.reports_hand or not len(new[eye_hand.name]):
             return None
         f = eye_hand.fields(new[eye_hand.name])
         return np.vstack([new[arm.name], arm.layout.join(hand_cm=f["hand_cm"],

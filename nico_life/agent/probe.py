@@ -20,7 +20,7 @@ import numpy as np
 
 from nico_life.agent.probe_result import PROBE_FIELDS, ProbeResult
 from nico_life.senses import SIMULATOR
-from nico_life.skills.nico import make_world
+from nico_life.skills.world import World
 from nico_life.skills.tools.perception import Eye
 from nico_life.skills.tools.reachability import ceiling
 from nico_life.skills.tools.trial import CLOSE_CM, SUCCESS_CM, reach_trial, success_rate
@@ -78,9 +78,9 @@ class Probe:
             ``arm_cm`` (hand -> estimate), both NaN where the eye did not centre the ball.
         """
         rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(_PROBE_KEY, step)))
-        world = make_world(body, Eye(body if robot is None else robot, rng=rng,
-                                     noise_px=noise_px), SingleStream(rng),
-                           self.workspace, sensing=self.sensing, robot=robot)
+        world = World.build(body, Eye(body if robot is None else robot, rng=rng,
+                                      noise_px=noise_px), SingleStream(rng),
+                            self.workspace, sensing=self.sensing, robot=robot)
         out = np.full((len(self.targets_cm), 3), np.nan)
         with body.kept():  # exactly: a probe changes nothing the run learns next
             for i, target in enumerate(self.targets_cm):

@@ -82,7 +82,7 @@ def adaptation(events: list[tuple[int, str, dict]], attempts: list[tuple[int, fl
 def memory_report(path) -> dict:
     """:func:`nico_life.store.stats` plus ``adaptation`` (the per-step success around each
     scenario event), ``probe`` (the probe curve), ``probe_adaptation`` (the lifelong-learning
-    metrics of :mod:`~nico_life.agent.probe_report`), ``learner`` (the run's ``method`` and
+    metrics of :mod:`~nico_life.agent.probe_report`), ``learner`` (the run's ``world``, ``method`` and
     ``sensing``: what its learner knew of its hand), ``turnovers`` (each surprise that turned
     a skill's memory over: its step, the skill and the rows it made stale) and ``joints`` (what
     the arm's proprioception says at the last checkpoint: :func:`joint_health`), ``schema_fit``
@@ -107,7 +107,8 @@ def memory_report(path) -> dict:
             report["touch_rate"] = sum(touches) / len(touches) if touches else None
             try:
                 run = stored_scenario(st)
-                report["learner"] = {"method": run.method, "sensing": run.sensing}
+                report["learner"] = {"world": run.world, "method": run.method,
+                                     "sensing": run.sensing}
             except StoreError:  # its scenario no longer parses: the rest of the report stands
                 report["learner"] = None
             events = st.events()

@@ -20,7 +20,7 @@ every memory the same way.
 | ``moves`` | the physical moves the agent has made (babbling, practice, reaches; not the probe's); memories from before the count have none |
 | ``motions`` | the commanded motions among them (a babbled motion, whose stops on the way record its samples, is one); memories from before the count have none |
 | ``clock_s`` | the robot's clock: the seconds those moves take NICO at the speed its own software commands (:data:`~nico_life.body.mechanics.ROBOT_SPEED_DEG_S`); memories from before the clock have none |
-| ``sensing``, ``method`` | what the learner knew of its hand and the readout it answered with, as the run resolved them (memories from before them: ``simulator`` and, unless their scenario names one, ``local``) |
+| ``world``, ``sensing``, ``method`` | the world it lived in (:mod:`nico_life.worlds`), what the learner knew of its hand and the readout it answered with, as the run resolved them (memories from before them: ``paper``, ``simulator`` and, unless their scenario names one, ``local``) |
 | ``body`` | what the run last learnt on: ``simulated``, ``virtual bus`` (its simulated body the scorer; ``virtual bus, no truth``) or ``physical`` (no truth: ``physics`` is None); memories from before it: simulated |
 | ``adaptation`` | by skill: ``trusted_from`` (the step of its memory's last turnover still in force, or None) and ``surprise`` (its recent prediction errors); memories from before them have none |
 """
@@ -60,6 +60,7 @@ class AgentState:
     sensing: str | None = None
     method: str | None = None
     body: str | None = None
+    world: str | None = None
 
     def to_rows(self) -> dict[str, Any]:
         """{row key: value} as the store writes them."""
@@ -74,7 +75,7 @@ class AgentState:
         """
         # rows a memory from before them lacks
         optional = {"body_changes", "adaptation", "moves", "motions", "clock_s", "sensing",
-                    "method", "repertoire", "body"}
+                    "method", "repertoire", "body", "world"}
         return cls(**{f.name: rows[f.name] for f in fields(cls)
                       if f.name in rows or f.name not in optional})
 

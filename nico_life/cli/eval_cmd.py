@@ -14,7 +14,8 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from nico_life.cli.errors import fail
 from nico_life.cli.sweep_cmd import RAY_OPTION, open_pool_or_fail
 from nico_life.readings import DEFAULT_READING, READINGS
-from nico_life.skills.tools.readouts import PaperReadout
+from nico_life.skills.tools.readouts import MapsStereoReadout, PaperReadout, refusal_in_world
+from nico_life.worlds import PAPER, world_settings
 
 err = Console(stderr=True)
 
@@ -88,28 +89,34 @@ def _check_options(**given: str) -> None:
     """Exit 2 with one line naming the option whose value is not one of its choices."""
     from nico_life.evaluation import STAGES
     from nico_life.skills.tools.options import METHODS, SENSINGS, WORKSPACES
+    from nico_life.worlds import WORLDS
 
     allowed = {"stage": STAGES, "workspace": WORKSPACES, "method": METHODS, "reading": READINGS,
-               "sensing": SENSINGS}
+               "sensing": SENSINGS, "world": tuple(WORLDS)}
     for name, value in given.items():
         if value not in allowed[name]:
             fail(f"--{name}: {value!r} is not one of {', '.join(allowed[name])}")
 
 
-SENSING_HELP = ("What the skills know of the hand: simulator (the physics reports it, as the "
-                "paper's did; the default here, the reproduction) | senses (the eyes and touch) | "
-                "schema (forward kinematics of the encoder readings).")
-METHOD_HELP = ("Readout: paper (the reference) | local | stereo (local, and depth from two eyes) | "
-               "maps (the neurons' models alone) | maps-stereo (maps, two eyes).")
+WORLD_HELP = ("paper (the paper's world: its simulator reports the hand; the default here, the "
+              "reproduction) | nico (NICO's world: the senses, and the readouts fit for them).")
+SENSING_HELP = ("What the skills know of the hand (default: the world's): simulator (the physics "
+                "reports it, as the paper's did) | senses (the eyes and touch) | schema (forward "
+                "kinematics of the encoder readings).")
+METHOD_HELP = ("Readout (default: paper in the paper's world, maps-stereo in NICO's): paper (the "
+               "reference) | local | stereo (local, and depth from two eyes) | maps (the neurons' "
+               "models alone) | maps-stereo (maps, two eyes) | chain | chain-stereo (a chain's "
+               "kinematics over every row).")
 
 
 def eval_command(
     stage: str = typer.Option("all", help="all | gaze | arm | eye-hand | env-change"),
     workspace: str = typer.Option("table", help="Where targets lie: table | free."),
-    method: str = typer.Option(PaperReadout.name, help=METHOD_HELP),
+    world: str = typer.Option(PAPER, help=WORLD_HELP),
+    method: Optional[str] = typer.Option(None, help=METHOD_HELP),
     corrective: bool = typer.Option(False, "--corrective", help="Also reach with a corrective "
                                     "sub-movement, reported beside the one-shot reach."),
-    sensing: str = typer.Option("simulator", help=SENSING_HELP),
+    sensing: Optional[str] = typer.Option(None, help=SENSING_HELP),
     trials: Optional[int] = typer.Option(None, min=1, help="Test trials per stage (paper: 1000; "
                                          "env-change gets half)."),
     repeats: Optional[int] = typer.Option(None, min=1, help="Repeats, each from scratch (paper: 5)."),
@@ -135,8 +142,14 @@ def eval_command(
     if readings:
         typer.echo(describe_readings())
         return
-    _check_options(stage=stage, workspace=workspace, method=method, reading=reading,
-                   sensing=sensing)
+    _check_options(stage=stage, workspace=workspace, reading=reading, world=world)
+    settings = world_settings(world)
+    method = method or (PaperReadout.name if world == PAPER else MapsStereoReadout.name)
+    sensing = sensing or settings.sensing
+    _check_options(method=method, sensing=sensing)
+    why = refusal_in_world(method, world=settings, from_nothing=False, paper="--world paper")
+    if why:
+        fail(f"--method: {why}")
     protocol = _protocol(quick=quick, trials=trials, repeats=repeats, reading=reading,
                          corrective=corrective, sensing=sensing, workspace=workspace, method=method)
     if jobs == 1 and ray is None:

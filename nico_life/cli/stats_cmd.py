@@ -14,6 +14,7 @@ from rich.table import Table
 from nico_life.body.kinematics import GRASP_IN_PALM, RIGHT_ARM
 from nico_life.body.mechanics import ROBOT_SPEED_DEG_S
 from nico_life.cli.errors import fail
+from nico_life.worlds import WORLDS
 
 
 def _print_moves(console: Console, report: dict) -> None:
@@ -58,6 +59,9 @@ def _print_learner(console: Console, report: dict) -> None:
     it learnt on: without truth, no probe and no ceilings, and success is touch."""
     learner = report.get("learner")
     if learner:
+        world = WORLDS.get(learner.get("world"))
+        if world is not None:
+            console.print(f"world: {world.name} ({world.title})", highlight=False)
         console.print(f"learner: method {learner['method']}, sensing {learner['sensing']} "
                       f"({_SENSING.get(learner['sensing'], '?')})", highlight=False)
     body = report.get("body", "simulated")

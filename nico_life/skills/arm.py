@@ -235,16 +235,14 @@ class ArmSkill(MapPairSkill):
                 before = arm_angles(body)
                 command = start + t * (goal - start)
                 body.move_to(dict(zip(RIGHT_ARM, command)), along=i > 0)  # one motion, k stops
-                if not world.senses_only:  # the paper's simulator reports the hand
+                if world.reports_hand:  # the paper's simulator reports it at each stop
                     H.append(body.hand_position_cm())
                 Q.append(arm_angles(body))
                 self.health.observe(before, command, Q[-1])
             start = Q[-1]
             if tick:
                 tick(1)
-        if world.senses_only:  # a first babbling seeds the maps with the body schema's hand
-            H = schema.hand_cm(np.reshape(Q, (-1, 4)))
-        return Collected(self.layout.join(hand_cm=H, arm_deg=Q))
+        return Collected(self.layout.join(hand_cm=world.babbled_hands_cm(Q, H), arm_deg=Q))
 
     def prediction_errors(self, rows: np.ndarray) -> np.ndarray:
         """How far from each new row's hand the remembered rows put it (a local linear fit over
@@ -290,7 +288,7 @@ class ArmSkill(MapPairSkill):
         that the senses' samples outweigh where they come; the simulator's learner babbles the
         whole joint space with the physics' hand and needs none); with either, or a readout
         that fits every row, refit the schema once enough rows are seen (:meth:`learn`)."""
-        if not world.senses_only:
+        if world.reports_hand:
             return
         if self.readout.uses_models:
             if not self.model.n_models:

@@ -14,62 +14,22 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Callable, ClassVar
+from typing import Callable, ClassVar
 
 import numpy as np
 
 from nico_life.gwr import GWR, GWRParams
 from nico_life.hebbian import Association
 from nico_life.neuron_models import ModelParams, NeuronModels
-from nico_life.senses import SIMULATOR
 from nico_life.skills.tools.readouts import PaperReadout, Readout
+from nico_life.skills.world import World
 from nico_life.store.experience import ExperienceBuffer, ExperienceLayout, Remembered
 from nico_life.streams import Streams, as_streams
 
-if TYPE_CHECKING:  # the simulator is imported by whoever builds a world, not by this module
-    from nico_life.body.nico_body import NicoBody
-    from nico_life.senses import Senses
-    from nico_life.skills.tools.perception import Eye
-    from nico_life.skills.tools.workspace import PosePool
 
 __all__ = ["Collected", "Link", "MapPairSkill", "Skill", "Tick", "World"]
 
 Tick = Callable[[int], None] | None
-
-
-@dataclass(frozen=True)
-class World:
-    """What skills act in and sense with.
-
-    Attributes:
-        body: the NICO the skills move and sense with: the simulated body itself under
-            ``sensing: simulator``, its :class:`~nico_life.senses.Senses` (no truth in it)
-            otherwise.
-        eye: its eyes (rendering through ``body``).
-        rng: the generator every random choice of babbling draws from.
-        workspace: where eye-hand babbling puts the hand (``table`` or ``free``).
-        poses: the arm poses babbling draws (default: a pool of the workspace's, seeded from
-            ``rng``); part of the state a run checkpoints.
-        sensing: what the learner knows of where its hand is (:data:`~nico_life.senses.SENSINGS`).
-    """
-
-    body: "NicoBody | Senses"
-    eye: "Eye"
-    rng: np.random.Generator
-    workspace: str = "table"
-    poses: "PosePool | None" = None
-    sensing: str = SIMULATOR
-
-    @property
-    def senses_only(self) -> bool:
-        """Whether the learner knows only what NICO senses (and its schema): no truth."""
-        return self.sensing != SIMULATOR
-
-    def __post_init__(self):
-        if self.poses is None:
-            from nico_life.skills.tools.workspace import PosePool
-
-            object.__setattr__(self, "poses", PosePool(self.rng, self.workspace))
 
 
 @dataclass(frozen=True)

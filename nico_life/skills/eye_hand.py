@@ -51,7 +51,6 @@ from nico_life.skills.base import Collected, Link, Skill, Tick, World
 from nico_life.skills.catalog import EYE_HAND
 from nico_life.skills.gaze import GazeSkill
 from nico_life.skills.tools.readouts import PaperReadout, Readout
-from nico_life.skills.tools.sight import held_ball_cm
 from nico_life.store.experience import ExperienceBuffer, ExperienceLayout
 from nico_life.streams import Streams, as_streams
 
@@ -97,8 +96,8 @@ def babble_with_ball(skill: "EyeHandSkill", world: World, iterations: int,
 
     Args:
         aim: the joints that put the hand at a pose's hand position (the arm's own readout:
-            practice where the skill means to act, whatever the body has become); None: the
-            pool's joints (babbling).
+            practice where the skill means to act, whatever the body has become); None, or an
+            aim that answers None: the pool's joints (babbling).
         layout: the rows' layout (default: the skill's; the arm's practice on a table gives
             arm rows).
         every_joint: sensing, draw poses that move every joint, the stuck ones too (how
@@ -109,12 +108,12 @@ def babble_with_ball(skill: "EyeHandSkill", world: World, iterations: int,
     body = world.body
     rows, cancelled = [], 0
     # the joints known locked: the simulator's, or those proprioception finds stuck
-    locked = ({} if every_joint else
-              {RIGHT_ARM[j]: deg for j, deg in skill.arm.health.stuck().items()}) \
-        if world.senses_only else body.locked()
+    locked = world.known_locks({} if every_joint else
+                               {RIGHT_ARM[j]: deg for j, deg in skill.arm.health.stuck().items()})
     poses, hands, _ = world.poses.draw(iterations, locked=locked)
     for q, hand in zip(poses, hands):
-        skill.carry_ball_to(body, q if aim is None else aim(hand))
+        command = None if aim is None else aim(hand)  # None: the arm knows nothing yet
+        skill.carry_ball_to(body, q if command is None else command)
         row = look(world, hand)
         if row is None:
             cancelled += 1
@@ -181,17 +180,14 @@ class EyeHandSkill(Skill):
                       search: bool = True) -> np.ndarray | None:
         """Centre the ball in the hand (``search``: searching the scene when it is out of view);
         the row, or None when the eyes cannot centre it (or, sensing, cannot place it:
-        :func:`~nico_life.skills.tools.sight.held_ball_cm`)."""
+        :meth:`~nico_life.skills.world.World.holding_hand_cm`)."""
         body = world.body
         view = self.centred_view(world, search=search)
         if view is None:
             return None
-        if world.senses_only:
-            hand = held_ball_cm(world, eyes=self.readout.eyes, fresh=False)
-            if hand is None:
-                return None
-        else:  # the paper's simulator reports the hand
-            hand = body.hand_position_cm()
+        hand = world.holding_hand_cm(eyes=self.readout.eyes, fresh=False)
+        if hand is None:
+            return None
         return self.layout.join(hand_cm=hand, arm_deg=arm_angles(body), **view.fields())
 
     def carry_ball_to(self, body, command: np.ndarray) -> None:

@@ -36,7 +36,7 @@ from nico_life.skills.tools.workspace import joint_bounds
 from nico_life.store.experience import ExperienceLayout
 
 __all__ = ["GazeSkill", "SENSORY_PARAMS", "MOTOR_PARAMS", "GAZE_SAMPLES", "SEARCH_POSES",
-           "show_ball", "spread", "swing"]
+           "spread", "swing"]
 
 SENSORY_PARAMS = GWRParams(0.5, 0.7)
 MOTOR_PARAMS = GWRParams(0.9, 0.3)
@@ -54,17 +54,6 @@ def spread(total: int, parts: int) -> np.ndarray:
     per = np.full(parts, total // parts)
     per[: total - per.sum()] += 1
     return per
-
-
-def show_ball(world: World, depth_cm: float) -> None:
-    """The ball ``depth_cm`` before the right eye, at the image's centre: the experimenter holds
-    it up (sensing), or the simulator places it there."""
-    body = world.body
-    if world.senses_only:
-        body.show_ball(depth_cm)
-    else:
-        pos, R = body.camera_pose()
-        body.place_ball(pos + R @ np.array([0.0, 0.0, -depth_cm]))
 
 
 def swing(world: World, start: np.ndarray, goal: np.ndarray, stops: int, S: list,
@@ -120,7 +109,7 @@ class GazeSkill(MapPairSkill):
         for k in spread(samples, iterations):
             reached = body.move_to(dict(zip(HEAD, rng.uniform(lo, hi))))
             start = np.array([reached[j] for j in HEAD])
-            show_ball(world, rng.uniform(*BALL_DEPTH_CM))
+            world.show_ball(rng.uniform(*BALL_DEPTH_CM))
             goal = np.clip(start + rng.uniform(-MAX_CHANGE_DEG, MAX_CHANGE_DEG), lo, hi)
             swing(world, start, goal, k, S, M)
             if tick:

@@ -33,10 +33,9 @@ from functools import lru_cache
 import numpy as np
 
 from nico_life.body import HEAD
-from nico_life.skills.arm import arm_angles
 from nico_life.skills.base import Collected, Tick, World
 from nico_life.skills.eye_hand import EyeHandSkill, head_angles
-from nico_life.skills.gaze import BALL_DEPTH_CM, MAX_CHANGE_DEG, GazeSkill, show_ball, swing
+from nico_life.skills.gaze import BALL_DEPTH_CM, MAX_CHANGE_DEG, GazeSkill, swing
 from nico_life.skills.tools.interest import Interest
 from nico_life.skills.tools.workspace import TABLE_BALL_Z_CM, joint_bounds, sample_arm_configs
 from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH
@@ -108,7 +107,7 @@ class GoalBabbling:
             if np.any(np.abs(start) > HEAD_WANDER * np.minimum(-lo, hi)):
                 body.move_to(dict(zip(HEAD, 0.3 * rng.uniform(lo, hi))))  # back near the middle
                 start = head_angles(body)
-            show_ball(world, rng.uniform(*BALL_DEPTH_CM))
+            world.show_ball(rng.uniform(*BALL_DEPTH_CM))
             goal = self.gaze_goals.choose(rng)
             latest = self._latest(self.gaze_goals, goal)
             if skill.knows_nothing:  # nothing to invert yet: the paper's random change

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from nico_life.body import NicoBody
-from nico_life.senses import SIMULATOR, Senses, check_sensing
+from nico_life.senses import SIMULATOR
 from nico_life.skills.base import World
 from nico_life.skills.repertoire import Repertoire
 from nico_life.skills.tools.perception import Eye
@@ -19,7 +19,7 @@ from nico_life.skills.tools.readouts import readout_named
 from nico_life.skills.tools.workspace import PosePool
 from nico_life.streams import Streams
 
-__all__ = ["Nico", "build_nico", "make_world"]
+__all__ = ["Nico", "build_nico"]
 
 
 @dataclass
@@ -61,22 +61,6 @@ class Nico:
         self.close()
 
 
-def make_world(body: NicoBody, eye: Eye, streams: Streams, workspace: str, *,
-               sensing: str = SIMULATOR, robot=None) -> World:
-    """The world of ``body`` and ``eye``: babbling draws from ``streams``' ``babbling``, its poses
-    from ``poses:babble``. With a ``sensing`` other than ``simulator`` the skills get the body's
-    :class:`~nico_life.senses.Senses`, and an eye like ``eye`` that renders through it; with a
-    ``robot`` (a physical NICO), that robot and ``eye`` as they are."""
-    if robot is not None:
-        return World(robot, eye, streams("babbling"), workspace,
-                     PosePool(streams("poses:babble"), workspace), check_sensing(sensing))
-    learner = body if sensing == SIMULATOR else Senses(body)
-    if sensing != SIMULATOR and not isinstance(eye.body, Senses):
-        eye = Eye(learner, rng=eye.rng, fast=eye.fast, noise_px=eye.noise_px)
-    return World(learner, eye, streams("babbling"), workspace,
-                 PosePool(streams("poses:babble"), workspace), check_sensing(sensing))
-
-
 def build_nico(*, seed: int, workspace: str, method: str, epochs: int,
                experience_capacity: int = 50_000, streams: Streams | None = None,
                arm_motor_activity: float | None = None, sensing: str = SIMULATOR,
@@ -106,17 +90,9 @@ def build_nico(*, seed: int, workspace: str, method: str, epochs: int,
     skills = Repertoire(rng=streams, epochs=epochs, readout=readout,
                         experience_capacity=experience_capacity,
                         arm_motor_activity=arm_motor_activity)
-    skills.arm.plan_at_limits(sensing != SIMULATOR)
-    if robot is None:
-        body = NicoBody(seed=seed, table=workspace == "table")
-        world = make_world(body, Eye(body, rng=streams("eye")), streams, workspace,
-                           sensing=sensing)
-    else:
-        if sensing == SIMULATOR:
-            raise ValueError("a physical NICO has no simulator to report where its hand is; "
-                             "use sensing: senses (or schema)")
-        body = truth
-        world = make_world(truth, Eye(robot, rng=streams("eye")), streams, workspace,
-                           sensing=sensing, robot=robot)
+    body = NicoBody(seed=seed, table=workspace == "table") if robot is None else truth
+    world = World.build(body, Eye(body if robot is None else robot, rng=streams("eye")), streams,
+                        workspace, sensing=sensing, robot=robot)
+    skills.arm.plan_at_limits(not world.reports_hand)
     return Nico(body, world.eye, world, skills, PosePool(streams("poses:targets"), workspace),
                 streams)

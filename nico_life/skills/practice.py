@@ -9,15 +9,17 @@ the grasp point) and does the same. In free space a ball cannot be put down: pra
 paper's babbling, and a reach that touches the ball (within :data:`TOUCH_CM`) is a sample at the
 hand.
 
-Under ``sensing: senses`` (and ``schema``) nothing here reads the truth. Every row's hand is a
-ball the hand has let go, seen whole by the eyes
-(:func:`~nico_life.skills.tools.sight.resting_ball_cm`; ``schema``: the forward kinematics of the
+That is the paper's world (:class:`PaperPractice`: the simulator reports the hand). In NICO's
+world (:class:`NicoPractice`: ``sensing: senses``, and ``schema``) nothing here reads the truth.
+Every row's hand is a ball the hand has let go, seen whole by the eyes
+(:meth:`~nico_life.skills.world.World.resting_ball_cm`; ``schema``: the forward kinematics of the
 joints that let it go): on a table the ball is let go when touch says it presses on the table
-(the hand comes down onto it from above: :meth:`TablePractice.set_down`); in free space it stays
+(the hand comes down onto it from above: :meth:`NicoPractice.set_down`); in free space it stays
 where the hand let it go (a ball on a stand, or held there by the experimenter, as the paper's
 experimenter puts it in the hand), and two eyes triangulate it. A reach succeeded when the hand
 touches the ball. The same let-go samples are the bootstrap's eye-hand stage
-(:meth:`TablePractice.collect`) and the arm's lifelong practice (:meth:`TablePractice.arm_practise`).
+(:meth:`NicoPractice.collect`) and the arm's lifelong practice (:meth:`NicoPractice.arm_practise`).
+Until the arm knows anything (a start from nothing) two eyes place the ball the hand still holds.
 """
 
 from __future__ import annotations
@@ -29,17 +31,17 @@ from nico_life.skills.arm import REST_POSE, arm_angles
 from nico_life.skills.base import Collected, Tick, World
 from nico_life.skills.eye_hand import EyeHandSkill, babble_with_ball
 from nico_life.skills.reaching import Reach
-from nico_life.skills.tools.sight import resting_ball_cm
 from nico_life.skills.tools.workspace import TABLE_BALL_Z_CM, centring_head_angles, joint_bounds
 
-__all__ = ["ABOVE_CM", "LOWER_STEP_CM", "MAX_BELOW_CM", "TOUCH_CM", "TOUCH_HALVINGS", "TablePractice"]
+__all__ = ["ABOVE_CM", "LOWER_STEP_CM", "MAX_BELOW_CM", "NicoPractice", "PaperPractice", "TOUCH_CM",
+           "TOUCH_HALVINGS", "TablePractice"]
 
 TOUCH_CM = 1.0  # a reach this close counts as the hand being where the eye looked
 # A ball is let go only this close to the table's height: one let go higher would fall and roll,
 # and one eye's estimate knows a line of sight, the table its depth; a row at another height
 # teaches the estimate the arm's error (an arm that misses puts balls down in mid-air)
 PUT_DOWN_CM = 1.0
-# sensing: a put-down comes down onto the table from ABOVE_CM above the spot, LOWER_STEP_CM a stop
+# NICO's world: a put-down comes down onto the table from ABOVE_CM above the spot, LOWER_STEP_CM a stop
 # (one guarded motion), until touch says the ball presses on it, at most MAX_BELOW_CM below the
 # spot; a stop presses the ball at most a step deep (the eyes then see a little less of it)
 ABOVE_CM = 1.2
@@ -59,7 +61,57 @@ MAX_HALVINGS = 12
 
 
 class TablePractice:
-    """How the eye-hand skill gathers experience in the lifelong loop.
+    """How the eye-hand skill gathers experience in the lifelong loop, in the world it is in:
+    each act asks the world (:attr:`~nico_life.skills.base.World.reports_hand`) whose path it
+    takes, :class:`PaperPractice` or :class:`NicoPractice`; each path lives once.
+
+    Args:
+        eye_hand: the skill that learns from it.
+    """
+
+    def __init__(self, eye_hand: EyeHandSkill):
+        self.eye_hand = eye_hand
+        self.paper, self.nico = PaperPractice(eye_hand), NicoPractice(eye_hand)
+
+    def in_world(self, world: World) -> "PaperPractice | NicoPractice":
+        """The path of ``world``: the paper's where the physics reports the hand."""
+        return self.paper if world.reports_hand else self.nico
+
+    def practise(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
+        """The eye-hand skill's practice between reaches (the world's ``practise``)."""
+        return self.in_world(world).practise(world, iterations, tick=tick)
+
+    def arm_practise(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
+        """The arm's practice between reaches (the world's ``arm_practise``)."""
+        return self.in_world(world).arm_practise(world, iterations, tick=tick)
+
+    def collect(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
+        """The eye-hand stage of the bootstrap (the world's ``collect``)."""
+        return self.in_world(world).collect(world, iterations, tick=tick)
+
+    def goal_aim(self, world: World):
+        """Goal babbling: where the arm's inverse carries the ball for a goal."""
+        return self.in_world(world).goal_aim(world)
+
+    def goal_look(self, world: World):
+        """Goal babbling: the row of the ball the hand carried to a goal."""
+        return self.in_world(world).goal_look
+
+    def put_down_and_look(self, world: World, aimed_cm: np.ndarray | None = None, *,
+                          carried: bool = False) -> np.ndarray | None:
+        """Put the ball down, withdraw the hand, look at the ball: the row (the world's)."""
+        return self.in_world(world).put_down_and_look(world, aimed_cm, carried=carried)
+
+    def after_reach(self, world: World, reach: Reach) -> np.ndarray:
+        """The experience a reach gives, as rows (none, or one; the world's)."""
+        if reach.look is None:
+            return self.eye_hand.layout.empty()
+        return self.in_world(world).after_reach(world, reach)
+
+
+class PaperPractice:
+    """The paper's world's practice: the simulator reports the hand, and the world places the
+    ball where the hand lets it go.
 
     Args:
         eye_hand: the skill that learns from it.
@@ -71,92 +123,37 @@ class TablePractice:
     def practise(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
         """On a table: carry the ball to random spots on it with the arm's own readout (what it
         would do to put a ball there, so the practice follows a changed body), put it down, look
-        at it (see :meth:`put_down_and_look`); elsewhere the skill's babbling. Sensing, in free
-        space too: the ball is let go where the hand holds it, and the eyes place it."""
-        if world.senses_only:  # on a table carried to above the spot, set down from there
-            return babble_with_ball(self.eye_hand, world, iterations, self._carried_down,
-                                    tick=tick, aim=self._aim(world))
+        at it (see :meth:`put_down_and_look`); elsewhere the skill's babbling."""
         if world.workspace != "table":
             return self.eye_hand.collect(world, iterations, tick=tick)
         return babble_with_ball(self.eye_hand, world, iterations, self.put_down_and_look,
                                 tick=tick, aim=self.eye_hand.arm.command)
 
-    def goal_aim(self, world: World):
-        """Goal babbling: where the arm's inverse carries the ball for a goal (sensing on a
-        table: above it, where a put-down starts)."""
-        return self._aim(world) if world.senses_only else self.eye_hand.arm.command
-
-    def goal_look(self, world: World):
-        """Goal babbling: the row of the ball the hand carried to a goal (sensing: put down
-        there or let go, and seen whole; the simulator: the hand holding it, centred)."""
-        if world.senses_only:
-            return self._goal_put_down
-        return lambda world, goal: self.eye_hand._look_at_hand(world)
-
-    def _goal_put_down(self, world: World, goal_cm: np.ndarray) -> np.ndarray | None:
-        """Put the ball down at a goal (:meth:`put_down_and_look`); where the descent never met
-        the table (an inverse that knows little), the eyes place the ball the hand still holds
-        (two eyes; the fingers hide part of it: 0.54 cm at the median against 0.23)."""
-        if not self.eye_hand.arm.knows_nothing:  # no descent to a table it knows nothing of
-            # the head turns to where it let go: no search of the scene (a motion each pose)
-            row = self._put_down_sensed(world, goal_cm, carried=True, search=False)
-            if row is not None or not world.body.ball_in_hand:
-                return row
-        world.body.move_to(self.look_towards(world, arm_angles(world.body)))
-        return self.eye_hand._look_at_hand(world, search=False)  # the head looks where it is
-
-    def _aim(self, world: World):
-        """Sensing: where a practice carries the ball for a spot (above it, on a table)."""
-        return self.aim_above if world.workspace == "table" else self.eye_hand.arm.command
-
-    def _carried_down(self, world: World, aimed_cm: np.ndarray) -> np.ndarray | None:
-        return self.put_down_and_look(world, aimed_cm, carried=True)
-
     def arm_practise(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
-        """The arm's lifelong practice: its babbling (:meth:`~nico_life.skills.arm.ArmSkill.
-        practise`); sensing, the eyes place a ball the hand has let go (whole, where a held
-        one's fingers hide part of it: the median sighting is 0.23 cm from the truth against
-        0.54, and one eye places a ball only on the table), so the arm carries the ball to one
-        of the pool's postures (all its joints commanded), lets it go as the table practice does
-        and keeps the arm's part of each row, seen without centring."""
-        arm = self.eye_hand.arm
-        if not world.senses_only:
-            return arm.practise(world, iterations, tick=tick)
-        # carried by the pool's own postures, every joint commanded as babbling does (a joint
-        # proprioception found stuck, or the readout's plans keep still, would else never be
-        # commanded again once it is freed, and never be seen free), then set down from above
-        return babble_with_ball(self.eye_hand, world, iterations, self._arm_put_down, tick=tick,
-                                layout=arm.layout, every_joint=True)
-
-    def _arm_put_down(self, world: World, aimed_cm: np.ndarray) -> np.ndarray | None:
-        return self._put_down_sensed(world, aimed_cm, centre=False)
+        """The arm's babbling (:meth:`~nico_life.skills.arm.ArmSkill.practise`)."""
+        return self.eye_hand.arm.practise(world, iterations, tick=tick)
 
     def collect(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
-        """The eye-hand stage of the bootstrap: the skill's babbling; sensing, the pool's poses
-        put the ball down (or, in free space, let it go) and the eyes look at it (a held ball's
-        place is what the eyes see worst, one eye's not at all)."""
-        if world.senses_only:
-            return babble_with_ball(self.eye_hand, world, iterations, self.put_down_and_look,
-                                    tick=tick)
+        """The skill's babbling."""
         return self.eye_hand.collect(world, iterations, tick=tick)
+
+    def goal_aim(self, world: World):
+        """The arm's inverse carries the ball to the goal itself."""
+        return self.eye_hand.arm.command
+
+    def goal_look(self, world: World, goal_cm: np.ndarray) -> np.ndarray | None:
+        """The hand holding the ball, centred."""
+        return self.eye_hand._look_at_hand(world)
 
     def put_down_and_look(self, world: World, aimed_cm: np.ndarray | None = None, *,
                           carried: bool = False) -> np.ndarray | None:
         """Put the ball down where the hand holds it, withdraw the hand to its rest pose, look
         where the ball was put (the head angles of the remembered look nearest it) and centre it.
 
-        Args:
-            aimed_cm: where the ball is to go down (sensing: :meth:`set_down` there; without
-                it, no row).
-            carried: sensing: the hand was carried to above that spot (:meth:`aim_above`).
-
         Returns:
             The row (hand_cm, arm_deg, head_deg), or None when the hand was not at the table's
-            height (:data:`PUT_DOWN_CM`; sensing: the ball did not touch the table) or the eye
-            could not centre the ball (sensing: or place it).
+            height (:data:`PUT_DOWN_CM`) or the eye could not centre the ball.
         """
-        if world.senses_only:
-            return self._put_down_sensed(world, aimed_cm, carried=carried)
         eh, body = self.eye_hand, world.body
         hand, q = body.hand_position_cm(), arm_angles(body)
         if abs(hand[2] - TABLE_BALL_Z_CM) > PUT_DOWN_CM:
@@ -168,6 +165,160 @@ class TablePractice:
             body.move_to(dict(zip(HEAD, heads[np.argmin(((hands - hand) ** 2).sum(1))])))
         view = eh.centred_view(world)
         return None if view is None else eh.layout.join(hand_cm=hand, arm_deg=q, **view.fields())
+
+    def after_reach(self, world: World, reach: Reach) -> np.ndarray:
+        """On a table a successful reach grasps the ball, brings it to the table's height and
+        puts it down again (:meth:`put_down_and_look`); elsewhere a reach that touches the ball
+        (within :data:`TOUCH_CM`) with the skill's whole view is a sample at the hand: a 3 cm
+        miss recorded as "here is where I looked" would teach the head -> hand map a 3 cm error.
+        """
+        eh, look = self.eye_hand, reach.look
+        if world.workspace == "table":
+            if not reach.success:
+                return eh.layout.empty()
+            self._set_down(world)
+            row = self.put_down_and_look(world)
+            return eh.layout.empty() if row is None else row
+        if reach.error_cm > TOUCH_CM or not look.complete:
+            return eh.layout.empty()
+        return eh.layout.join(hand_cm=look.hand_cm, arm_deg=look.reached_deg, **look.view.fields())
+
+    def _set_down(self, world: World) -> None:
+        """Grasp the ball (it comes to the grasp point) and bring the hand to the table's height
+        where it is: a reach ends where the estimate put it, a little above or below the table,
+        and a ball left there would teach the estimate its own height error back."""
+        eh, body = self.eye_hand, world.body
+        body.place_ball_in_hand()
+        target = body.hand_position_cm()
+        target[2] = TABLE_BALL_Z_CM
+        eh.carry_ball_to(body, eh.arm.command(target))
+
+
+class NicoPractice:
+    """NICO's world's practice: nothing here reads the truth. Every row's hand is a ball the
+    hand has let go, seen whole by the eyes (:meth:`~nico_life.skills.world.World.
+    resting_ball_cm`; ``schema``: the forward kinematics of the joints that let it go); on a
+    table touch says when it presses on the table (:meth:`set_down`). An arm that knows nothing
+    yet carries the ball to a posture of the workspace's pool, and two eyes place the ball it
+    still holds.
+
+    Args:
+        eye_hand: the skill that learns from it.
+    """
+
+    def __init__(self, eye_hand: EyeHandSkill):
+        self.eye_hand = eye_hand
+
+    def practise(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
+        """Carry the ball to random spots (on a table, to above them) with the arm's own
+        readout, put it down (in free space, let it go) and look at it."""
+        return babble_with_ball(self.eye_hand, world, iterations, self._carried_down,
+                                tick=tick, aim=self.goal_aim(world))
+
+    def arm_practise(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
+        """The arm's practice: the eyes place a ball the hand has let go (whole, where a held
+        one's fingers hide part of it: the median sighting is 0.23 cm from the truth against
+        0.54, and one eye places a ball only on the table), so the arm carries the ball to one
+        of the pool's postures (all its joints commanded), lets it go as the table practice does
+        and keeps the arm's part of each row, seen without centring."""
+        # carried by the pool's own postures, every joint commanded as babbling does (a joint
+        # proprioception found stuck, or the readout's plans keep still, would else never be
+        # commanded again once it is freed, and never be seen free), then set down from above
+        return babble_with_ball(self.eye_hand, world, iterations, self._arm_put_down, tick=tick,
+                                layout=self.eye_hand.arm.layout, every_joint=True)
+
+    def collect(self, world: World, iterations: int, *, tick: Tick = None) -> Collected:
+        """The eye-hand stage of the bootstrap: the pool's poses put the ball down (or, in free
+        space, let it go) and the eyes look at it (a held ball's place is what the eyes see
+        worst, one eye's not at all)."""
+        return babble_with_ball(self.eye_hand, world, iterations, self.put_down_and_look,
+                                tick=tick)
+
+    def goal_aim(self, world: World):
+        """Where a practice carries the ball for a spot (above it, on a table): joints, or None
+        while the arm knows nothing (a posture of the pool, then)."""
+        return self.aim_above if world.workspace == "table" else self._aim_at
+
+    def _aim_at(self, hand_cm: np.ndarray) -> np.ndarray | None:
+        return None if self.eye_hand.arm.knows_nothing else self.eye_hand.arm.command(hand_cm)
+
+    def goal_look(self, world: World, goal_cm: np.ndarray) -> np.ndarray | None:
+        """Put the ball down at a goal (:meth:`put_down_and_look`; the held ball where the
+        descent never met the table); the head turns to where it let go, no search of the scene
+        (a motion each pose)."""
+        return self.put_down_and_look(world, goal_cm, carried=True, search=False, or_held=True)
+
+    def _carried_down(self, world: World, aimed_cm: np.ndarray) -> np.ndarray | None:
+        return self.put_down_and_look(world, aimed_cm, carried=True)
+
+    def _arm_put_down(self, world: World, aimed_cm: np.ndarray) -> np.ndarray | None:
+        return self.put_down_and_look(world, aimed_cm, centre=False)
+
+    def put_down_and_look(self, world: World, aimed_cm: np.ndarray | None = None, *,
+                          carried: bool = False, centre: bool = True, search: bool = True,
+                          or_held: bool = False) -> np.ndarray | None:
+        """Put the ball down where the hand holds it (touch decides: :meth:`set_down`; in free
+        space let it go there), withdraw the hand to its rest pose, look where it let go
+        (:meth:`look_towards`) and centre the ball; the eyes place it. Where the arm knows
+        nothing yet, two eyes place the ball the hand still holds (:meth:`held_look`).
+
+        Args:
+            aimed_cm: where the ball is to go down (:meth:`set_down` there; without it, on a
+                table, no row).
+            carried: the hand was carried to above that spot (:meth:`aim_above`).
+            centre: False: the eyes place the ball without centring it (a look each, the head
+                turned to where the hand let it go): an arm row, (hand_cm, arm_deg).
+            search: the gaze searches the scene when the ball is out of view.
+            or_held: where the descent never met the table (an inverse that knows little), the
+                held ball's row (:meth:`held_look`) rather than none.
+
+        Returns:
+            The row (hand_cm, arm_deg, head_deg), or None when the ball did not touch the table
+            or the eyes could not centre or place it.
+        """
+        eh, body = self.eye_hand, world.body
+        if eh.arm.knows_nothing:  # no descent to a table it knows nothing of
+            return self.held_look(world, centre=centre)
+        if world.workspace == "table" and (aimed_cm is None or
+                                           not self.set_down(world, aimed_cm, carried=carried)):
+            return self.held_look(world, centre=centre) if or_held else None
+        q = arm_angles(body)
+        body.release_ball()
+        body.move_to({**REST_POSE, **self.look_towards(world, q)})  # withdraw, and look there
+        if not centre:
+            hand = world.resting_ball_cm(eyes=eh.readout.eyes, released_deg=q, fresh=True)
+            return None if hand is None else eh.arm.layout.join(hand_cm=hand, arm_deg=q)
+        view = eh.centred_view(world, search=search)
+        if view is None:
+            return None
+        hand = world.resting_ball_cm(eyes=eh.readout.eyes, released_deg=q)
+        return None if hand is None else eh.layout.join(hand_cm=hand, arm_deg=q, **view.fields())
+
+    def held_look(self, world: World, *, centre: bool = True) -> np.ndarray | None:
+        """The row of the ball the hand still holds, placed by the eyes (two eyes; the fingers
+        hide part of it: 0.54 cm at the median against 0.23 let go): the head turns to where
+        the hand is (:meth:`look_towards`) and looks there, no search; None where it is not
+        held any more, or not seen well enough."""
+        eh, body = self.eye_hand, world.body
+        if not body.ball_in_hand:
+            return None
+        q = arm_angles(body)
+        body.move_to(self.look_towards(world, q))
+        if centre:
+            return eh._look_at_hand(world, search=False)  # the head looks where it is
+        hand = world.holding_hand_cm(eyes=eh.readout.eyes, fresh=True)
+        return None if hand is None else eh.arm.layout.join(hand_cm=hand, arm_deg=q)
+
+    def after_reach(self, world: World, reach: Reach) -> np.ndarray:
+        """The hand touched the ball or nothing is learnt; it grasps the ball (the ball comes to
+        the grasp point) and puts it down where it was (in free space lets it go there), and the
+        eyes place it."""
+        eh, look, body = self.eye_hand, reach.look, world.body
+        if not look.touched or not body.grasp_ball():
+            return eh.layout.empty()
+        # on a table set down from above where the eyes saw it lie; in free space let go there
+        row = self.put_down_and_look(world, look.estimate_cm)
+        return eh.layout.empty() if row is None else row
 
     def set_down(self, world: World, aimed_cm: np.ndarray, *, carried: bool = False) -> bool:
         """Sensing: bring the ball the hand holds down onto the table at ``aimed_cm``, as a
@@ -225,32 +376,13 @@ class TablePractice:
         if not body.ball_on_table():
             body.move_to(path(touching), along=True)
 
-    def aim_above(self, hand_cm: np.ndarray) -> np.ndarray:
-        """The joints that carry the ball to :data:`ABOVE_CM` above ``hand_cm`` (sensing: a
-        put-down comes down onto the table from there)."""
+    def aim_above(self, hand_cm: np.ndarray) -> np.ndarray | None:
+        """The joints that carry the ball to :data:`ABOVE_CM` above ``hand_cm`` (a put-down
+        comes down onto the table from there); None while the arm knows nothing."""
+        if self.eye_hand.arm.knows_nothing:
+            return None
         return self.eye_hand.arm.command(np.asarray(hand_cm, np.float64) + (0.0, 0.0, ABOVE_CM))
 
-    def _put_down_sensed(self, world: World, aimed_cm: np.ndarray | None, *,
-                         carried: bool = False, centre: bool = True,
-                         search: bool = True) -> np.ndarray | None:
-        """:meth:`put_down_and_look` from the senses: touch decides, the eyes place the ball.
-        With ``centre`` False the eyes place it without centring it (a look each, the head
-        turned to where the hand let it go): an arm row, (hand_cm, arm_deg)."""
-        eh, body = self.eye_hand, world.body
-        if world.workspace == "table" and (aimed_cm is None or
-                                           not self.set_down(world, aimed_cm, carried=carried)):
-            return None
-        q = arm_angles(body)
-        body.release_ball()
-        body.move_to({**REST_POSE, **self.look_towards(world, q)})  # withdraw, and look there
-        if not centre:
-            hand = resting_ball_cm(world, eyes=eh.readout.eyes, released_deg=q, fresh=True)
-            return None if hand is None else eh.arm.layout.join(hand_cm=hand, arm_deg=q)
-        view = eh.centred_view(world, search=search)
-        if view is None:
-            return None
-        hand = resting_ball_cm(world, eyes=eh.readout.eyes, released_deg=q)
-        return None if hand is None else eh.layout.join(hand_cm=hand, arm_deg=q, **view.fields())
 
     def look_towards(self, world: World, released_deg: np.ndarray) -> dict[str, float]:
         """The head angles to look where the hand let the ball go: those of the remembered look
@@ -276,47 +408,3 @@ class TablePractice:
         # out of the head's range (a hand low and near: head_y 27-33 deg where it stops at 25)
         # it turns as far as it goes: the ball is seen off centre, and the gaze centres it
         return dict(zip(HEAD, np.clip(head[0], lo, hi)))
-
-    def _after_reach_sensed(self, world: World, reach: Reach) -> np.ndarray:
-        """:meth:`after_reach` from the senses: the hand touched the ball or nothing is learnt;
-        it grasps the ball (the ball comes to the grasp point) and puts it down where it was (in
-        free space lets it go there), and the eyes place it."""
-        eh, look, body = self.eye_hand, reach.look, world.body
-        if not look.touched or not body.grasp_ball():
-            return eh.layout.empty()
-        # on a table set down from above where the eyes saw it lie; in free space let go there
-        row = self._put_down_sensed(world, look.estimate_cm)
-        return eh.layout.empty() if row is None else row
-
-    def after_reach(self, world: World, reach: Reach) -> np.ndarray:
-        """The experience a reach gives, as rows (none, or one).
-
-        On a table a successful reach grasps the ball, brings it to the table's height and puts
-        it down again (:meth:`put_down_and_look`); elsewhere a reach that touches the ball (within
-        :data:`TOUCH_CM`) with the skill's whole view is a sample at the hand: a 3 cm miss
-        recorded as "here is where I looked" would teach the head -> hand map a 3 cm error.
-        """
-        eh, look = self.eye_hand, reach.look
-        if look is None:
-            return eh.layout.empty()
-        if world.senses_only:
-            return self._after_reach_sensed(world, reach)
-        if world.workspace == "table":
-            if not reach.success:
-                return eh.layout.empty()
-            self._set_down(world)
-            row = self.put_down_and_look(world)
-            return eh.layout.empty() if row is None else row
-        if reach.error_cm > TOUCH_CM or not look.complete:
-            return eh.layout.empty()
-        return eh.layout.join(hand_cm=look.hand_cm, arm_deg=look.reached_deg, **look.view.fields())
-
-    def _set_down(self, world: World) -> None:
-        """Grasp the ball (it comes to the grasp point) and bring the hand to the table's height
-        where it is: a reach ends where the estimate put it, a little above or below the table,
-        and a ball left there would teach the estimate its own height error back."""
-        eh, body = self.eye_hand, world.body
-        body.place_ball_in_hand()
-        target = body.hand_position_cm()
-        target[2] = TABLE_BALL_Z_CM
-        eh.carry_ball_to(body, eh.arm.command(target))

@@ -37,12 +37,10 @@ from typing import Callable
 
 import numpy as np
 
-from nico_life.body import schema
 from nico_life.skills.arm import REST_POSE, arm_angles
 from nico_life.skills.base import World
 from nico_life.skills.eye_hand import EyeHandSkill, View
 from nico_life.skills.tools.trial import score_reach, succeeded
-from nico_life.senses import SCHEMA
 
 __all__ = ["Attempt", "Reach", "ReachController", "ReachLook"]
 
@@ -135,15 +133,11 @@ class ReachController:
         if after_first is not None:
             after_first()
         if self.corrective:
-            if world.senses_only:
+            if not world.reports_hand:
                 raise ValueError("a corrective sub-movement steps by the hand's seen error, which "
                                  "only sensing: simulator gives; set schedule.corrective: false "
                                  "or sensing: simulator")
             reached = eh.arm.correct(body, estimate)
-        if not world.senses_only:  # the paper's simulator reports the hand
-            hand, touched = body.hand_position_cm(), None
-        else:
-            hand = schema.hand_cm(reached) if world.sensing == SCHEMA else None
-            touched = body.touching_ball()
+        hand, touched = world.reach_ended(reached)
         return Attempt(s, ReachLook(view, complete, estimate, before, command, reached, hand,
                                     touched))

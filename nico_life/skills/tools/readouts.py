@@ -36,7 +36,7 @@ from typing import Callable, ClassVar
 import numpy as np
 
 __all__ = ["ChainReadout", "ChainStereoReadout", "LocalReadout", "MapsReadout", "MapsStereoReadout", "PaperReadout", "READOUTS", "Readout",
-           "StereoReadout", "readout_named"]
+           "StereoReadout", "readout_named", "refusal_in_world"]
 
 Mapping = Callable[[np.ndarray], np.ndarray]
 Samples = Callable[[], tuple[np.ndarray, np.ndarray]] | None
@@ -64,6 +64,10 @@ class Readout:
             grown: nothing would read either (half the memory of a ``maps`` run, and its time).
         fits_all_rows: the arm's answers are one fit over every remembered row, weighted (after
             a surprise under a sensing, the arm adds its refitted schema's rows to them).
+        unfit_for_nico: why NICO's world does not offer it (measured under the senses), or ""
+            where it does: it adapts to the benchmark of changes there.
+        starts_from_nothing: it reaches from ``bootstrap: none`` under the senses (NICO's world
+            refuses a start from nothing to the others).
     """
 
     name: ClassVar[str] = "paper"
@@ -74,6 +78,9 @@ class Readout:
     keeps_held_joints: ClassVar[bool] = False
     reads_links: ClassVar[bool] = True
     fits_all_rows: ClassVar[bool] = False
+    unfit_for_nico: ClassVar[str] = ("the paper's own readout, kept to reproduce it: a neuron's "
+                                      "answer, 3.05 cm at the median with the simulator's hand")
+    starts_from_nothing: ClassVar[bool] = False
 
     def mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
                 models=None) -> Mapping:
@@ -126,6 +133,8 @@ class LocalReadout(Readout):
 
     name = "local"
     refines_look = True
+    unfit_for_nico = ("under the senses it does not adapt (a turned eye left it at 52 % and a "
+                      "held tool at 30 % of a 96 % ceiling, 300 steps after the change)")
 
     def mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
                 models=None) -> Mapping:
@@ -147,6 +156,7 @@ class StereoReadout(LocalReadout):
 
     name = "stereo"
     eyes = 2
+    unfit_for_nico = "its arm is local's, which does not adapt under the senses"
 
 
 class MapsReadout(Readout):
@@ -158,6 +168,8 @@ class MapsReadout(Readout):
     sights_outline = True
     keeps_held_joints = True
     reads_links = False
+    unfit_for_nico = ("one eye, never measured against the benchmark of changes under the "
+                      "senses; two eyes see what it sees, and depth")
 
     def mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
                 models=None) -> Mapping:
@@ -178,6 +190,7 @@ class MapsStereoReadout(MapsReadout):
 
     name = "maps-stereo"
     eyes = 2
+    unfit_for_nico = ""
 
 
 class ChainReadout(LocalReadout):
@@ -187,6 +200,8 @@ class ChainReadout(LocalReadout):
     name = "chain"
     keeps_held_joints = True
     fits_all_rows = True
+    unfit_for_nico = ("one eye, which cannot place the ball a hand still holds: it cannot start "
+                      "from nothing, the one thing it is for")
 
     def inverse(self, assoc, lower, upper, *, samples: Samples = None, neighbours: int = 16,
                 iterations: int = 3, models=None, weighted: Samples = None
@@ -214,11 +229,36 @@ class ChainStereoReadout(ChainReadout):
 
     name = "chain-stereo"
     eyes = 2
+    unfit_for_nico = ""
+    starts_from_nothing = True
 
 
 READOUTS: dict[str, type[Readout]] = {r.name: r for r in (PaperReadout, LocalReadout, StereoReadout,
                                                           MapsReadout, MapsStereoReadout,
                                                           ChainReadout, ChainStereoReadout)}
+
+
+def refusal_in_world(method: str, *, world, from_nothing: bool,
+                     paper: str = "world: paper") -> str | None:
+    """Why ``world`` (a :class:`~nico_life.worlds.WorldSettings`) does not run the readout
+    ``method`` (from nothing: with ``bootstrap: none``), naming what to use (``paper``: how the
+    message names the paper's world); None where it does.
+
+    Raises:
+        ValueError: no such readout.
+    """
+    readout = readout_named(method)
+    if world.offers_every_readout:
+        return None
+    fit = [r.name for r in READOUTS.values() if not r.unfit_for_nico]
+    if readout.unfit_for_nico:
+        return (f"{method} is not offered in {world.title}: {readout.unfit_for_nico}; use "
+                f"{' or '.join(fit)}, or {paper}")
+    if from_nothing and not readout.starts_from_nothing:
+        can = [r.name for r in READOUTS.values() if r.starts_from_nothing and not r.unfit_for_nico]
+        return (f"{method} does not reach from nothing under the senses; with bootstrap: none use "
+                f"{' or '.join(can)}, or {paper}")
+    return None
 
 
 def readout_named(name: str) -> Readout:

@@ -1,6 +1,6 @@
-"""Where the learner knows its hand to be: seen by its eyes, given by its body schema, or (the
-paper's simulator) reported by the physics, as its world's ``sensing`` says
-(:mod:`nico_life.senses`).
+"""Where the eyes see the ball: what NICO's world knows of where its hand is (the world asks
+them: :meth:`~nico_life.skills.world.World.holding_hand_cm` and
+:meth:`~nico_life.skills.world.World.resting_ball_cm`).
 
 What reaches is the grasp point, or a held tool's tip; the ball sits there when the hand holds
 it. Under ``senses`` the eyes locate it: both eyes see the ball's outline and the body schema's
@@ -22,15 +22,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from nico_life.body.kinematics import HEAD, RIGHT_ARM
-from nico_life.body.schema import FOCAL_PX, eye_rays, hand_cm, on_plane_cm, triangulate_cm
-from nico_life.senses import SCHEMA, SENSES, SIMULATOR
+from nico_life.body.kinematics import HEAD
+from nico_life.body.schema import FOCAL_PX, eye_rays, on_plane_cm, triangulate_cm
 from nico_life.skills.tools.workspace import TABLE_BALL_Z_CM
 
 if TYPE_CHECKING:
     from nico_life.skills.base import World
 
-__all__ = ["MIN_VISIBLE", "held_ball_cm", "resting_ball_cm", "seen_ball_cm"]
+__all__ = ["MIN_VISIBLE", "seen_ball_cm"]
 
 MIN_VISIBLE = 0.5  # of the ball's disc, in each eye that places it
 # the ball's radius as the learner knows it (the paper's ball: a prior, like the URDF)
@@ -71,28 +70,3 @@ def seen_ball_cm(world: "World", *, eyes: int, fresh: bool, on_table: bool = Fal
         if eye.area_px(eye=name) < MIN_VISIBLE * disc:
             return None
     return where
-
-
-def held_ball_cm(world: "World", *, eyes: int, fresh: bool = True) -> np.ndarray | None:
-    """Where the ball the hand holds is, as the world's sensing knows it: the eyes' sighting
-    (two eyes; one cannot place a held ball), or the schema's forward kinematics of the arm's
-    readings."""
-    if world.sensing == SENSES:
-        return seen_ball_cm(world, eyes=eyes, fresh=fresh)
-    if world.sensing == SCHEMA:
-        return hand_cm(world.body.angles_of(RIGHT_ARM))
-    raise ValueError(f"held_ball_cm: sensing {SIMULATOR!r} knows the hand itself")
-
-
-def resting_ball_cm(world: "World", *, eyes: int, released_deg: np.ndarray,
-                    fresh: bool = False) -> np.ndarray | None:
-    """Where a ball the hand has just let go lies, as the eyes see it (their last images, after
-    centring it; ``fresh``: a look now): two eyes triangulate it, one eye's line of sight meets
-    the table's plane (on a table only); under ``schema``, the forward kinematics of the joints
-    that let it go."""
-    if world.sensing == SENSES:
-        return seen_ball_cm(world, eyes=eyes, fresh=fresh, on_table=world.workspace == "table",
-                            whole=True)
-    if world.sensing == SCHEMA:
-        return hand_cm(released_deg)
-    raise ValueError(f"resting_ball_cm: sensing {SIMULATOR!r} knows the hand itself")
