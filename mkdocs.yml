@@ -67,6 +67,7 @@ nav:
   - Concepts:
       - One step of the agent: concepts/one-step.md
       - Skills and the library: concepts/library.md
+      - Two worlds: concepts/worlds.md
       - Readouts: concepts/readouts.md
       - What the learner senses: concepts/senses.md
       - A start from nothing: concepts/from-nothing.md

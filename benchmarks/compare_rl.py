@@ -73,6 +73,8 @@ seed: {seed}
 steps: {steps}
 checkpoint_every: 1000
 workspace: table
+world: paper  # local is its readout, learning from the senses (set alone), as measured
+sensing: senses
 method: local
 bootstrap: {{gaze_iterations: {boot}, arm_iterations: {boot}, eye_hand_iterations: {boot}, epochs: 10}}
 probe: {{every: {every}, targets: {targets}}}

@@ -86,11 +86,11 @@ def test_bootstrap_none_and_goals_parse_and_bad_ones_name_the_line():
     with pytest.raises(ScenarioError) as bad:
         parse_scenario(FROM_NOTHING.format(steps=4, goals="interest").replace(
             "bootstrap: none", "bootstrap: nothing"), source="s.yaml")
-    assert bad.value.problems[0].startswith("s.yaml:7: bootstrap:") and "none" in \
+    assert bad.value.problems[0].startswith("s.yaml:9: bootstrap:") and "none" in \
         bad.value.problems[0]
     with pytest.raises(ScenarioError) as bad:
         parse_scenario(FROM_NOTHING.format(steps=4, goals="curious"), source="s.yaml")
-    assert bad.value.problems[0].startswith("s.yaml:10: schedule.goals:")
+    assert bad.value.problems[0].startswith("s.yaml:12: schedule.goals:")
 
 
 def test_the_clock_runs_at_nicos_speed():

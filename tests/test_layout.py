@@ -14,7 +14,8 @@ PACKAGE = ROOT / "nico_life"
 # where a name may stand besides its definition, and why
 ALLOWED = {
     "readout": {"nico_life/skills/tools/readouts.py",  # the definitions
-                "nico_life/cli/sweep_cmd.py", "nico_life/sweep/pool.py"},  # Ray's "local" mode
+                "nico_life/cli/sweep_cmd.py", "nico_life/sweep/pool.py",  # Ray's "local" mode
+                "nico_life/worlds.py"},  # the paper's world, named "paper" as its readout is
     "event kind": {f"nico_life/events/{k}.py" for k in
                    ("lock_joint", "unlock_joint", "target_region", "sensor_noise")}
     | {"nico_life/body/nico_body.py",  # the body's own methods, named in their errors

@@ -358,7 +358,7 @@ def test_the_chain_arm_falls_back_on_its_schema_refitted_after_a_surprise():
     def arm_after_the_tool(*, prior: bool) -> ArmSkill:
         arm = ArmSkill(rng=np.random.default_rng(0), epochs=1,
                        readout=readout_named("chain-stereo"))
-        arm.plan_at_limits(True)
+        arm.learn_in(senses_only=True)
         arm.learn(arm.layout.join(hand_cm=schema.hand_cm(q[:200]), arm_deg=q[:200]))
         arm.memory.step = 1
         arm.memory.turn_over(1)

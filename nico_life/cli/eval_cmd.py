@@ -85,6 +85,19 @@ def _protocol(*, quick: bool, trials: int | None, repeats: int | None, reading: 
     return protocol
 
 
+def _in_world(world: str, method: str | None, sensing: str | None) -> tuple[str, str]:
+    """(method, sensing): those given, else the world's; exit 2 with one line for a value that
+    is not a choice, or a readout the world does not offer."""
+    settings = world_settings(world)
+    method = method or (PaperReadout.name if world == PAPER else MapsStereoReadout.name)
+    sensing = sensing or settings.sensing
+    _check_options(method=method, sensing=sensing)
+    why = refusal_in_world(method, world=settings, from_nothing=False, paper="--world paper")
+    if why:
+        fail(f"--method: {why}")
+    return method, sensing
+
+
 def _check_options(**given: str) -> None:
     """Exit 2 with one line naming the option whose value is not one of its choices."""
     from nico_life.evaluation import STAGES
@@ -143,13 +156,7 @@ def eval_command(
         typer.echo(describe_readings())
         return
     _check_options(stage=stage, workspace=workspace, reading=reading, world=world)
-    settings = world_settings(world)
-    method = method or (PaperReadout.name if world == PAPER else MapsStereoReadout.name)
-    sensing = sensing or settings.sensing
-    _check_options(method=method, sensing=sensing)
-    why = refusal_in_world(method, world=settings, from_nothing=False, paper="--world paper")
-    if why:
-        fail(f"--method: {why}")
+    method, sensing = _in_world(world, method, sensing)
     protocol = _protocol(quick=quick, trials=trials, repeats=repeats, reading=reading,
                          corrective=corrective, sensing=sensing, workspace=workspace, method=method)
     if jobs == 1 and ray is None:

@@ -71,6 +71,15 @@ SCHEMA_PRIOR_WEIGHT = 0.05
 # place a let-go ball to 0.23 cm): a change no kinematic chain explains (an eye turned in its
 # mount) is left to the senses' samples alone
 RECALIBRATION_ROWS = 120
+# While a joint is stuck (a lock) NICO's world's rows lie on a surface of the joint space: on the
+# table, with a joint fewer, the hand fixes the posture. The motor neurons' quadratic models,
+# forgetting, lose what they knew across it, and the inverse found false answers a few degrees
+# off it (scenarios/shoulder_lock.yaml, maps-stereo under the senses: the arm's error on locked
+# postures 0.21 cm at step 1000, 0.37 at 1500, 1.2 cm at the 90th percentile, every answer the
+# models said lands exactly). So every PRIOR_RENEW_ROWS rows learnt while a joint is stuck, the
+# schema's hand at every motor neuron (the refitted one where it explains the rows, else the
+# URDF's) is folded in again at SCHEMA_PRIOR_WEIGHT: where the rows come, they outweigh it
+PRIOR_RENEW_ROWS = 200
 RECALIBRATION_FIT_CM = 0.5
 RECALIBRATION_STALE = 0.1
 # ... and refitted again every RECALIBRATION_ROWS rows after that, until the next surprise, each
@@ -119,6 +128,8 @@ class ArmSkill(MapPairSkill):
         self.seen_fit: schema.SeenFit | None = None  # ... and the eyes' frame, when it missed
         self._fit_step: int | None = None  # ... and its step
         self._at_limits = False
+        self._senses_only = False  # the arm learns from NICO's senses alone (learn_in)
+        self._rows_since_prior = 0  # arm rows learnt since the schema prior was renewed
         self._prior_rows: tuple | None = None  # (fingerprint, the prior fit's hands) cached
         super().__init__(**kwargs)
 
@@ -128,20 +139,24 @@ class ArmSkill(MapPairSkill):
                                         iterations=5, models=self.model,
                                         samples=lambda: self.remembered("hand_cm", "arm_deg"),
                                         weighted=self._weighted_rows)
-        self.plan_at_limits(self._at_limits)
+        self.learn_in(senses_only=self._senses_only)
 
-    def plan_at_limits(self, on: bool) -> None:
-        """Whether the readout's descents leave a joint at its limit out of the steps that push
-        on it, the other joints taking them (a ``maps`` readout's; the others' plans are as
-        they are). On for the senses' arm (:func:`~nico_life.skills.nico.build_nico`): a held
-        tool's targets at the edge of its reach, 5-20 cm off with clipped steps; off under the
-        simulator, whose protocol keeps the paper's seeded figures."""
-        self._at_limits = bool(on)
+    def learn_in(self, *, senses_only: bool) -> None:
+        """Whether the arm learns from the senses alone (NICO's world:
+        :func:`~nico_life.skills.nico.build_nico`). Then the readout's descents leave a joint at
+        its limit out of the steps that push on it, the other joints taking them (a ``maps``
+        readout's; the others' plans are as they are: a held tool's targets at the edge of its
+        reach, 5-20 cm off with clipped steps), and under a lock the motor neurons' models keep
+        the schema as a prior (:data:`PRIOR_RENEW_ROWS`). Neither under the simulator, whose
+        protocol keeps the paper's seeded figures."""
+        self._senses_only = self._at_limits = bool(senses_only)
         if hasattr(self._inverse, "at_limits"):
             self._inverse.at_limits = self._at_limits
 
     def get_state(self) -> dict:
         state = {"health": self.health.get_state()}
+        if self._rows_since_prior:
+            state["rows_since_prior"] = self._rows_since_prior
         if self._since_surprise is not None:
             state["since_surprise"] = self._since_surprise
             state["refits"] = self._refits
@@ -163,6 +178,7 @@ class ArmSkill(MapPairSkill):
         if "health" in state:
             self.health.set_state(state["health"])
         self._since_surprise = state.get("since_surprise")
+        self._rows_since_prior = int(state.get("rows_since_prior", 0))
         self._refits = int(state.get("refits", 0))
         fit = state.get("schema_fit")
         self.schema_fit = None if fit is None else schema.SchemaFit(
@@ -175,6 +191,7 @@ class ArmSkill(MapPairSkill):
 
     def learn(self, rows: np.ndarray, *, epochs: int | None = None) -> None:
         super().learn(rows, epochs=epochs)
+        self._keep_prior_under_lock(len(rows))
         since = self._since_surprise
         if since is None or not len(rows):
             return
@@ -190,6 +207,22 @@ class ArmSkill(MapPairSkill):
         if len(since) >= CHAIN_FIRST_RECALIBRATION_ROWS and \
                 len(since) // CHAIN_RECALIBRATION_ROWS > seen // CHAIN_RECALIBRATION_ROWS:
             self._recalibrate()
+
+    def _keep_prior_under_lock(self, learnt: int) -> None:
+        """Every :data:`PRIOR_RENEW_ROWS` rows learnt from the senses while a joint is stuck,
+        fold the schema's hand at every motor neuron into their models (a ``maps`` readout's)."""
+        if not (self._senses_only and self.readout.uses_models and learnt and
+                self.model.n_models and self.health.stuck()):
+            return
+        self._rows_since_prior += learnt
+        if self._rows_since_prior < PRIOR_RENEW_ROWS:
+            return
+        self._rows_since_prior = 0
+        fit = self.schema_fit
+        joints = self._motor_joints()
+        hands = fit.hand_cm(joints) if fit is not None and \
+            fit.residual_cm <= RECALIBRATION_FIT_CM else schema.hand_cm(joints)
+        self.model.learn(joints, hands, weight=SCHEMA_PRIOR_WEIGHT)
 
     def _weighted_rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Every remembered (hand, joints) row and its weight, for a readout that fits them all

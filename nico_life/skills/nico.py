@@ -93,6 +93,6 @@ def build_nico(*, seed: int, workspace: str, method: str, epochs: int,
     body = NicoBody(seed=seed, table=workspace == "table") if robot is None else truth
     world = World.build(body, Eye(body if robot is None else robot, rng=streams("eye")), streams,
                         workspace, sensing=sensing, robot=robot)
-    skills.arm.plan_at_limits(not world.reports_hand)
+    skills.arm.learn_in(senses_only=not world.reports_hand)
     return Nico(body, world.eye, world, skills, PosePool(streams("poses:targets"), workspace),
                 streams)

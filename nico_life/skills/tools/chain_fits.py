@@ -115,7 +115,7 @@ class ChainInverse:
         self.lower, self.upper = np.asarray(lower, np.float64), np.asarray(upper, np.float64)
         self.samples = samples
         # a joint at its limit that a step pushes on sits that step out, the others taking it
-        # (the senses' arm: :meth:`~nico_life.skills.arm.ArmSkill.plan_at_limits`); else the
+        # (the senses' arm: :meth:`~nico_life.skills.arm.ArmSkill.learn_in`); else the
         # clipped steps stall: targets near the body, the elbow at its limit, 3.4-3.7 cm off
         self.at_limits = False
         self._fitted: tuple | None = None  # (fingerprint of the rows, model, hands, joints)
