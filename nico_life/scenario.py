@@ -7,8 +7,9 @@ steps: 3000            # agent steps; null runs until stopped
 checkpoint_every: 25   # steps
 workspace: table       # where targets lie: table | free
 world: nico            # nico (the senses) | paper (the paper's ideal simulator); sets sensing
-method: maps-stereo    # readout: paper | local | stereo (two eyes) | maps | maps-stereo
-sensing: senses        # what the learner knows of its hand: senses | schema | simulator
+method: maps-stereo    # readout: maps-stereo | chain-stereo (NICO's world); the paper's world also
+                       # paper | local | stereo | maps | chain
+sensing: senses        # what the learner knows of its hand (the world's): senses | schema | simulator
 bootstrap: {gaze_iterations: 1000, arm_iterations: 1000, eye_hand_iterations: 1000, epochs: 40}
                        # or `bootstrap: none`: no curriculum, learning from the first motion
 schedule:

@@ -104,3 +104,40 @@ def test_an_arm_that_knows_nothing_learns_from_the_ball_it_still_holds():
         # the eyes' place of a held ball against the URDF's hand of the joints (exact here)
         miss = np.linalg.norm(f["hand_cm"] - schema.hand_cm(f["arm_deg"]), axis=1)
         assert np.median(miss) < 1.5, miss
+
+
+def test_under_a_lock_the_senses_arm_keeps_the_schema_as_its_models_prior():
+    """Every PRIOR_RENEW_ROWS arm rows learnt while a joint is stuck, NICO's world's maps arm
+    folds the schema's hand at every motor neuron into its models; not without a stuck joint,
+    not in the paper's world; the count since survives a checkpoint."""
+    from nico_life.body import schema
+    from nico_life.skills.arm import PRIOR_RENEW_ROWS, SCHEMA_PRIOR_WEIGHT, ArmSkill
+    from nico_life.skills.tools.readouts import readout_named
+    from nico_life.streams import Streams
+
+    rng = np.random.default_rng(0)
+    q = rng.uniform([-30, 10, -20, -60], [30, 60, 40, -10], (400, 4))
+    rows = ArmSkill.layout.join(hand_cm=schema.hand_cm(q), arm_deg=q)
+
+    def folds(senses_only: bool, locked: bool) -> list:
+        arm = ArmSkill(rng=Streams(1), epochs=1, readout=readout_named("maps-stereo"))
+        arm.learn_in(senses_only=senses_only)
+        arm.learn(rows[:100])
+        if locked:  # four clear commands the shoulder did not follow
+            for k in range(4):
+                arm.health.observe([0, 20, 0, -30], [10, 25 + k, 0, -30], [0, 25 + k, 0, -30])
+        seen = []
+        learn = arm.model.learn
+        arm.model.learn = lambda X, Y, **kw: (seen.append(kw.get("weight")), learn(X, Y, **kw))
+        arm.learn(rows[100:100 + PRIOR_RENEW_ROWS - 50])
+        assert SCHEMA_PRIOR_WEIGHT not in seen  # not yet: fewer rows than PRIOR_RENEW_ROWS
+        state = arm.get_state()
+        again = ArmSkill(rng=Streams(1), epochs=1, readout=readout_named("maps-stereo"))
+        again.set_state(state)
+        assert again._rows_since_prior == arm._rows_since_prior
+        arm.learn(rows[100 + PRIOR_RENEW_ROWS - 50:])
+        return seen
+
+    assert folds(senses_only=True, locked=True).count(SCHEMA_PRIOR_WEIGHT) == 1
+    assert SCHEMA_PRIOR_WEIGHT not in folds(senses_only=True, locked=False)
+    assert SCHEMA_PRIOR_WEIGHT not in folds(senses_only=False, locked=True)

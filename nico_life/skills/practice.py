@@ -62,7 +62,7 @@ MAX_HALVINGS = 12
 
 class TablePractice:
     """How the eye-hand skill gathers experience in the lifelong loop, in the world it is in:
-    each act asks the world (:attr:`~nico_life.skills.base.World.reports_hand`) whose path it
+    each act asks the world (:attr:`~nico_life.skills.world.World.reports_hand`) whose path it
     takes, :class:`PaperPractice` or :class:`NicoPractice`; each path lives once.
 
     Args:
