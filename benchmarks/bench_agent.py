@@ -89,6 +89,20 @@ class Watcher:
         return cpu, steady
 
 
+def _world(method: str, sensing: str | None) -> str:
+    """The paper's world for a readout NICO's world does not offer, with the senses unless a
+    sensing is asked for (what such a scenario meant before worlds); code from before worlds:
+    nothing."""
+    try:
+        from nico_life.skills.tools.readouts import readout_named
+        from nico_life.worlds import PAPER  # noqa: F401
+    except ImportError:
+        return ""
+    if not readout_named(method).unfit_for_nico:
+        return ""
+    return "world: paper\n" + ("sensing: senses\n" if sensing is None else "")
+
+
 def run(steps: int, watch: float | None, probe_every: int | None, *, method: str = "local",
         workspace: str = "table", capacity: int | None = None,
         sensing: str | None = None) -> tuple[float, list, int, tuple | None]:
@@ -101,6 +115,7 @@ def run(steps: int, watch: float | None, probe_every: int | None, *, method: str
     # the method always (a scenario without one now reads maps-stereo), the workspace when asked
     # for: code from before it parses the scenario too
     options = f"method: {method}\n" + ("" if workspace == "table" else f"workspace: {workspace}\n")
+    options += _world(method, sensing)
     sc = parse_scenario(f"""name: bench
 seed: 2
 {options}

@@ -29,6 +29,7 @@ name: api-bench
 scenario: small.yaml
 seeds: {first: 1, count: 10}
 grid:
+  world: [paper]
   method: [paper, local]
 """
 SMALL = """\
@@ -37,6 +38,8 @@ seed: 1
 steps: 40
 checkpoint_every: 10
 workspace: table
+world: paper  # local is its readout, learning from the senses (set alone)
+sensing: senses
 method: local
 bootstrap: {gaze_iterations: 40, arm_iterations: 40, eye_hand_iterations: 40, epochs: 3}
 schedule:

@@ -45,6 +45,7 @@ from pathlib import Path
 from nico_life.agent import Agent  # first: nico_life sets MUJOCO_GL before mujoco loads
 from nico_life.agent.state import stored_scenario
 from nico_life.scenario import load_scenario, parse_scenario
+from nico_life.skills.tools.readouts import readout_named
 from nico_life.store import MemoryStore
 
 import mujoco  # noqa: E402 (after nico_life, above)
@@ -166,6 +167,7 @@ def instrument(clock: PhaseClock) -> None:
 
 BENCH_SCENARIO = """name: profile
 seed: {seed}
+world: {world}
 method: {method}
 sensing: {sensing}
 steps: 1000000
@@ -187,7 +189,10 @@ def open_life(args, folder: Path) -> tuple[Agent, MemoryStore]:
         store = MemoryStore.open(db, writer=True)
         return Agent(stored_scenario(store), store), store
     sc = load_scenario(args.scenario) if args.scenario else parse_scenario(
-        BENCH_SCENARIO.format(seed=args.seed, method=args.method, sensing=args.sensing))
+        BENCH_SCENARIO.format(seed=args.seed, method=args.method, sensing=args.sensing,
+                              # a readout NICO's world does not offer runs in the paper's
+                              world="paper" if readout_named(args.method).unfit_for_nico
+                              else "nico"))
     store = MemoryStore.create(folder / "life.db", scenario=sc.text, seed=sc.seed)
     agent = Agent(sc, store)
     agent.bootstrap()
