@@ -76,10 +76,13 @@ def test_eval_takes_a_world_and_refuses_what_nicos_world_does_not_offer():
     assert out.returncode == 2 and "--world: 'mars' is not one of" in one_error_line(out.stderr)
 
 
-@pytest.mark.parametrize("world, sensing", [("nico", "senses"), ("paper", "simulator")])
-def test_stats_prints_the_world_a_memory_lived_in(tmp_path, world, sensing):
+@pytest.mark.parametrize("world, alone, sensing", [("nico", "", "senses"),
+                                                  ("paper", "", "simulator"),
+                                                  ("paper", "sensing: senses\n", "senses")])
+def test_stats_prints_the_world_a_memory_lived_in(tmp_path, world, alone, sensing):
+    """From the CLI: a world sets the sensing, and a field set alone overrides it."""
     path = tmp_path / "s.yaml"
-    path.write_text(SMALL + f"world: {world}\n")
+    path.write_text(SMALL + f"world: {world}\n" + alone)
     run = cli("run", path, "--db", tmp_path / "m.db", "--quiet")
     assert run.returncode == 0, run.stderr
     learner = stats_json(tmp_path / "m.db")["learner"]
