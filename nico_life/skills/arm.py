@@ -71,6 +71,13 @@ SCHEMA_PRIOR_WEIGHT = 0.05
 # place a let-go ball to 0.23 cm): a change no kinematic chain explains (an eye turned in its
 # mount) is left to the senses' samples alone
 RECALIBRATION_ROWS = 120
+RECALIBRATION_FIT_CM = 0.5
+RECALIBRATION_STALE = 0.1
+# ... and refitted again every RECALIBRATION_ROWS rows after that, until the next surprise, each
+# refit folded in at this weight: the neurons beside those the hand visits learn from samples a
+# dozen degrees away, and once the senses' samples have outweighed the refit there their fits
+# extrapolate (a held tool's probe 80 % at 50 steps after the change, 68 % at 400, refitted once)
+RECALIBRATION_KEEP_WEIGHT = 0.25
 # While a joint is stuck (a lock) NICO's world's rows lie on a surface of the joint space: on the
 # table, with a joint fewer, the hand fixes the posture. The motor neurons' quadratic models,
 # forgetting, lose what they knew across it, and the inverse found false answers a few degrees
@@ -80,13 +87,6 @@ RECALIBRATION_ROWS = 120
 # schema's hand at every motor neuron (the refitted one where it explains the rows, else the
 # URDF's) is folded in again at SCHEMA_PRIOR_WEIGHT: where the rows come, they outweigh it
 PRIOR_RENEW_ROWS = 200
-RECALIBRATION_FIT_CM = 0.5
-RECALIBRATION_STALE = 0.1
-# ... and refitted again every RECALIBRATION_ROWS rows after that, until the next surprise, each
-# refit folded in at this weight: the neurons beside those the hand visits learn from samples a
-# dozen degrees away, and once the senses' samples have outweighed the refit there their fits
-# extrapolate (a held tool's probe 80 % at 50 steps after the change, 68 % at 400, refitted once)
-RECALIBRATION_KEEP_WEIGHT = 0.25
 # A readout that fits every remembered row (the chain readouts: a start from nothing) refits the
 # schema to every row since a surprise once CHAIN_FIRST_RECALIBRATION_ROWS are seen and each
 # CHAIN_RECALIBRATION_ROWS more (a chain fit needs ~100 rows of the new body, a schema of seven
