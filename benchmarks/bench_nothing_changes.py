@@ -2,7 +2,8 @@
 ``sweeps/changes.yaml`` made to ``scenarios/from_nothing.yaml``'s learner once it reaches, and
 repaired later; how many motions it takes to get back to 95 % of what the body can reach.
 
-Run:  python benchmarks/bench_nothing_changes.py [--seeds 7] [--at 60] [--repair 100]
+Run:  python benchmarks/bench_nothing_changes.py [--scenario scenarios/from_nothing.yaml]
+          [--seeds 7] [--at 60] [--repair 100]
           [--steps 130] [--kinds encoder_offset camera_offset ...] [--workers 2] [--out DIR]
 
 Per kind and seed it prints, at the change and at the repair: the probe just before, just after,
@@ -41,7 +42,7 @@ SHARE = 0.95
 
 def _run(kind: str, seed: int, a, out: Path) -> str:
     change, repair = KINDS[kind]
-    text = (ROOT / "scenarios" / "from_nothing.yaml").read_text()
+    text = Path(a.scenario).read_text()
     text = re.sub(r"(?m)^seed: .*$", f"seed: {seed}", text)
     text = re.sub(r"(?m)^steps: .*$", f"steps: {a.steps}", text)
     text += f"events:\n  - at: {a.at}\n    {change}\n  - at: {a.repair}\n    {repair}\n"
@@ -67,6 +68,8 @@ def _run(kind: str, seed: int, a, out: Path) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "from_nothing.yaml"),
+                    help="the start from nothing changed (its seed and steps replaced)")
     ap.add_argument("--seeds", type=int, nargs="+", default=[7])
     ap.add_argument("--kinds", nargs="+", default=list(KINDS), choices=list(KINDS))
     ap.add_argument("--at", type=int, default=60)
