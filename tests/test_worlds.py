@@ -52,7 +52,8 @@ def test_a_start_from_nothing_in_nicos_world_is_the_agent_measured_to_make_one()
 @pytest.mark.parametrize("text, line, needle", [
     ("method: local\n", 4, "local is not offered in NICO's world"),
     ("world: nico\nmethod: paper\n", 5, "paper is not offered in NICO's world"),
-    ("method: maps\n", 4, "use maps-stereo or chain-stereo, or world: paper"),
+    ("method: maps\n", 4, "use maps-stereo (from nothing: chain-stereo), or world: paper"),
+    ("method: chain-stereo\n", 4, "chain-stereo runs in NICO's world from nothing only"),
     ("bootstrap: none\nmethod: maps-stereo\n", 5, "maps-stereo does not reach from nothing"),
     ("world: moon\n", 4, "'moon' is not one of nico, paper"),
 ])

@@ -68,6 +68,8 @@ class Readout:
             where it does: it adapts to the benchmark of changes there.
         starts_from_nothing: it reaches from ``bootstrap: none`` under the senses (NICO's world
             refuses a start from nothing to the others).
+        unfit_after_curriculum: why NICO's world runs it from nothing only (measured after the
+            curriculum), or "".
     """
 
     name: ClassVar[str] = "paper"
@@ -81,6 +83,7 @@ class Readout:
     unfit_for_nico: ClassVar[str] = ("the paper's own readout, kept to reproduce it: a neuron's "
                                       "answer, 3.05 cm at the median with the simulator's hand")
     starts_from_nothing: ClassVar[bool] = False
+    unfit_after_curriculum: ClassVar[str] = ""
 
     def mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
                 models=None) -> Mapping:
@@ -231,6 +234,8 @@ class ChainStereoReadout(ChainReadout):
     eyes = 2
     unfit_for_nico = ""
     starts_from_nothing = True
+    unfit_after_curriculum = ("a turned eye held it at 89.7 % of its ceiling 400 steps on (seed 3 "
+                              "of the benchmark of changes)")
 
 
 READOUTS: dict[str, type[Readout]] = {r.name: r for r in (PaperReadout, LocalReadout, StereoReadout,
@@ -250,14 +255,18 @@ def refusal_in_world(method: str, *, world, from_nothing: bool,
     readout = readout_named(method)
     if world.offers_every_readout:
         return None
-    fit = [r.name for r in READOUTS.values() if not r.unfit_for_nico]
+    offered = [r for r in READOUTS.values() if not r.unfit_for_nico]
+    fit = " or ".join(r.name for r in offered if not r.unfit_after_curriculum)
+    can = " or ".join(r.name for r in offered if r.starts_from_nothing)
     if readout.unfit_for_nico:
-        return (f"{method} is not offered in {world.title}: {readout.unfit_for_nico}; use "
-                f"{' or '.join(fit)}, or {paper}")
+        return (f"{method} is not offered in {world.title}: {readout.unfit_for_nico}; use {fit} "
+                f"(from nothing: {can}), or {paper}")
     if from_nothing and not readout.starts_from_nothing:
-        can = [r.name for r in READOUTS.values() if r.starts_from_nothing and not r.unfit_for_nico]
         return (f"{method} does not reach from nothing under the senses; with bootstrap: none use "
-                f"{' or '.join(can)}, or {paper}")
+                f"{can}, or {paper}")
+    if not from_nothing and readout.unfit_after_curriculum:
+        return (f"{method} runs in {world.title} from nothing only (bootstrap: none): after the "
+                f"curriculum {readout.unfit_after_curriculum}; use {fit}, or {paper}")
     return None
 
 
