@@ -94,11 +94,10 @@ def _world(method: str, sensing: str | None) -> str:
     sensing is asked for (what such a scenario meant before worlds); code from before worlds:
     nothing."""
     try:
-        from nico_life.skills.tools.readouts import readout_named
-        from nico_life.worlds import PAPER  # noqa: F401
-    except ImportError:
+        from nico_life.skills.tools.readouts import READOUTS
+    except ImportError:  # code from before skills/tools/
         return ""
-    if not readout_named(method).unfit_for_nico:
+    if not getattr(READOUTS[method], "unfit_for_nico", ""):  # fit, or code from before worlds
         return ""
     return "world: paper\n" + ("sensing: senses\n" if sensing is None else "")
 

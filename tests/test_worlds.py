@@ -49,6 +49,18 @@ def test_a_start_from_nothing_in_nicos_world_is_the_agent_measured_to_make_one()
     assert (paper.method, paper.schedule.goals) == ("maps-stereo", "none")
 
 
+def test_a_start_from_nothing_from_the_cli_runs_the_measured_agent(tmp_path):
+    """``bootstrap: none`` alone, run from the CLI: the memory learnt with chain-stereo in
+    NICO's world."""
+    path = tmp_path / "nothing.yaml"
+    path.write_text(HEAD + "checkpoint_every: 1\nbootstrap: none\nprobe: {every: 0, targets: 1}\n"
+                    "snapshots: {every: 0}\n")
+    run = cli("run", path, "--db", tmp_path / "m.db", "--quiet")
+    assert run.returncode == 0, run.stderr
+    learner = stats_json(tmp_path / "m.db")["learner"]
+    assert (learner["world"], learner["method"]) == ("nico", "chain-stereo")
+
+
 @pytest.mark.parametrize("text, line, needle", [
     ("method: local\n", 4, "local is not offered in NICO's world"),
     ("world: nico\nmethod: paper\n", 5, "paper is not offered in NICO's world"),

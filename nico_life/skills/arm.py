@@ -81,9 +81,9 @@ RECALIBRATION_KEEP_WEIGHT = 0.25
 # While a joint is stuck (a lock) NICO's world's rows lie on a surface of the joint space: on the
 # table, with a joint fewer, the hand fixes the posture. The motor neurons' quadratic models,
 # forgetting, lose what they knew across it, and the inverse found false answers a few degrees
-# off it (scenarios/shoulder_lock.yaml, maps-stereo under the senses: the arm's error on locked
-# postures 0.21 cm at step 1000, 0.37 at 1500, 1.2 cm at the 90th percentile, every answer the
-# models said lands exactly). So every PRIOR_RENEW_ROWS rows learnt while a joint is stuck, the
+# off it (scenarios/shoulder_lock.yaml, maps-stereo under the senses: the inverse's miss on locked
+# postures 0.21 cm at step 1000, 0.41 at 1500, 1.22 cm at the 90th percentile, every answer the
+# models said lands exactly; 0.20 cm at 1500 with the prior: benchmarks/diagnose_lock.py). So every PRIOR_RENEW_ROWS rows learnt while a joint is stuck, the
 # schema's hand at every motor neuron (the refitted one where it explains the rows, else the
 # URDF's) is folded in again at SCHEMA_PRIOR_WEIGHT: where the rows come, they outweigh it
 PRIOR_RENEW_ROWS = 200

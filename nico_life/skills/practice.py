@@ -97,11 +97,6 @@ class TablePractice:
         """Goal babbling: the row of the ball the hand carried to a goal."""
         return self.in_world(world).goal_look
 
-    def put_down_and_look(self, world: World, aimed_cm: np.ndarray | None = None, *,
-                          carried: bool = False) -> np.ndarray | None:
-        """Put the ball down, withdraw the hand, look at the ball: the row (the world's)."""
-        return self.in_world(world).put_down_and_look(world, aimed_cm, carried=carried)
-
     def after_reach(self, world: World, reach: Reach) -> np.ndarray:
         """The experience a reach gives, as rows (none, or one; the world's)."""
         if reach.look is None:

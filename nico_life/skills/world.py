@@ -67,13 +67,16 @@ class World:
         from nico_life.skills.tools.workspace import PosePool
 
         check_sensing(sensing)
-        learner = robot
-        if robot is not None and sensing == SIMULATOR:
-            raise ValueError("a physical NICO has no simulator to report where its hand is; "
-                             "use sensing: senses (or schema)")
-        if robot is None:
-            learner = body if sensing == SIMULATOR else Senses(body)
-            if learner is not body and not isinstance(eye.body, Senses):
+        if robot is not None:
+            if sensing == SIMULATOR:
+                raise ValueError("a physical NICO has no simulator to report where its hand is; "
+                                 "use sensing: senses (or schema)")
+            learner = robot
+        elif sensing == SIMULATOR:
+            learner = body
+        else:
+            learner = Senses(body)
+            if not isinstance(eye.body, Senses):
                 eye = Eye(learner, rng=eye.rng, fast=eye.fast, noise_px=eye.noise_px)
         return cls(learner, eye, streams("babbling"), workspace,
                    PosePool(streams("poses:babble"), workspace), sensing)
