@@ -10,6 +10,7 @@ world: nico            # nico (the senses) | paper (the paper's ideal simulator)
 method: maps-stereo    # readout: maps-stereo | chain-stereo (NICO's world); the paper's world also
                        # paper | local | stereo | maps | chain
 sensing: senses        # what the learner knows of its hand (the world's): senses | schema | simulator
+reality: nico          # ideal (the body is its URDF) | nico (a real NICO's imperfections) | a file
 bootstrap: {gaze_iterations: 1000, arm_iterations: 1000, eye_hand_iterations: 1000, epochs: 40}
                        # or `bootstrap: none`: no curriculum, learning from the first motion
 schedule:
@@ -45,6 +46,7 @@ from typing import Any
 
 import yaml
 
+from nico_life.body.reality import IDEAL, RealityError, check_reality, reality_named
 from nico_life.events import EVENT_KINDS
 from nico_life.skills.tools.interest import GOALS
 from nico_life.skills.tools.options import METHODS, SENSES, SENSINGS, SIMULATOR, WORKSPACES
@@ -93,7 +95,8 @@ class Field:
 
     Attributes:
         path: where it is in the file, dotted (``schedule.babble.arm``).
-        kind: ``text``, ``integer``, ``number``, ``boolean`` or ``choice``.
+        kind: ``text``, ``integer``, ``number``, ``boolean``, ``choice`` or ``reality`` (a
+            name of :data:`~nico_life.body.reality.REALITIES` or a reality file's path).
         default: its value when the file leaves it out (:data:`REQUIRED`: it may not).
         minimum: an integer's smallest value (a number's must be positive).
         maximum: a number's largest value.
@@ -121,6 +124,13 @@ class Field:
             return ck.choice(node, self.path, self.choices)
         if self.kind == "boolean":
             return ck.boolean(node, self.path)
+        if self.kind == "reality":
+            value = ck.text(node, self.path)
+            try:
+                return None if value is None else check_reality(value)
+            except RealityError as exc:
+                ck.error(node, self.path, str(exc))
+                return None
         if self.kind == "number":
             value = ck.number(node, self.path, positive=True)
             if value is not None and self.maximum is not None and value > self.maximum:
@@ -144,6 +154,11 @@ FIELDS: tuple[Field, ...] = (
           doc="nico (NICO's world: the senses; the readouts fit for them) or paper (the paper's "
               "world: its ideal simulator reports the hand; every readout): sets sensing, which "
               "a scenario may still set alone (memories from before worlds: paper)"),
+    Field("reality", "reality", IDEAL,
+          doc="how the simulated NICO differs from its URDF: ideal (not at all: the paper's "
+              "simulator), nico (a physical NICO's build, servos and cameras, every number with "
+              "its source) or a reality file's path (relative to the scenario's folder) with "
+              "the numbers of your own robot (the world's; memories from before it: ideal)"),
     Field("method", "choice", MapsStereoReadout.name, choices=METHODS,
           doc="the readout every skill is given (memories from before sensing: local)"),
     Field("sensing", "choice", SENSES, choices=SENSINGS,
@@ -287,6 +302,7 @@ class Scenario:
     checkpoint_every: int
     workspace: str
     world: str
+    reality: str
     method: str
     sensing: str
     bootstrap: Bootstrap
@@ -339,7 +355,8 @@ _TREE = _tree(f.path for f in FIELDS)
 
 
 # what a scenario without these fields meant to memories written before the field existed
-LEGACY_DEFAULTS = {"method": LocalReadout.name, "sensing": SIMULATOR, "world": PAPER}
+LEGACY_DEFAULTS = {"method": LocalReadout.name, "sensing": SIMULATOR, "world": PAPER,
+                   "reality": IDEAL}
 
 
 def parse_scenario(text: str, *, source: str = "<scenario>",
@@ -370,6 +387,7 @@ def parse_scenario(text: str, *, source: str = "<scenario>",
         refused = _check_world(ck, root, values, no_bootstrap)
         _check_sensing(ck, root, values, method_refused=refused)
         _check_body(ck, root, values)
+        _check_reality(ck, root, values, source)
     if ck.problems:
         raise ScenarioError(ck.problems)
     return _assemble(values, events=tuple(sorted(events, key=lambda e: e.at)), text=text,
@@ -443,6 +461,31 @@ def _check_sensing(ck: Checker, root, values: dict, *, method_refused: bool = Fa
                  f"{values['method']} has one eye, which cannot sense a hand's depth off the "
                  f"table (sensing {sensing}, workspace free); use a two-eyed method (stereo, "
                  "maps-stereo) or sensing: simulator")
+
+
+def reality_path(name: str, source: str) -> str:
+    """A reality file's path as a scenario names it: relative to the scenario's folder (a
+    built-in name as it is)."""
+    if not name.endswith((".yaml", ".yml")) or Path(name).is_absolute():
+        return name
+    base = Path(source).parent if not source.startswith("<") else Path(".")
+    return str(base / name)
+
+
+def _check_reality(ck: Checker, root, values: dict, source: str) -> None:
+    """A reality file that cannot be read, or a wrong field in it (its own file:line: field);
+    a physical NICO is its own reality."""
+    name = values["reality"]
+    try:
+        reality_named(reality_path(name, source))
+    except RealityError as exc:
+        ck.problems.append(str(exc))
+        return
+    if values["body.kind"] == "physical" and name != IDEAL and "reality" in \
+            {k.value for k, _ in getattr(root, "value", [])}:
+        ck.error(_node(root, "reality") or root, "reality",
+                 "a physical NICO is its own reality; leave reality out (a virtual bus takes "
+                 "`nico-life virtual-bus --reality`)")
 
 
 def _check_body(ck: Checker, root, values: dict) -> None:

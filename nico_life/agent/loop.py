@@ -40,7 +40,8 @@ from nico_life.agent.probe import Probe, ProbeResult
 from nico_life.agent.robot import body_label, connect_robot
 from nico_life.agent.state import AgentState
 from nico_life.events import event_kind
-from nico_life.scenario import Event, Scenario
+from nico_life.body.reality import Reality, reality_named
+from nico_life.scenario import Event, Scenario, reality_path
 from nico_life.skills.base import Skill
 from nico_life.skills.curriculum import curriculum
 from nico_life.skills.nico import build_nico
@@ -97,7 +98,8 @@ class Agent:
                 seed=sc.seed, workspace=sc.workspace, method=sc.method,
                 epochs=sc.bootstrap.epochs, experience_capacity=sc.experience_capacity,
                 streams=streams, arm_motor_activity=sc.maps.arm_motor_activity_threshold,
-                sensing=sc.sensing, **({} if self.connection is None else
+                sensing=sc.sensing, reality=self._reality(sc, state),
+                **({} if self.connection is None else
                                        {"robot": self.connection.body,
                                         "truth": self.connection.truth}))
         except BaseException:
@@ -165,6 +167,16 @@ class Agent:
         for name, models in self.skills.models().items():
             self.store.track_models(name, models)
 
+    @staticmethod
+    def _reality(sc: Scenario, state: AgentState | None):
+        """The body's reality: the memory's own record when it has one (the same robot, whatever
+        the file says now), else the scenario's (a file's path relative to the scenario's)."""
+        if sc.body.physical:
+            return None
+        if state is not None and state.reality is not None:
+            return Reality.from_json(state.reality)
+        return reality_named(reality_path(sc.reality, sc.source))
+
     def _restore(self, state: AgentState) -> None:
         st = self.store
         self.streams.set_state(state.streams)
@@ -185,7 +197,8 @@ class Agent:
         if self.body is not None and state.physics is not None:
             self.body.set_state({"physics": state.physics, "locks": state.locks,
                                  "ball_in_hand": state.ball_in_hand,
-                                 "changes": state.body_changes})
+                                 "changes": state.body_changes,
+                                 "reality_live": state.reality_live})
         elif self.body is not None:
             log.warning("%s: its last checkpoint was made on a physical NICO (no simulator "
                         "state): the simulated body starts where it stands", self.store.path)
@@ -215,6 +228,8 @@ class Agent:
             repertoire=self.skills.get_state() or None,
             moves=self.moves, motions=self.motions, clock_s=self.clock_us / 1e6,
             sensing=self.scenario.sensing, world=self.scenario.world,
+            reality=None if self.body is None else self.body.reality.to_json(),
+            reality_live=body.get("reality_live"),
             method=self.scenario.method, body=self.body_label,
             adaptation={s.name: {"trusted_from": s.memory.trusted_from,
                                  "surprise": self.surprises[s.name].get_state()}

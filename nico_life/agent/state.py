@@ -22,6 +22,7 @@ every memory the same way.
 | ``clock_s`` | the robot's clock: the seconds those moves take NICO at the speed its own software commands (:data:`~nico_life.body.mechanics.ROBOT_SPEED_DEG_S`); memories from before the clock have none |
 | ``world``, ``sensing``, ``method`` | the world it lived in (:mod:`nico_life.worlds`), what the learner knew of its hand and the readout it answered with, as the run resolved them (memories from before them: ``paper``, ``simulator`` and, unless their scenario names one, ``local``) |
 | ``body`` | what the run last learnt on: ``simulated``, ``virtual bus`` (its simulated body the scorer; ``virtual bus, no truth``) or ``physical`` (no truth: ``physics`` is None); memories from before it: simulated |
+| ``reality``, ``reality_live`` | the reality the body lived in (:meth:`~nico_life.body.reality.Reality.to_json`: its name and numbers, so a resumed run builds the same robot whatever its file says now), and its eyes' live state (noise stream, drift, a frame's age); absent for an ideal body and memories from before realities |
 | ``adaptation`` | by skill: ``trusted_from`` (the step of its memory's last turnover still in force, or None) and ``surprise`` (its recent prediction errors); memories from before them have none |
 """
 
@@ -61,10 +62,16 @@ class AgentState:
     method: str | None = None
     body: str | None = None
     world: str | None = None
+    reality: dict | None = None
+    reality_live: dict | None = None
 
     def to_rows(self) -> dict[str, Any]:
-        """{row key: value} as the store writes them."""
-        return asdict(self)
+        """{row key: value} as the store writes them (an ideal body's none of the reality's:
+        its memory is what it was before realities)."""
+        rows = asdict(self)
+        if self.reality is None or self.reality.get("name") == "ideal":
+            rows.pop("reality"), rows.pop("reality_live")
+        return rows
 
     @classmethod
     def from_rows(cls, rows: dict[str, Any]) -> "AgentState":
@@ -75,7 +82,7 @@ class AgentState:
         """
         # rows a memory from before them lacks
         optional = {"body_changes", "adaptation", "moves", "motions", "clock_s", "sensing",
-                    "method", "repertoire", "body", "world"}
+                    "method", "repertoire", "body", "world", "reality", "reality_live"}
         return cls(**{f.name: rows[f.name] for f in fields(cls)
                       if f.name in rows or f.name not in optional})
 

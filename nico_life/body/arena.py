@@ -64,9 +64,10 @@ class Arena:
 
     Args:
         table: add the table in front of NICO (its top at :data:`TABLE_TOP_Z`).
+        servos: a reality's servos for NICO (:class:`~nico_life.body.entity.NicoEntity`).
     """
 
-    def __init__(self, *, table: bool = True):
+    def __init__(self, *, table: bool = True, servos=None):
         self.mjcf_model = mjcf.RootElement(model="nico_arena")
         root = self.mjcf_model
         root.compiler.angle = "radian"
@@ -113,7 +114,7 @@ class Arena:
         ball = wb.add("body", name="ball", mocap=True, pos=[0.35, -0.15, SEAT_TOP_Z + 0.3])
         ball.add("geom", name="ball", type="sphere", size=[BALL_RADIUS_M], material="ball",
                  contype=0, conaffinity=0)
-        self.nico = NicoEntity()
+        self.nico = NicoEntity(servos=servos)
         wb.attach(self.nico.mjcf_model)
 
     @staticmethod

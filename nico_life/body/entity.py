@@ -29,6 +29,9 @@ GREY = (0.45, 0.47, 0.50, 1.0)
 DARK = (0.15, 0.15, 0.17, 1.0)
 
 ARMATURE = 0.01  # rotor inertia of the Dynamixel servos, also keeps small links stable
+# a backlash joint's own damping and inertia: a few per cent of a servo's, so that the slack
+# stays a free play the links' weight takes up, and the integration stays stable
+SLACK_DAMPING, SLACK_ARMATURE = 0.005, 0.0005
 
 
 def _quat(rpy) -> np.ndarray:
@@ -65,9 +68,16 @@ class NicoEntity:
 
     The root body is NICO's ``torso:11`` frame, so positions in the arena's frame are positions in
     NICO's torso frame when the arena puts the robot at its origin.
+
+    Args:
+        servos: the servos of a reality profile (:class:`~nico_life.body.reality.
+            ServoBehaviour`): their stiffness, damping, friction, armature and torque, and a
+            backlash joint after each servo's (the link's slack on the encoder's shaft); None
+            builds the ideal servos of :mod:`~nico_life.body.mechanics`.
     """
 
-    def __init__(self):
+    def __init__(self, *, servos=None):
+        self.servos = servos
         self.mjcf_model = mjcf.RootElement(model="nico")
         self.mjcf_model.compiler.angle = "radian"
         self.joints: dict[str, mjcf.Element] = {}
@@ -82,12 +92,24 @@ class NicoEntity:
     def _joint(self, body, name: str):
         spec = JOINTS[name]
         lo, hi = np.deg2rad([spec.lower_deg, spec.upper_deg])
+        real = self.servos
         joint = body.add("joint", name=name, type="hinge", axis=spec.axis, range=[lo, hi],
-                         limited=True, damping=SERVO_DAMPING[name], armature=ARMATURE)
+                         limited=True,
+                         damping=SERVO_DAMPING[name] if real is None else real.damping_nm_s_per_rad,
+                         armature=ARMATURE if real is None else real.armature_kg_m2,
+                         frictionloss=0.0 if real is None else real.friction_nm)
         self.joints[name] = joint
+        kp, force = (SERVO_KP[name], SERVO_FORCE_NM) if real is None else \
+            (real.stiffness_nm_per_rad, real.torque_limit_nm)
         self.actuators[name] = self.mjcf_model.actuator.add(
-            "position", name=name, joint=joint, kp=SERVO_KP[name], ctrlrange=[lo, hi],
-            ctrllimited=True, forcerange=[-SERVO_FORCE_NM, SERVO_FORCE_NM], forcelimited=True)
+            "position", name=name, joint=joint, kp=kp, ctrlrange=[lo, hi],
+            ctrllimited=True, forcerange=[-force, force], forcelimited=True)
+        if real is not None and real.backlash_deg > 0:
+            # the link's slack on the shaft the encoder reads: a free joint of +-half the slack
+            half = np.deg2rad(real.backlash_deg) / 2
+            body.add("joint", name=f"{name}_slack", type="hinge", axis=spec.axis,
+                     range=[-half, half], limited=True, damping=SLACK_DAMPING,
+                     armature=SLACK_ARMATURE)
         # inactive until the joint is locked (a damaged servo): then q = polycoef[0]
         self.mjcf_model.equality.add("joint", name=f"lock_{name}", joint1=joint,
                                      polycoef=[0, 0, 0, 0, 0], active=False)

@@ -25,6 +25,7 @@ from nico_life.body.entity import (ALL_JOINTS, EYE_HEIGHT, EYE_WIDTH, OUT_OF_SIG
                                    TOOL_GROUP, TOOL_RADIUS_M)
 from nico_life.body.kinematics import HEAD, JOINTS, POINTS, RIGHT_ARM, tool_tip_in_palm
 from nico_life.body.mechanics import ROBOT_SPEED_DEG_S
+from nico_life.body.reality import IDEAL, Reality, deviations_for
 
 __all__ = ["EYES", "NicoBody", "NotSettledWarning", "RenderingUnavailable", "gl_backend"]
 
@@ -114,6 +115,8 @@ class NicoBody:
         seed: seeds :attr:`rng`, the body's own generator (used by :meth:`random_angles`).
         table: put the table of the table workspace in front of NICO.
         max_settle_steps: physics steps (8 ms each) a move may take before it gives up settling.
+        reality: how this NICO differs from its URDF (:mod:`nico_life.body.reality`; None:
+            ideal, the body bit for bit as it always was); its robot is drawn from ``seed``.
 
     Positions are in cm in NICO's torso frame (x forward, y left, z up), angles in degrees.
     """
@@ -123,10 +126,12 @@ class NicoBody:
     JOINTS = ALL_JOINTS
     POINTS = tuple(POINTS)
 
-    def __init__(self, *, seed: int | None = None, table: bool = True, max_settle_steps: int = 1500):
+    def __init__(self, *, seed: int | None = None, table: bool = True, max_settle_steps: int = 1500,
+                 reality: Reality | None = None):
         self.rng = np.random.default_rng(seed)
         self.max_settle_steps = int(max_settle_steps)
-        arena = Arena(table=table)
+        self.reality = Reality(IDEAL) if reality is None else reality
+        arena = Arena(table=table, servos=None if self.reality.ideal else self.reality.servos)
         self.model = mujoco.MjModel.from_xml_string(arena.to_xml(), arena.mjcf_model.get_assets())
         self.data = mujoco.MjData(self.model)
         m = self.model
@@ -151,9 +156,13 @@ class NicoBody:
         self._tool_site, self._tool_geom = m.site(PREFIX + "r_tool_tip").id, m.geom(PREFIX + "r_tool").id
         self._effector = self._sites["r_grasp"]  # what reaches: the grasp point, or a tool's tip
         self._mount_quat = {eye: m.cam_quat[c].copy() for eye, c in self._cameras.items()}
+        self._real = None if self.reality.ideal else self._imperfections(seed)
         self._kp = m.actuator_gainprm[self._act, 0].copy()
-        self._offset = np.zeros(len(ALL_JOINTS))  # encoder offsets, degrees
-        self._offset_any = False
+        # this robot's joint zeros against its encoders (ideal: none); events' offsets add on
+        self._zero = np.zeros(len(ALL_JOINTS)) if self._real is None else \
+            self._real.zeros_deg(ALL_JOINTS)
+        self._offset = self._zero.copy()  # encoder offsets, degrees
+        self._offset_any = bool(self._offset.any())
         # the joints a move waits for (None: all; a weak servo's stops where gravity lets it)
         self._must_reach: np.ndarray | None = None
         self._ball_size = (m.geom_size[self._ball_geom, 0], m.geom_rbound[self._ball_geom])
@@ -171,8 +180,20 @@ class NicoBody:
         # no geom collides (see the entity): skip collision detection
         m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
         self._constrain_locks()
+        if self._real is not None:  # powered on holding 0 as its encoders read it
+            self.data.ctrl[self._act] = np.deg2rad(np.clip(-self._offset, self._lo, self._hi))
         mujoco.mj_forward(m, self.data)
         self.move_to({})
+
+    def _imperfections(self, seed: int | None):
+        """This robot's build put into the model, and what its servos and eyes do live."""
+        from nico_life.body.imperfections import Imperfections
+        from nico_life.streams import Streams
+
+        live = Streams(seed)("reality:live") if seed is not None else np.random.default_rng()
+        real = Imperfections(self.reality, deviations_for(self.reality, seed), live)
+        real.build(self.model, PREFIX, self._cameras, self._mount_quat)
+        return real
 
     @staticmethod
     def _scene_options() -> tuple[mujoco.MjvOption, mujoco.MjvOption]:
@@ -192,6 +213,8 @@ class NicoBody:
         q = np.rad2deg(self.data.qpos[self._qadr])
         if self._offset_any:
             q = q + self._offset
+        if self._real is not None:
+            q = self._real.quantized(q)
         return {j: float(v) for j, v in zip(ALL_JOINTS, q)}
 
     def angles_of(self, joints: tuple[str, ...]) -> np.ndarray:
@@ -209,6 +232,8 @@ class NicoBody:
         q = np.rad2deg(self.data.qpos[idx])
         if self._offset_any:
             q += self._offset[joints]
+        if self._real is not None:
+            q = self._real.quantized(q)
         return q
 
     def _check(self, targets: Mapping[str, float], what: str) -> dict[str, float]:
@@ -256,6 +281,8 @@ class NicoBody:
         ctrl = self.data.ctrl
         for name, deg in targets.items():
             i = self._index[name]
+            if self._real is not None:  # a goal position is a whole number of encoder steps
+                deg = float(self._real.quantized(deg))
             ctrl[self._act[i]] = math.radians(min(max(deg - self._offset[i], self._lo[i]),
                                                   self._hi[i]))
         for name, deg in self._locks.items():
@@ -283,6 +310,8 @@ class NicoBody:
         target = d.ctrl[self._act]
         steps = 0
         settled = False
+        real = self._real
+        history = None if real is None else [d.qpos.copy()]
         while steps < self.max_settle_steps:
             if self._observer is None:
                 mujoco.mj_step(m, d, nstep=_STEPS_PER_CHECK)
@@ -291,8 +320,14 @@ class NicoBody:
                     mujoco.mj_step(m, d)
                     self._observer()
             steps += _STEPS_PER_CHECK
+            if real is not None:
+                history.append(d.qpos.copy())
+                # a real servo's move ends when it reports no speed, wherever its load left it
+                if np.abs(d.qvel[self._vadr]).max() < real.stopped_rad_s:
+                    settled = True
+                    break
             # ndarray.max, not np.max: this test runs after every few physics steps
-            if np.abs(d.qvel[self._vadr]).max() < _AT_REST_RAD_S and self._near(target):
+            elif np.abs(d.qvel[self._vadr]).max() < _AT_REST_RAD_S and self._near(target):
                 settled = True
                 break
             yield
@@ -302,6 +337,9 @@ class NicoBody:
         # positions computed inside mj_step are those before its last integration: refresh them
         mujoco.mj_kinematics(m, d)
         self._sync_ball()
+        if real is not None:
+            history[-1] = d.qpos.copy()
+            real.after_move(history, _STEPS_PER_CHECK * float(m.opt.timestep))
         if not settled:
             warnings.warn(f"NicoBody: the joints did not settle within {self.max_settle_steps} "
                           "physics steps", NotSettledWarning, stacklevel=4)
@@ -413,7 +451,7 @@ class NicoBody:
     def _apply_changes(self) -> None:
         """Put :attr:`changes` into the model (what a resumed body needs, too)."""
         m, c = self.model, self.changes
-        self._offset[:] = [c.encoder_offset_deg.get(j, 0.0) for j in ALL_JOINTS]
+        self._offset[:] = self._zero + [c.encoder_offset_deg.get(j, 0.0) for j in ALL_JOINTS]
         self._offset_any = bool(self._offset.any())
         for eye, cam in self._cameras.items():
             yaw, pitch = c.camera_offset_deg.get(eye, (0.0, 0.0))
@@ -527,7 +565,31 @@ class NicoBody:
         if not (0 < width <= EYE_WIDTH and 0 < height <= EYE_HEIGHT):
             raise ValueError(f"render_eye: size {(int(width), int(height))} must lie within "
                              f"{EYE_WIDTH}x{EYE_HEIGHT}")
-        return self._render(self._eye_camera(eye, "render_eye"), width, height)
+        camera = self._eye_camera(eye, "render_eye")
+        if self._real is None:
+            return self._render(camera, width, height)
+        return self._real_eye(eye, camera, width, height)
+
+    def _real_eye(self, eye: str, camera: int, width: int, height: int) -> np.ndarray:
+        """What a real camera gives: the first frame after a move may show the body before the
+        move ended; rendered finer, then through the lens, drift, noise and MJPG."""
+        real = self._real
+        stale, real.stale[eye] = real.stale[eye], None
+        size = real.render_size(width, height)
+        if stale is None:
+            return real.develop(eye, self._render(camera, *size), (width, height))
+        d = self.data
+        now, ball = d.qpos.copy(), d.mocap_pos[self._ball].copy()
+        d.qpos[:] = stale
+        mujoco.mj_kinematics(self.model, d)
+        mujoco.mj_camlight(self.model, d)
+        try:
+            return real.develop(eye, self._render(camera, *size), (width, height))
+        finally:
+            d.qpos[:] = now
+            d.mocap_pos[self._ball] = ball
+            mujoco.mj_kinematics(self.model, d)
+            mujoco.mj_camlight(self.model, d)
 
     def _eye_camera(self, eye: str, what: str) -> int:
         if eye not in self._cameras:
@@ -603,8 +665,11 @@ class NicoBody:
         size = mujoco.mj_stateSize(self.model, _STATE)
         physics = np.empty(size)
         mujoco.mj_getState(self.model, self.data, physics, _STATE)
-        return {"physics": physics, "locks": dict(self._locks), "ball_in_hand": self._ball_in_hand,
-                "changes": self.changes.to_json()}
+        state = {"physics": physics, "locks": dict(self._locks),
+                 "ball_in_hand": self._ball_in_hand, "changes": self.changes.to_json()}
+        if self._real is not None:
+            state["reality_live"] = self._real.get_state()
+        return state
 
     def set_state(self, state: Mapping) -> None:
         """Restore a state from :meth:`get_state`."""
@@ -621,6 +686,8 @@ class NicoBody:
         self._constrain_locks()
         self._ball_in_hand = bool(state.get("ball_in_hand", False))
         self.changes = BodyChanges.from_json(state.get("changes"))
+        if self._real is not None:
+            self._real.set_state(state.get("reality_live"))
         self._apply_changes()
         self.rederive()
 

@@ -64,7 +64,7 @@ class Nico:
 def build_nico(*, seed: int, workspace: str, method: str, epochs: int,
                experience_capacity: int = 50_000, streams: Streams | None = None,
                arm_motor_activity: float | None = None, sensing: str = SIMULATOR,
-               robot=None, truth=None) -> Nico:
+               robot=None, truth=None, reality=None) -> Nico:
     """A fresh NICO.
 
     Args:
@@ -81,6 +81,8 @@ def build_nico(*, seed: int, workspace: str, method: str, epochs: int,
         robot: a physical NICO (:class:`~nico_life.physical.PhysicalNico`) for the skills to
             move and sense with, instead of a simulated one (``sensing`` then not ``simulator``).
         truth: with ``robot``, what scores it: a virtual bus's simulated body, or None.
+        reality: how the simulated body differs from its URDF
+            (:class:`~nico_life.body.reality.Reality`; None: ideal).
 
     Raises:
         ValueError: ``method`` names no readout, or ``sensing`` no sensing.
@@ -90,7 +92,8 @@ def build_nico(*, seed: int, workspace: str, method: str, epochs: int,
     skills = Repertoire(rng=streams, epochs=epochs, readout=readout,
                         experience_capacity=experience_capacity,
                         arm_motor_activity=arm_motor_activity)
-    body = NicoBody(seed=seed, table=workspace == "table") if robot is None else truth
+    body = NicoBody(seed=seed, table=workspace == "table", reality=reality) if robot is None \
+        else truth
     world = World.build(body, Eye(body if robot is None else robot, rng=streams("eye")), streams,
                         workspace, sensing=sensing, robot=robot)
     skills.arm.learn_in(senses_only=not world.reports_hand)
