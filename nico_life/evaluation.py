@@ -14,6 +14,7 @@ import numpy as np
 
 from nico_life.body import HEAD, RIGHT_ARM, NicoBody, schema
 from nico_life.body.entity import EYE_FOVY_DEG
+from nico_life.body.reality import IDEAL, reality_named
 from nico_life.readings import DEFAULT_READING, Reading, reading_named
 from nico_life.senses import SIMULATOR, check_sensing
 from nico_life.skills.arm import ARM_SAMPLES, REST_POSE
@@ -80,6 +81,8 @@ class Protocol:
     # what the skills know of the hand while they learn and reach (nico_life.senses); the tests
     # score against the truth either way
     sensing: str = SIMULATOR
+    # how the simulated body differs from its URDF (nico_life.body.reality): a name or a file
+    reality: str = IDEAL
 
 
 PAPER_PROTOCOL = Protocol()
@@ -255,7 +258,8 @@ def run_repeat(seed: int, protocol: Protocol, *, stage: str = "all", workspace: 
     reading = reading_named(p.reading)
     out: dict = {"seed": seed, "seconds": {}, "maps_after": {}}
     with build_nico(seed=seed, workspace=workspace, method=method, epochs=p.epochs,
-                    streams=Streams(seed), sensing=p.sensing) as nico:
+                    streams=Streams(seed), sensing=p.sensing,
+                    reality=reality_named(p.reality)) as nico:
         world, skills = nico.world, nico.skills
         # the tests' own acts and scores (placing balls, the arm's test poses) read the truth:
         # the same body and eyes, as the simulator

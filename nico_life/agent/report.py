@@ -91,7 +91,8 @@ def memory_report(path) -> dict:
     None before any), ``seen_fit`` (where that refit missed and the arm's readout fits every
     row: the eyes' frame refitted instead, its left-one-out miss and whether it was used),
     ``body``
-    (what the run last learnt on: ``simulated``, ``virtual bus`` or ``physical``) and
+    (what the run last learnt on: ``simulated``, ``virtual bus`` or ``physical``), ``reality``
+    (the simulated body's: ``ideal``, ``nico`` or a file's path; None on a physical NICO) and
     ``touch_rate`` (where there was no truth: the share of reaches the hand felt touch)."""
     report = stats(path)
     with MemoryStore.open(path, writer=False) as st:
@@ -103,6 +104,10 @@ def memory_report(path) -> dict:
             report["seen_fit"] = None if seen is None else \
                 {k: seen[k] for k in ("residual_cm", "used")}
             report["body"] = state.get("body") or "simulated"
+            # the reality the body lived in: its record, else ideal (a memory from before
+            # realities, or an ideal body's); a physical NICO is its own
+            lived = state.get("reality") or {"name": "ideal"}
+            report["reality"] = None if report["body"] == "physical" else lived["name"]
             touches = [v for _, _, v in st.metrics("reach_touched")]
             report["touch_rate"] = sum(touches) / len(touches) if touches else None
             try:

@@ -136,6 +136,7 @@ class Imperfections:
             yaw, pitch, roll = dev.eye_turn_deg[eye]
             mount_quat[eye] = _quat_turn(mount_quat[eye], (((0, 1, 0), yaw), ((1, 0, 0), pitch),
                                                            ((0, 0, 1), roll)))
+            model.cam_quat[cam] = mount_quat[eye]
             model.cam_fovy[cam] = self.render_fovy_deg(eye)
 
     def zeros_deg(self, joints) -> np.ndarray:
@@ -190,20 +191,24 @@ class Imperfections:
 
     def develop(self, eye: str, render: np.ndarray, size: tuple[int, int]) -> np.ndarray:
         """The image the camera gives for a pinhole ``render``: through the lens, the drifting
-        exposure and colour, the sensor's noise and MJPG; then at ``size`` (INTER_AREA)."""
+        exposure and colour, MJPG; then at ``size`` (INTER_AREA), with the sensor's noise as
+        it is at that size (the camera's, averaged over the pixels each pixel there holds)."""
         h, w = render.shape[:2]
-        img = self.lens(eye, w, h).apply(render).astype(np.float32)
-        img *= self.drift(eye).astype(np.float32)
-        # a pixel here averages (640 / w)^2 of the camera's: its noise falls by 640 / w
-        sigma = self.eyes.noise_dn * w / _NOMINAL_SIZE[0]
-        if sigma > 0:
-            img += self.rng.normal(0.0, sigma, img.shape).astype(np.float32)
-        img = np.clip(img + 0.5, 0, 255).astype(np.uint8)
+        img = self.lens(eye, w, h).apply(render)
+        gain = self.drift(eye)
+        img = cv2.multiply(img, (float(gain[0]), float(gain[1]), float(gain[2]), 0.0))
         ok, jpeg = cv2.imencode(".jpg", cv2.cvtColor(img, cv2.COLOR_RGB2BGR),
                                 (cv2.IMWRITE_JPEG_QUALITY, int(self.eyes.jpeg_quality)))
         img = cv2.cvtColor(cv2.imdecode(jpeg, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
         if (w, h) != tuple(size):
             img = cv2.resize(img, tuple(size), interpolation=cv2.INTER_AREA)
+        sigma = self.eyes.noise_dn * size[0] / _NOMINAL_SIZE[0]
+        if sigma > 0:
+            noise = self.rng.standard_normal(img.shape, dtype=np.float32)
+            noise *= sigma
+            noise += img
+            noise += 0.5
+            img = np.clip(noise, 0, 255).astype(np.uint8)
         return img
 
     def after_move(self, history: list[np.ndarray], check_s: float) -> None:

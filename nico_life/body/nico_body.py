@@ -659,6 +659,11 @@ class NicoBody:
         return 100.0 * self.data.cam_xpos[camera].copy(), \
             self.data.cam_xmat[camera].reshape(3, 3).copy()
 
+    def drawn_robot(self) -> dict | None:
+        """This robot's build as its reality drew it (the truth a calibration is checked
+        against: :meth:`~nico_life.body.reality.RobotDeviations.to_json`); None when ideal."""
+        return None if self._real is None else self._real.deviations.to_json()
+
     # -------------------------------------------------------------------------------- state
     def get_state(self) -> dict:
         """Everything needed to continue bit-identically, as plain arrays and numbers."""

@@ -65,7 +65,7 @@ class ServoBehaviour:
     """The MX-64 servos as a physical NICO has them (always on)."""
 
     encoder_step_deg: float = 360.0 / 4096
-    backlash_deg: float = 0.33
+    backlash_deg: float = 20.0 / 60
     stiffness_nm_per_rad: float = 24.88
     damping_nm_s_per_rad: float = 0.676
     friction_nm: float = 0.09
@@ -84,7 +84,7 @@ class EyeBehaviour:
     white_balance_drift: float = 0.03
     light_drift: float = 0.03
     drift_looks: float = 40.0
-    frame_age_s: float = 0.133
+    frame_age_s: float = 0.067
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,10 @@ def virtual_bus_command(
                                          "own size by default (as the in-process NICO renders "
                                          "them); 640x480 is the C905's, downscaled by the "
                                          "backend (a render costs 12.5 ms instead of 0.5)."),
+    reality: str = typer.Option("ideal", "--reality",
+                                help="How the simulated NICO differs from its URDF: ideal | nico "
+                                     "(a physical NICO's build, servos and cameras, drawn from "
+                                     "--seed) | a reality file's path."),
 ) -> None:
     """Serve NICO's servos on a pseudo-terminal, with the MuJoCo NICO behind them, until stopped.
 
@@ -36,6 +40,7 @@ def virtual_bus_command(
     physical --port /dev/pts/N` drives the simulated NICO over protocol 1.0, its eyes as the
     cameras, and the simulation scores it.
     """
+    from nico_life.body.reality import RealityError, reality_named
     from nico_life.physical.motors import MotorTableError
     from nico_life.virtual_bus.server import VirtualBus, parse_size
     from nico_life.virtual_bus.servos import Fault
@@ -51,8 +56,12 @@ def virtual_bus_command(
     except ValueError as exc:
         fail(f"--camera-size: {exc}")
     try:
+        real = reality_named(reality)
+    except RealityError as exc:
+        fail(f"--reality: {exc}")
+    try:
         bus = VirtualBus(seed=seed, workspace=workspace, motors=motors, faults=faults,
-                         camera_size=size)
+                         camera_size=size, reality=real)
     except MotorTableError as exc:
         fail(f"--motors: {exc}")
     signal.signal(signal.SIGTERM, lambda *_: bus.stop())
@@ -61,6 +70,7 @@ def virtual_bus_command(
         print(f"port: {bus.port}", flush=True)
         print(f"side channel: {bus.url} (cameras {size[0]}x{size[1]}, experimenter, truth)",
               flush=True)
+        print(f"reality: {bus.body.reality.name}", flush=True)
         for f in faults:
             print(f"fault: servo {f.id} {f.kind} from its packet {f.after + 1} on", flush=True)
         print(f"run: nico-life run SCENARIO --body physical --port {bus.port}", flush=True)

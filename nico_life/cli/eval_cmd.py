@@ -65,7 +65,7 @@ def _evaluate_on_pool(jobs: int, ray: str | None, quiet: bool, **kw) -> dict:
 
 def _protocol(*, quick: bool, trials: int | None, repeats: int | None, reading: str,
               corrective: bool = False, sensing: str = "simulator", workspace: str = "table",
-              method: str = PaperReadout.name):
+              method: str = PaperReadout.name, reality: str = "ideal"):
     """The paper's protocol (or the quick one) with the sizes, the reading and the sensing asked
     for; exit 2 with one line when the sensing cannot do what the rest asks."""
     from dataclasses import replace
@@ -73,7 +73,7 @@ def _protocol(*, quick: bool, trials: int | None, repeats: int | None, reading: 
     from nico_life.evaluation import PAPER_PROTOCOL, QUICK_PROTOCOL, check_protocol
 
     protocol = replace(QUICK_PROTOCOL if quick else PAPER_PROTOCOL, reading=reading,
-                       corrective=corrective, sensing=sensing)
+                       corrective=corrective, sensing=sensing, reality=reality)
     if trials is not None:
         protocol = replace(protocol, trials=trials, env_change_trials=max(1, trials // 2))
     if repeats is not None:
@@ -85,17 +85,26 @@ def _protocol(*, quick: bool, trials: int | None, repeats: int | None, reading: 
     return protocol
 
 
-def _in_world(world: str, method: str | None, sensing: str | None) -> tuple[str, str]:
-    """(method, sensing): those given, else the world's; exit 2 with one line for a value that
-    is not a choice, or a readout the world does not offer."""
+def _in_world(world: str, method: str | None, sensing: str | None,
+              reality: str | None = None) -> tuple[str, str, str]:
+    """(method, sensing, reality): those given, else the world's; exit 2 with one line for a
+    value that is not a choice, a reality that cannot be read, or a readout the world does not
+    offer."""
+    from nico_life.body.reality import RealityError, reality_named
+
     settings = world_settings(world)
     method = method or (PaperReadout.name if world == PAPER else MapsStereoReadout.name)
     sensing = sensing or settings.sensing
+    reality = reality or settings.reality
     _check_options(method=method, sensing=sensing)
+    try:
+        reality_named(reality)
+    except RealityError as exc:
+        fail(f"--reality: {exc}")
     why = refusal_in_world(method, world=settings, from_nothing=False, paper="--world paper")
     if why:
         fail(f"--method: {why}")
-    return method, sensing
+    return method, sensing, reality
 
 
 def _check_options(**given: str) -> None:
@@ -111,6 +120,9 @@ def _check_options(**given: str) -> None:
             fail(f"--{name}: {value!r} is not one of {', '.join(allowed[name])}")
 
 
+REALITY_HELP = ("How the simulated NICO differs from its URDF (default: the world's): ideal (not at "
+                "all, the paper's simulator) | nico (a physical NICO's build, servos and cameras) "
+                "| a reality file's path.")
 WORLD_HELP = ("paper (the paper's world: its simulator reports the hand; the default here, the "
               "reproduction) | nico (NICO's world: the senses, and the readouts fit for them).")
 SENSING_HELP = ("What the skills know of the hand (default: the world's): simulator (the physics "
@@ -130,6 +142,7 @@ def eval_command(
     corrective: bool = typer.Option(False, "--corrective", help="Also reach with a corrective "
                                     "sub-movement, reported beside the one-shot reach."),
     sensing: Optional[str] = typer.Option(None, help=SENSING_HELP),
+    reality: Optional[str] = typer.Option(None, help=REALITY_HELP),
     trials: Optional[int] = typer.Option(None, min=1, help="Test trials per stage (paper: 1000; "
                                          "env-change gets half)."),
     repeats: Optional[int] = typer.Option(None, min=1, help="Repeats, each from scratch (paper: 5)."),
@@ -156,9 +169,10 @@ def eval_command(
         typer.echo(describe_readings())
         return
     _check_options(stage=stage, workspace=workspace, reading=reading, world=world)
-    method, sensing = _in_world(world, method, sensing)
+    method, sensing, reality = _in_world(world, method, sensing, reality)
     protocol = _protocol(quick=quick, trials=trials, repeats=repeats, reading=reading,
-                         corrective=corrective, sensing=sensing, workspace=workspace, method=method)
+                         corrective=corrective, sensing=sensing, workspace=workspace, method=method,
+                         reality=reality)
     if jobs == 1 and ray is None:
         with progress_bars(not quiet) as task:
             result = evaluate(stage=stage, workspace=workspace, method=method, protocol=protocol,

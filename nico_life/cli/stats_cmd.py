@@ -48,6 +48,8 @@ _SENSING = {"senses": "the eyes and touch: no learning path reads the simulator'
             "simulator": "the simulator reports the hand, as the paper's did"}
 
 
+_REALITY = {"ideal": "the body is its URDF: exact servos and pinhole eyes",
+            "nico": "a physical NICO's build, servos and cameras, as nico_life/body/realities/nico.yaml says"}
 _BODY = {"simulated": "the MuJoCo NICO, in-process",
          "virtual bus": "over a virtual bus's Dynamixel wire; its simulated body scores",
          "virtual bus, no truth": "over a virtual bus, as on a physical NICO: no truth",
@@ -71,6 +73,10 @@ def _print_learner(console: Console, report: dict) -> None:
         line += ("; the probe's true error and the ceilings are absent: success is what touch "
                  "judged" + ("" if rate is None else f", {100 * rate:.1f} % of the reaches"))
     console.print(line, highlight=False)
+    reality = report.get("reality")
+    if reality is not None:
+        console.print(f"reality: {reality} ({_REALITY.get(reality, 'a reality file')})",
+                      highlight=False)
 
 
 def _print_arm(console: Console, report: dict) -> None:

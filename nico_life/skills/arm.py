@@ -95,6 +95,13 @@ PRIOR_RENEW_ROWS = 200
 # CHAIN_PRIOR_WEIGHT, in place of the rows from before the change: they, corrected. Where the
 # chain's refit misses (an eye turned in its mount), the eyes' frame is refitted instead
 # (:func:`~nico_life.body.schema.fit_seen`)
+# After the curriculum, where the eyes see the hand that the arm's stage knew only by the URDF
+# (the senses), the arm checks its models against where the eyes saw the hand in the eye-hand
+# stage; a median miss over SCHEMA_DOUBT_CM says the body is not its URDF (a real NICO's zeros,
+# sag and cameras: 2-4 cm under reality nico, 0.3 under ideal), and the eyes' rows replace the
+# URDF's there as after a surprise (the models weakened by RECALIBRATION_STALE, the seen rows
+# learnt, the refits begun)
+SCHEMA_DOUBT_CM = 1.0
 CHAIN_FIRST_RECALIBRATION_ROWS = 10
 CHAIN_RECALIBRATION_ROWS = 5
 CHAIN_RECALIBRATION_MAX_ROWS = 150  # refitted no more after these (the new rows outweigh it)
@@ -331,6 +338,30 @@ class ArmSkill(MapPairSkill):
         elif not self.readout.fits_all_rows:
             return
         self._since_surprise, self._refits = [], 0  # refit the schema once enough rows are seen
+
+    def doubt_schema(self, world: World, arm_deg: np.ndarray, hand_cm: np.ndarray) -> float | None:
+        """After the curriculum: test the URDF (what the arm's stage learnt, with no eyes on the
+        hand) against hands the eyes saw (``arm_deg`` (N, 4), ``hand_cm`` (N, 3));
+        when they miss by more than :data:`SCHEMA_DOUBT_CM` at the median, let the seen hands
+        replace the URDF's (see the constant). Only under a sensing, with a readout that reads
+        the models.
+
+        Returns:
+            The median miss (cm), or None when not tested.
+        """
+        if world.reports_hand or not self.readout.uses_models or not self.model.n_models or \
+                not len(arm_deg):
+            return None
+        miss = float(np.median(np.linalg.norm(schema.hand_cm(arm_deg) - hand_cm, axis=1)))
+        if miss <= SCHEMA_DOUBT_CM:
+            return miss
+        self.model.weaken(RECALIBRATION_STALE)
+        self.model.learn(np.asarray(arm_deg, np.float64), np.asarray(hand_cm, np.float64))
+        self.after_surprise(world)
+        log.info("the eyes saw the hand %.2f cm at the median from where the URDF puts it: the "
+                 "body is not its URDF; %d seen hands replace the URDF's", miss,
+                 len(arm_deg))
+        return miss
 
     def _recalibrate(self) -> None:
         """Refit the schema to the rows seen since the surprise; when it explains them, fold it

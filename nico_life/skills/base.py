@@ -109,7 +109,10 @@ class Skill(ABC):
     def knows_nothing(self) -> bool:
         """Whether the skill's readout has nothing to answer from yet (a start from nothing
         before its maps started): no link (what the paper's and the local readouts start
-        from) and no neuron model (what the maps readouts read)."""
+        from) and no neuron model (what the maps readouts read). A readout that knows from the
+        start (the URDF's) never knows nothing."""
+        if self.readout.knows_from_the_start:
+            return False
         return not any(link.assoc.has_links for link in self.links()) and \
             not any(m.n_models for m in self.models().values())
 

@@ -38,4 +38,7 @@ def curriculum(skills: Repertoire, world: World, iterations: Mapping[str, int], 
         own = (collect or {}).get(skill.name)
         got = own(world, n, tick) if own else skills.collect(skill, world, n, tick=tick)
         skill.learn(got.rows)
+        if skill is skills.eye_hand:  # the first hands the eyes saw: is the body its URDF?
+            f = skill.fields(got.rows)
+            skills.arm.doubt_schema(world, f["arm_deg"], f["hand_cm"])
         yield skill, got

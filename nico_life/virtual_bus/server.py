@@ -46,7 +46,7 @@ WORLD_CALLS = frozenset({
     "ball_position_cm", "hand_position_cm", "point_cm", "camera_pose", "reach_limits", "locked",
     "lock_joint", "unlock_joint", "set_encoder_offset", "set_camera_offset", "set_tool",
     "set_strength", "set_ball_radius", "ball_in_hand", "ball_radius_cm", "angles", "keep",
-    "restore_kept", "rederive"})
+    "restore_kept", "rederive", "drawn_robot"})
 
 
 class VirtualBus:
@@ -58,13 +58,18 @@ class VirtualBus:
         motors: the motor table the servos are configured by (a shipped name or a file).
         faults: faults to serve (:class:`~nico_life.virtual_bus.servos.Fault`).
         camera_size: the cameras' frames, (width, height) pixels.
+        reality: how the simulated NICO differs from its URDF
+            (:class:`~nico_life.body.reality.Reality`, its robot drawn from ``seed``; None:
+            ideal). The servos serve what its servos do, in their own units: encoder steps,
+            the sag, a move that ends when they report no speed.
     """
 
     def __init__(self, *, seed: int = 0, workspace: str = "table", motors: str = "simulated_nico",
-                 faults: list[Fault] = (), camera_size: tuple[int, int] = (80, 60)):
+                 faults: list[Fault] = (), camera_size: tuple[int, int] = (80, 60),
+                 reality=None):
         self.seed, self.workspace, self.camera_size = int(seed), workspace, camera_size
         self.table = load_motor_table(motors)
-        self.body = NicoBody(seed=seed, table=workspace == "table")
+        self.body = NicoBody(seed=seed, table=workspace == "table", reality=reality)
         self.servos = VirtualServos(self.body, self.table, faults=list(faults))
         self._master, self._slave = os.openpty()
         tty.setraw(self._slave)
@@ -79,7 +84,7 @@ class VirtualBus:
         self._stop_r, self._stop_w = os.pipe()
         self._stopped = False
         rpc.announce(self.port, {"url": self.url, "motors": motors, "seed": self.seed,
-                                 "workspace": workspace})
+                                 "workspace": workspace, "reality": self.body.reality.name})
 
     # ------------------------------------------------------------------------ the one thread
     def serve(self) -> None:

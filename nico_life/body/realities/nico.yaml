@@ -13,7 +13,7 @@ robot:
   distortion: [-0.0335, 0.0636, -0.0752, 0.0520]
 servos:
   encoder_step_deg: 0.087890625
-  backlash_deg: 0.33
+  backlash_deg: 0.333333333
   stiffness_nm_per_rad: 24.88
   damping_nm_s_per_rad: 0.676
   friction_nm: 0.09
@@ -27,7 +27,7 @@ eyes:
   white_balance_drift: 0.03
   light_drift: 0.03
   drift_looks: 40
-  frame_age_s: 0.133
+  frame_age_s: 0.067
 sources:
   robot.joint_zero_deg: "assumed: NICO-software ships api/examples/nicomotion/joint_calibrator.py to find each joint's zero, and gives no figure; an MX-64 horn on its spline and a printed coupling, about a degree"
   robot.link_mm: "assumed: printed parts within +-0.3 mm, stacked over two parts a link"
@@ -51,4 +51,4 @@ sources:
   eyes.white_balance_drift: "the same file: white_balance_temperature_auto 1; 3 % a channel, assumed"
   eyes.light_drift: "assumed: a room's light changing colour by 3 % a channel, which the white balance follows late"
   eyes.drift_looks: "assumed: the drifts forget their past over about 40 looks"
-  eyes.frame_age_s: "NICO-software api-doc/Ros/Vision.rst: 15 fps with both cameras; the first frame after a move is up to two frame periods old"
+  eyes.frame_age_s: "NICO-software api-doc/Ros/Vision.rst: 15 fps with both cameras; nico-life's camera backend grabs the buffered frames away after a move (physical/cameras.py), so the first frame may still be the one exposed over the move's last frame period (67 ms)"

@@ -18,6 +18,7 @@ answer the skills need:
 | ``maps-stereo`` | ``maps``, with the two eyes of ``stereo`` | two |
 | ``chain`` | ``local``, but the arm's: a forward model over every remembered row in the basis of a chain of revolute joints, exact from about 100 rows (:mod:`~nico_life.skills.tools.chain_fits`), inverted by Gauss-Newton; the gaze's, a cubic in the ball's offset over every remembered look (:mod:`~nico_life.skills.tools.gaze_fits`); for a start from nothing | one |
 | ``chain-stereo`` | ``chain``, with the two eyes of ``stereo``, whose estimate is a fit over every remembered row in the head's chain basis times (1, 1 / disparity) | two |
+| ``urdf`` | no learning: the URDF and its cameras' pinhole model (:mod:`~nico_life.skills.tools.urdf_fits`): the gaze turns by the pinhole's angles, two eyes triangulate, the arm inverts the URDF's kinematics; the baseline beside every learner | two |
 
 A readout that ``uses_models`` has every skill teach its maps' neuron models from each sample
 (the others leave them empty, so their memories and figures are what they were). A readout that
@@ -36,7 +37,7 @@ from typing import Callable, ClassVar
 import numpy as np
 
 __all__ = ["ChainReadout", "ChainStereoReadout", "LocalReadout", "MapsReadout", "MapsStereoReadout", "PaperReadout", "READOUTS", "Readout",
-           "StereoReadout", "readout_named", "refusal_in_world"]
+           "StereoReadout", "UrdfReadout", "readout_named", "refusal_in_world"]
 
 Mapping = Callable[[np.ndarray], np.ndarray]
 Samples = Callable[[], tuple[np.ndarray, np.ndarray]] | None
@@ -70,6 +71,8 @@ class Readout:
             refuses a start from nothing to the others).
         unfit_after_curriculum: why NICO's world runs it from nothing only (measured after the
             curriculum), or "".
+        knows_from_the_start: it answers before any experience (the URDF's answers): no skill
+            of it ever :attr:`~nico_life.skills.base.Skill.knows_nothing`.
     """
 
     name: ClassVar[str] = "paper"
@@ -84,6 +87,7 @@ class Readout:
                                       "answer, 3.05 cm at the median with the simulator's hand")
     starts_from_nothing: ClassVar[bool] = False
     unfit_after_curriculum: ClassVar[str] = ""
+    knows_from_the_start: ClassVar[bool] = False
 
     def mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
                 models=None) -> Mapping:
@@ -238,9 +242,48 @@ class ChainStereoReadout(ChainReadout):
                               "of the benchmark of changes)")
 
 
+class UrdfReadout(Readout):
+    """The URDF's own answers, no learning (see :mod:`nico_life.skills.tools.urdf_fits`)."""
+
+    name = "urdf"
+    eyes = 2
+    refines_look = True
+    sights_outline = True
+    reads_links = False
+    unfit_for_nico = ""
+    starts_from_nothing = True
+    knows_from_the_start = True
+
+    def mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
+                models=None) -> Mapping:
+        from nico_life.skills.tools.urdf_fits import UrdfMonoSight
+
+        return UrdfMonoSight()
+
+    def gaze_mapping(self, assoc, *, samples: Samples = None, models=None) -> Mapping:
+        from nico_life.skills.tools.urdf_fits import UrdfGaze
+
+        return UrdfGaze()
+
+    def stereo_mapping(self, assoc, *, samples: Samples = None, k: int | None = None,
+                       models=None, weighted: Samples = None,
+                       disparity_weight: float = 1.0) -> Mapping:
+        from nico_life.skills.tools.urdf_fits import UrdfSight
+
+        return UrdfSight(disparity_weight=disparity_weight)
+
+    def inverse(self, assoc, lower, upper, *, samples: Samples = None, neighbours: int = 16,
+                iterations: int = 3, models=None, weighted: Samples = None
+                ) -> Callable[..., np.ndarray]:
+        from nico_life.skills.tools.urdf_fits import UrdfInverse
+
+        return UrdfInverse(lower, upper)
+
+
 READOUTS: dict[str, type[Readout]] = {r.name: r for r in (PaperReadout, LocalReadout, StereoReadout,
                                                           MapsReadout, MapsStereoReadout,
-                                                          ChainReadout, ChainStereoReadout)}
+                                                          ChainReadout, ChainStereoReadout,
+                                                          UrdfReadout)}
 
 
 def refusal_in_world(method: str, *, world, from_nothing: bool,
@@ -255,7 +298,8 @@ def refusal_in_world(method: str, *, world, from_nothing: bool,
     readout = readout_named(method)
     if world.offers_every_readout:
         return None
-    offered = [r for r in READOUTS.values() if not r.unfit_for_nico]
+    # the learners offered (the URDF's answer is a baseline, not a learner to suggest)
+    offered = [r for r in READOUTS.values() if not r.unfit_for_nico and not r.knows_from_the_start]
     fit = " or ".join(r.name for r in offered if not r.unfit_after_curriculum)
     can = " or ".join(r.name for r in offered if r.starts_from_nothing)
     if readout.unfit_for_nico:
