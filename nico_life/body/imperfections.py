@@ -46,6 +46,41 @@ def _tilted(axis: np.ndarray, tilt_deg) -> np.ndarray:
     return out / np.linalg.norm(out)
 
 
+# MJPG at a smaller image than the camera's: a 640 x 480 frame at quality 75 (4:2:0), downscaled
+# by 8, differs from the clean one by 0.43 of 255 at the mean and moves the ball's centroid by
+# 0.003 px (the median of 40 table scenes); at 80 x 60 itself a JPEG of quality 95 without
+# chroma subsampling comes closest (0.60, 0.010 px; quality 75 there: 0.95, 0.046 px). So an
+# image smaller than the camera's is compressed so: what the camera's MJPG leaves of it
+SMALL_JPEG_QUALITY = 95
+
+
+def _jpeg(img: np.ndarray, quality: int, *, full: bool) -> np.ndarray:
+    """``img`` (RGB) through JPEG: at the camera's size at its ``quality`` (4:2:0), at a smaller
+    size as :data:`SMALL_JPEG_QUALITY` says."""
+    params = [cv2.IMWRITE_JPEG_QUALITY, int(quality)] if full else \
+        [cv2.IMWRITE_JPEG_QUALITY, SMALL_JPEG_QUALITY, cv2.IMWRITE_JPEG_SAMPLING_FACTOR,
+         cv2.IMWRITE_JPEG_SAMPLING_FACTOR_444]
+    ok, data = cv2.imencode(".jpg", cv2.cvtColor(img, cv2.COLOR_RGB2BGR), params)
+    return cv2.cvtColor(cv2.imdecode(data, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
+
+
+_GAUSS_SIZE = 1 << 16
+_GAUSS: np.ndarray | None = None
+
+
+def _gaussian_table() -> np.ndarray:
+    """A standard normal's 65536 quantiles (float32): a pixel's noise is one, drawn by a uniform
+    16-bit index (a sixth of the cost of the generator's own normals, the same distribution to
+    a 65536th)."""
+    global _GAUSS
+    if _GAUSS is None:
+        from statistics import NormalDist
+
+        inv = NormalDist().inv_cdf
+        _GAUSS = np.array([inv((i + 0.5) / _GAUSS_SIZE) for i in range(_GAUSS_SIZE)], np.float32)
+    return _GAUSS
+
+
 class Lens:
     """One eye's lens at one image size: the drawn focal length and principal point and the
     fisheye distortion, as a remap from a wider pinhole render.
@@ -173,9 +208,9 @@ class Imperfections:
                     render_fovy_deg=fovy)
 
     def render_size(self, width: int, height: int) -> tuple[int, int]:
-        """The size an eye renders at for an image of ``width`` x ``height``: twice it (the lens
-        and the sensor work at a finer grain than the 80 x 60 image), within the camera's."""
-        return (min(2 * width, _NOMINAL_SIZE[0]), min(2 * height, _NOMINAL_SIZE[1]))
+        """The size an eye renders at for an image of ``width`` x ``height``: its own (an eye's
+        render is multisampled: the lens's remap keeps its rims)."""
+        return (int(width), int(height))
 
     def drift(self, eye: str) -> np.ndarray:
         """One look's colour gains (r, g, b) for ``eye``: the drifts moved on by one look."""
@@ -191,20 +226,21 @@ class Imperfections:
 
     def develop(self, eye: str, render: np.ndarray, size: tuple[int, int]) -> np.ndarray:
         """The image the camera gives for a pinhole ``render``: through the lens, the drifting
-        exposure and colour, MJPG; then at ``size`` (INTER_AREA), with the sensor's noise as
-        it is at that size (the camera's, averaged over the pixels each pixel there holds)."""
+        exposure and colour, MJPG (:func:`_jpeg`), and the sensor's noise as it is at the
+        image's size (the camera's, averaged over the pixels each pixel here holds)."""
         h, w = render.shape[:2]
         img = self.lens(eye, w, h).apply(render)
         gain = self.drift(eye)
-        img = cv2.multiply(img, (float(gain[0]), float(gain[1]), float(gain[2]), 0.0))
-        ok, jpeg = cv2.imencode(".jpg", cv2.cvtColor(img, cv2.COLOR_RGB2BGR),
-                                (cv2.IMWRITE_JPEG_QUALITY, int(self.eyes.jpeg_quality)))
-        img = cv2.cvtColor(cv2.imdecode(jpeg, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
+        # each channel through its gain: a lookup table, 256 x 3 entries (cv2.multiply by a
+        # per-channel scalar costs ten times more)
+        lut = np.clip(np.arange(256.0)[:, None] * gain[None, :] + 0.5, 0, 255).astype(np.uint8)
+        img = cv2.LUT(img, lut[None])
+        img = _jpeg(img, self.eyes.jpeg_quality, full=(w, h) == _NOMINAL_SIZE)
         if (w, h) != tuple(size):
             img = cv2.resize(img, tuple(size), interpolation=cv2.INTER_AREA)
         sigma = self.eyes.noise_dn * size[0] / _NOMINAL_SIZE[0]
         if sigma > 0:
-            noise = self.rng.standard_normal(img.shape, dtype=np.float32)
+            noise = _gaussian_table()[self.rng.integers(0, _GAUSS_SIZE, img.shape, dtype=np.uint16)]
             noise *= sigma
             noise += img
             noise += 0.5
