@@ -4,6 +4,7 @@ Run:  python benchmarks/bench_agent.py [--steps 100] [--watch SECONDS] [--probe-
                                        [--method local|paper|stereo|maps|maps-stereo]
                                        [--sensing senses|schema|simulator]
                                        [--workspace table|free] [--experience-capacity N]
+                                       [--reality ideal|nico|FILE]
       python benchmarks/bench_agent.py --against DIR [--runs 3] [--baseline-method M] [...]
 ``--against DIR`` times the code in DIR (e.g. an older commit checked out there) and this code,
 alternately, ``--runs`` times each, each run a fresh process, and prints both medians and their
@@ -104,13 +105,16 @@ def _world(method: str, sensing: str | None) -> str:
 
 def run(steps: int, watch: float | None, probe_every: int | None, *, method: str = "local",
         workspace: str = "table", capacity: int | None = None,
-        sensing: str | None = None) -> tuple[float, list, int, tuple | None]:
+        sensing: str | None = None, reality: str | None = None
+        ) -> tuple[float, list, int, tuple | None]:
     """The agent's steps (after a small bootstrap): total time, step times, frames, watch CPU."""
     probe = "" if probe_every is None else f"probe: {{every: {probe_every}}}\n"
     if capacity is not None:  # only when asked for: older code parses the scenario too
         probe += f"experience_capacity: {capacity}\n"
     if sensing is not None:  # likewise (code from before it: the simulator's hand)
         probe += f"sensing: {sensing}\n"
+    if reality is not None:  # likewise (code from before it: the ideal body)
+        probe += f"reality: {reality}\n"
     # the method always (a scenario without one now reads maps-stereo), the workspace when asked
     # for: code from before it parses the scenario too
     options = f"method: {method}\n" + ("" if workspace == "table" else f"workspace: {workspace}\n")
@@ -181,6 +185,9 @@ def main() -> None:
                          "sensing reports the simulator's hand)")
     ap.add_argument("--baseline-capacity", type=int, default=None,
                     help="the baseline's, with --against (default: the scenario's)")
+    ap.add_argument("--reality", default=None,
+                    help="how the body differs from its URDF (ideal, nico, a file; default: the "
+                         "scenario's)")
     ap.add_argument("--against", type=Path, default=None,
                     help="a folder with other code to time against this (see above)")
     ap.add_argument("--runs", type=int, default=3, help="runs of each, with --against")
@@ -230,9 +237,11 @@ def main() -> None:
         pass
     total, per_step, frames, cpu = run(args.steps, args.watch, args.probe_every,
                                        method=args.method, workspace=args.workspace,
-                                       capacity=args.experience_capacity, sensing=args.sensing)
+                                       capacity=args.experience_capacity, sensing=args.sensing,
+                                       reality=args.reality)
     watching = "" if args.watch is None else f", watched every {args.watch:g} s"
-    sensed = "" if args.sensing is None else f", sensing {args.sensing}"
+    sensed = ("" if args.sensing is None else f", sensing {args.sensing}") + \
+        ("" if args.reality is None else f", reality {args.reality}")
     print(f"{args.method}, {args.workspace}{sensed}: {args.steps} steps{watching} in {total:.1f} s: "
           f"{args.steps / total:.2f} steps/s (median step {1e3 * np.median(per_step):.0f} ms)")
     # nested calls (a GWR fit inside a readout refresh) do not happen: the buckets are disjoint

@@ -3,6 +3,7 @@ pseudo-terminal) with the MuJoCo NICO behind it. Its servos against the simulato
 limits, faults, SIGTERM and the watchdog (torque off, the memory resumable to the digest it would
 have had), the CLI run without truth, and the calibration."""
 
+import json
 import signal
 import subprocess
 import time
@@ -351,3 +352,25 @@ def test_cameras_that_are_not_two_are_one_line(tmp_path):
               "--port", "/dev/null", "--cameras", "0")
     assert out.returncode == 2
     assert "cameras '0': expected RIGHT,LEFT" in one_error_line(out.stderr)
+
+
+def test_calibration_over_a_real_nicos_bus_reports_the_zeros_it_drew(tmp_path):
+    """``virtual-bus --reality nico``: the servos serve this robot's encoders (steps of 0.088
+    degrees, its zeros) and ``calibrate`` prints each fitted zero beside the one drawn."""
+    b = Bus("--seed", "5", "--reality", "nico")
+    try:
+        nico = _connect(b.port)
+        try:
+            reading = nico.body.move_to({"r_elbow_y": -33.3})["r_elbow_y"]
+            drawn = nico.truth.drawn_robot()
+        finally:
+            nico.close()
+        out = cli("calibrate", "--port", b.port, "--out", tmp_path / "c.json")
+    finally:
+        b.stop()
+    step = 360 / 4096
+    assert abs(reading / step - round(reading / step)) < 1e-6, "the servo's own steps"
+    assert out.returncode == 0, out.stderr
+    assert "(the virtual bus drew" in out.stdout and "found against drawn:" in out.stdout
+    found = json.loads((tmp_path / "c.json").read_text())["drawn_zeros_deg"]
+    assert found["r_elbow_y"] == pytest.approx(-drawn["joint_zero_deg"]["r_elbow_y"])

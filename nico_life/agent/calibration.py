@@ -55,6 +55,17 @@ class Calibration:
     arm_signs: dict = field(default_factory=dict)
     arm_zeros_deg: dict = field(default_factory=dict)
     problems: list = field(default_factory=list)
+    # over a virtual bus: each arm joint's zero as its reality drew it, beside the fit's (the
+    # fit's "what to add" is minus the drawn "how much more the encoder reads")
+    drawn_zeros_deg: dict = field(default_factory=dict)
+
+    def compare_with_drawn(self, drawn: dict | None) -> None:
+        """Put the arm's zeros a virtual bus's reality drew (``drawn``: its
+        :meth:`~nico_life.body.nico_body.NicoBody.drawn_robot`; None when ideal) beside the
+        fitted ones."""
+        if drawn is not None:
+            self.drawn_zeros_deg = {j: -float(drawn["joint_zero_deg"].get(j, 0.0))
+                                    for j in RIGHT_ARM}
 
     def text(self) -> str:
         lines = ["servos:"] + [f"  {k}: {v}" for k, v in self.servos.items()]
@@ -66,7 +77,14 @@ class Calibration:
         lines += [f"  {k}: {v}" for k, v in self.arm_signs.items()]
         lines += ["arm zeros (what to add to each reading for the schema to agree with the "
                   "eyes):"]
-        lines += [f"  {k}: {v:+.1f} deg" for k, v in self.arm_zeros_deg.items()]
+        drawn = self.drawn_zeros_deg
+        lines += [f"  {k}: {v:+.1f} deg" + (f" (the virtual bus drew {drawn[k]:+.1f})"
+                                            if k in drawn else "")
+                  for k, v in self.arm_zeros_deg.items()]
+        if drawn and self.arm_zeros_deg:
+            miss = [abs(self.arm_zeros_deg[k] - drawn[k]) for k in self.arm_zeros_deg]
+            lines += [f"  found against drawn: {np.median(miss):.2f} deg at the median, "
+                      f"{max(miss):.2f} at most"]
         lines += [f"problems: {len(self.problems)}"] + [f"  - {p}" for p in self.problems]
         lines += ["check by hand:"] + [f"  - {item}" for item in BY_HAND]
         return "\n".join(lines)

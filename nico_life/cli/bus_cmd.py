@@ -106,6 +106,8 @@ def calibrate_command(
         fail(str(exc), code=exc.exit_status)
     try:
         report = calibrate(nico.body, step_deg=step_deg)
+        if nico.truth is not None:  # a virtual bus: what its reality drew, to check the fit
+            report.compare_with_drawn(nico.truth.drawn_robot())
     except BusFault as exc:
         fail(str(exc), code=exc.exit_status)
     finally:

@@ -22,13 +22,13 @@ _METHODS = ("get_state", "set_state", "place_ball", "place_ball_in_hand", "let_g
             "touches", "ball_position_cm", "hand_position_cm", "point_cm", "camera_pose",
             "reach_limits", "locked", "lock_joint", "unlock_joint", "set_encoder_offset",
             "set_camera_offset", "set_tool", "set_strength", "set_ball_radius", "angles",
-            "keep", "restore_kept", "rederive")
+            "keep", "restore_kept", "rederive", "drawn_robot")
 
 
 # those that change nothing the robot's encoders read
 _READS = frozenset({"ball_position_cm", "hand_position_cm", "point_cm", "camera_pose",
                     "reach_limits", "locked", "touches", "angles", "get_state", "keep",
-                    "rederive"})
+                    "rederive", "drawn_robot"})
 
 
 class SimulatedTruth:

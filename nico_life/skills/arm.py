@@ -98,9 +98,11 @@ PRIOR_RENEW_ROWS = 200
 # After the curriculum, where the eyes see the hand that the arm's stage knew only by the URDF
 # (the senses), the arm checks its models against where the eyes saw the hand in the eye-hand
 # stage; a median miss over SCHEMA_DOUBT_CM says the body is not its URDF (a real NICO's zeros,
-# sag and cameras: 2-4 cm under reality nico, 0.3 under ideal), and the eyes' rows replace the
-# URDF's there as after a surprise (the models weakened by RECALIBRATION_STALE, the seen rows
-# learnt, the refits begun)
+# sag and cameras: 2-4 cm under reality nico, 0.2 under ideal), and what the eyes saw replaces
+# the URDF: the models weakened by RECALIBRATION_STALE, the URDF refitted to the seen hands
+# (the chain's zeros, or the eyes' frame: the better; 1.4 and 0.6 cm from them after a
+# curriculum of 300 a stage, seed 0, where the URDF missed by 3.1) folded in at every motor
+# neuron, the seen rows learnt, the refits begun
 SCHEMA_DOUBT_CM = 1.0
 CHAIN_FIRST_RECALIBRATION_ROWS = 10
 CHAIN_RECALIBRATION_ROWS = 5
@@ -355,12 +357,23 @@ class ArmSkill(MapPairSkill):
         miss = float(np.median(np.linalg.norm(schema.hand_cm(arm_deg) - hand_cm, axis=1)))
         if miss <= SCHEMA_DOUBT_CM:
             return miss
+        arm_deg, hand_cm = np.asarray(arm_deg, np.float64), np.asarray(hand_cm, np.float64)
+        # the URDF refitted to the seen hands (each joint's zero and the reaching point), or
+        # the eyes' frame refitted (their own distortion of where they see the hand): whichever
+        # explains them better stands in for the URDF at every motor neuron
+        fits = [schema.fit_hand(arm_deg, hand_cm), schema.fit_seen(arm_deg, hand_cm)]
+        best = min(fits, key=lambda f: f.residual_cm)
+        self.schema_fit, self.seen_fit = fits
+        self._fit_step = int(self.memory.step)
+        joints = self._motor_joints()
         self.model.weaken(RECALIBRATION_STALE)
-        self.model.learn(np.asarray(arm_deg, np.float64), np.asarray(hand_cm, np.float64))
-        self.after_surprise(world)
+        self.model.learn(joints, best.hand_cm(joints))
+        self.model.learn(arm_deg, hand_cm)
+        self._since_surprise, self._refits = [], 0  # refit again once enough rows are seen
         log.info("the eyes saw the hand %.2f cm at the median from where the URDF puts it: the "
-                 "body is not its URDF; %d seen hands replace the URDF's", miss,
-                 len(arm_deg))
+                 "body is not its URDF; the %s refitted to %d seen hands (%.2f cm) replaces it",
+                 miss, "arm's chain" if best is fits[0] else "eyes' frame", len(arm_deg),
+                 best.residual_cm)
         return miss
 
     def _recalibrate(self) -> None:
