@@ -94,14 +94,7 @@ class Agent:
         # a physical NICO (or a virtual bus's): the skills drive it, its truth (if any) scores
         self.connection = connect_robot(sc) if sc.body.physical else None
         try:
-            self.nico = nico = build_nico(
-                seed=sc.seed, workspace=sc.workspace, method=sc.method,
-                epochs=sc.bootstrap.epochs, experience_capacity=sc.experience_capacity,
-                streams=streams, arm_motor_activity=sc.maps.arm_motor_activity_threshold,
-                sensing=sc.sensing, reality=self._reality(sc, state),
-                **({} if self.connection is None else
-                                       {"robot": self.connection.body,
-                                        "truth": self.connection.truth}))
+            self.nico = nico = self._build(sc, state, streams)
         except BaseException:
             if self.connection is not None:
                 self.connection.close()
@@ -166,6 +159,16 @@ class Agent:
             self.store.track_experience(skill.name, skill.memory)
         for name, models in self.skills.models().items():
             self.store.track_models(name, models)
+
+    def _build(self, sc: Scenario, state: AgentState | None, streams):
+        """The NICO the scenario asks for: simulated in its reality, or the connection's."""
+        robot = {} if self.connection is None else {"robot": self.connection.body,
+                                                    "truth": self.connection.truth}
+        return build_nico(
+            seed=sc.seed, workspace=sc.workspace, method=sc.method, epochs=sc.bootstrap.epochs,
+            experience_capacity=sc.experience_capacity, streams=streams,
+            arm_motor_activity=sc.maps.arm_motor_activity_threshold, sensing=sc.sensing,
+            reality=self._reality(sc, state), **robot)
 
     @staticmethod
     def _reality(sc: Scenario, state: AgentState | None):

@@ -135,11 +135,7 @@ class NicoBody:
         self.model = mujoco.MjModel.from_xml_string(arena.to_xml(), arena.mjcf_model.get_assets())
         self.data = mujoco.MjData(self.model)
         m = self.model
-        self._qadr = np.array([m.joint(PREFIX + j).qposadr[0] for j in ALL_JOINTS])
-        self._vadr = np.array([m.joint(PREFIX + j).dofadr[0] for j in ALL_JOINTS])
-        self._act = np.array([m.actuator(PREFIX + j).id for j in ALL_JOINTS])
-        self._eq = np.array([m.equality(PREFIX + "lock_" + j).id for j in ALL_JOINTS])
-        self._index = {j: i for i, j in enumerate(ALL_JOINTS)}
+        self._address_joints()
         # joint group -> (qpos addresses, joint indices)
         self._group: dict[tuple[str, ...], tuple[np.ndarray, list[int]]] = {}
         self._sites = {p: m.site(PREFIX + p).id for p in POINTS}
@@ -156,13 +152,7 @@ class NicoBody:
         self._tool_site, self._tool_geom = m.site(PREFIX + "r_tool_tip").id, m.geom(PREFIX + "r_tool").id
         self._effector = self._sites["r_grasp"]  # what reaches: the grasp point, or a tool's tip
         self._mount_quat = {eye: m.cam_quat[c].copy() for eye, c in self._cameras.items()}
-        self._real = None if self.reality.ideal else self._imperfections(seed)
-        self._kp = m.actuator_gainprm[self._act, 0].copy()
-        # this robot's joint zeros against its encoders (ideal: none); events' offsets add on
-        self._zero = np.zeros(len(ALL_JOINTS)) if self._real is None else \
-            self._real.zeros_deg(ALL_JOINTS)
-        self._offset = self._zero.copy()  # encoder offsets, degrees
-        self._offset_any = bool(self._offset.any())
+        self._build_reality(seed)
         # the joints a move waits for (None: all; a weak servo's stops where gravity lets it)
         self._must_reach: np.ndarray | None = None
         self._ball_size = (m.geom_size[self._ball_geom, 0], m.geom_rbound[self._ball_geom])
@@ -185,15 +175,31 @@ class NicoBody:
         mujoco.mj_forward(m, self.data)
         self.move_to({})
 
-    def _imperfections(self, seed: int | None):
-        """This robot's build put into the model, and what its servos and eyes do live."""
+    def _address_joints(self) -> None:
+        """Each joint's places in the model: its position and velocity, its servo, its lock."""
+        m = self.model
+        self._qadr = np.array([m.joint(PREFIX + j).qposadr[0] for j in ALL_JOINTS])
+        self._vadr = np.array([m.joint(PREFIX + j).dofadr[0] for j in ALL_JOINTS])
+        self._act = np.array([m.actuator(PREFIX + j).id for j in ALL_JOINTS])
+        self._eq = np.array([m.equality(PREFIX + "lock_" + j).id for j in ALL_JOINTS])
+        self._index = {j: i for i, j in enumerate(ALL_JOINTS)}
+
+    def _build_reality(self, seed: int | None) -> None:
+        """This robot's build put into the model, what its servos and eyes do live (none when
+        ideal), and its joints' zeros against their encoders (events' offsets add on)."""
         from nico_life.body.imperfections import Imperfections
         from nico_life.streams import Streams
 
-        live = Streams(seed)("reality:live") if seed is not None else np.random.default_rng()
-        real = Imperfections(self.reality, deviations_for(self.reality, seed), live)
-        real.build(self.model, PREFIX, self._cameras, self._mount_quat)
-        return real
+        self._real = None
+        if not self.reality.ideal:
+            live = Streams(seed)("reality:live") if seed is not None else np.random.default_rng()
+            self._real = Imperfections(self.reality, deviations_for(self.reality, seed), live)
+            self._real.build(self.model, PREFIX, self._cameras, self._mount_quat)
+        self._kp = self.model.actuator_gainprm[self._act, 0].copy()
+        self._zero = np.zeros(len(ALL_JOINTS)) if self._real is None else \
+            self._real.zeros_deg(ALL_JOINTS)
+        self._offset = self._zero.copy()  # encoder offsets, degrees
+        self._offset_any = bool(self._offset.any())
 
     @staticmethod
     def _scene_options() -> tuple[mujoco.MjvOption, mujoco.MjvOption]:

@@ -40,25 +40,10 @@ def virtual_bus_command(
     physical --port /dev/pts/N` drives the simulated NICO over protocol 1.0, its eyes as the
     cameras, and the simulation scores it.
     """
-    from nico_life.body.reality import RealityError, reality_named
     from nico_life.physical.motors import MotorTableError
-    from nico_life.virtual_bus.server import VirtualBus, parse_size
-    from nico_life.virtual_bus.servos import Fault
+    from nico_life.virtual_bus.server import VirtualBus
 
-    if workspace not in WORKSPACES:
-        fail(f"--workspace: {workspace!r}; choose table or free")
-    try:
-        faults = [Fault.parse(f) for f in fault]
-    except ValueError as exc:
-        fail(f"--fault: {exc}")
-    try:
-        size = parse_size(camera_size)
-    except ValueError as exc:
-        fail(f"--camera-size: {exc}")
-    try:
-        real = reality_named(reality)
-    except RealityError as exc:
-        fail(f"--reality: {exc}")
+    faults, size, real = _bus_options(workspace, fault, camera_size, reality)
     try:
         bus = VirtualBus(seed=seed, workspace=workspace, motors=motors, faults=faults,
                          camera_size=size, reality=real)
@@ -75,6 +60,29 @@ def virtual_bus_command(
             print(f"fault: servo {f.id} {f.kind} from its packet {f.after + 1} on", flush=True)
         print(f"run: nico-life run SCENARIO --body physical --port {bus.port}", flush=True)
         bus.serve()
+
+
+def _bus_options(workspace: str, fault: list[str], camera_size: str, reality: str) -> tuple:
+    """(faults, camera size, reality) of the virtual bus's options; exit 2 with one line
+    naming the option that is wrong."""
+    from nico_life.body.reality import RealityError, reality_named
+    from nico_life.virtual_bus.server import parse_size
+    from nico_life.virtual_bus.servos import Fault
+
+    if workspace not in WORKSPACES:
+        fail(f"--workspace: {workspace!r}; choose table or free")
+    try:
+        faults = [Fault.parse(f) for f in fault]
+    except ValueError as exc:
+        fail(f"--fault: {exc}")
+    try:
+        size = parse_size(camera_size)
+    except ValueError as exc:
+        fail(f"--camera-size: {exc}")
+    try:
+        return faults, size, reality_named(reality)
+    except RealityError as exc:
+        fail(f"--reality: {exc}")
 
 
 def calibrate_command(
