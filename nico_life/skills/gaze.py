@@ -146,7 +146,12 @@ class GazeSkill(MapPairSkill):
         for _ in range(max_saccades):
             if np.linalg.norm(s - CENTRE_PX) <= tol_px:
                 if self._saccade_rows is not None and looks:
-                    self._keep_saccades(looks, body.angles_of(HEAD) + self.command(s))
+                    # what is left of the offset, as the mapping's change from the centre's:
+                    # its answer at the centre is its own bias, which rows that kept it would
+                    # teach it again (under reality nico a 1.3-degree bias so kept, seed 23
+                    # from nothing, never centred a ball: 0 % for 120 steps, 94 % without)
+                    rest = self.command(s) - self.command(CENTRE_PX)
+                    self._keep_saccades(looks, body.angles_of(HEAD) + rest)
                 return s
             looks.append((s, body.angles_of(HEAD)))
             body.change_angles(dict(zip(HEAD, self.command(s))))
@@ -170,7 +175,8 @@ class GazeSkill(MapPairSkill):
         """While open, every centring that ends centred keeps its looks as rows, yielded: a look
         at ``s`` with the head at ``h`` and the head at ``h_end`` once the ball is centred is a
         sample (s, h_end - h) of the change that centres it (the ball did not move); ``h_end``
-        has the change for what is left of the offset added (a fraction of a degree)."""
+        has the change for what is left of the offset added (a fraction of a degree: the mapping's
+        change from its answer at the centre)."""
         self._saccade_rows = rows = []
         try:
             yield rows
