@@ -68,6 +68,7 @@ nav:
       - One step of the agent: concepts/one-step.md
       - Skills and the library: concepts/library.md
       - Two worlds: concepts/worlds.md
+      - A NICO as imperfect as the real one: concepts/reality.md
       - Readouts: concepts/readouts.md
       - What the learner senses: concepts/senses.md
       - A start from nothing: concepts/from-nothing.md

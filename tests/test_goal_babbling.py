@@ -248,3 +248,27 @@ def test_a_start_from_nothing_refits_its_schema_to_a_held_tool_from_the_cli(tmp_
     assert 0.085 < np.linalg.norm(tip) < 0.115  # m: the stick's 10 cm
     shown = cli("stats", tmp_path / "tool.db").stdout
     assert "the arm's fit reads it" in " ".join(shown.split())
+
+
+def test_the_saccade_rows_do_not_teach_the_gaze_its_own_bias():
+    """A gaze whose answer at the image centre is off by a bias (a real NICO's early rows can
+    leave one) still centres the ball, a little short; the first row its centring keeps must say
+    the change that centred the ball, as the same gaze without the bias says it, not that change
+    plus the bias (the rows would teach it the bias again)."""
+    from nico_life.skills.nico import build_nico
+    from nico_life.skills.tools.urdf_fits import UrdfGaze
+
+    bias = np.array([0.4, -0.3])  # degrees: within the centring's tolerance of the centre
+    pinhole = UrdfGaze()
+    with build_nico(seed=0, workspace="table", method="urdf", epochs=1, sensing="senses") as nico:
+        gaze, world, body = nico.skills.gaze, nico.world, nico.body
+        for target in ([30.0, -12.0, 80.0], [38.0, 4.0, 80.0], [26.0, -25.0, 80.0]):
+            body.place_ball(target)
+            body.move_to({"head_z": 0.0, "head_y": 10.0})
+            first = {}
+            for name, off in (("clean", 0.0), ("biased", bias)):
+                gaze.command = lambda s, off=off: pinhole(np.asarray(s))[0] + off
+                with body.kept(), gaze.learning_from_saccades() as kept:
+                    assert gaze.centre(world) is not None
+                first[name] = gaze.fields(np.vstack(kept))["head_change_deg"][0]
+            assert np.abs(first["biased"] - first["clean"]).max() < 0.5 * np.abs(bias).max()
