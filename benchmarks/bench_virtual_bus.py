@@ -3,6 +3,7 @@ lifelong run (``scenarios/virtual_bus.yaml``) learnt both ways, its probe side b
 the simulator behind the bus), and the steps per second of each, the two kinds of run alternating.
 
 Run:  python benchmarks/bench_virtual_bus.py [--seeds 1 2 3] [--steps 500] [--camera-size 80x60]
+                                            [--reality ideal|nico|FILE]
 
 Prints, per seed, each probe's success (in-process, over the bus, the difference in points), the
 mean absolute difference, and each run's steps per second (lifelong steps only: the bootstrap's
@@ -41,10 +42,10 @@ def learn(sc, db: Path) -> tuple[float, dict[int, float]]:
     return len(seconds) / sum(seconds), probes
 
 
-def over_bus(sc, db: Path, camera_size: str) -> tuple[float, dict[int, float]]:
+def over_bus(sc, db: Path, camera_size: str, reality: str) -> tuple[float, dict[int, float]]:
     bus = subprocess.Popen([sys.executable, "-m", "nico_life", "virtual-bus", "--seed",
                             str(sc.seed), "--workspace", sc.workspace, "--camera-size",
-                            camera_size], stdout=subprocess.PIPE, text=True)
+                            camera_size, "--reality", reality], stdout=subprocess.PIPE, text=True)
     try:
         port = bus.stdout.readline().split()[1]
         return learn(replace(sc, body=replace(sc.body, kind="physical", port=port)), db)
@@ -59,19 +60,21 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=500)
     ap.add_argument("--camera-size", default="80x60")
     ap.add_argument("--scenario", type=Path, default=ROOT / "scenarios" / "virtual_bus.yaml")
+    ap.add_argument("--reality", default="ideal",
+                    help="the simulated NICO's, in-process and behind the bus alike")
     args = ap.parse_args()
     base = load_scenario(args.scenario)
     diffs, ratios = [], []
     with tempfile.TemporaryDirectory() as tmp:
         for i, seed in enumerate(args.seeds):
-            sc = replace(base, seed=seed, steps=args.steps)
+            sc = replace(base, seed=seed, steps=args.steps, reality=args.reality)
             runs = {}
             # alternate which goes first: the machine's load drifts
             order = ("in-process", "bus") if i % 2 == 0 else ("bus", "in-process")
             for kind in order:
                 db = Path(tmp) / f"{kind}-{seed}.db"
                 runs[kind] = learn(sc, db) if kind == "in-process" else \
-                    over_bus(sc, db, args.camera_size)
+                    over_bus(replace(sc, reality="ideal"), db, args.camera_size, args.reality)
             (rate_in, probe_in), (rate_bus, probe_bus) = runs["in-process"], runs["bus"]
             print(f"seed {seed}: probe success, in-process / over the bus (points apart)")
             seed_diffs = []
@@ -87,7 +90,7 @@ def main() -> None:
     print(f"median over seeds {args.seeds}: |probe difference| {statistics.median(diffs):.1f} "
           f"points (means {', '.join(f'{d:.1f}' for d in diffs)}); bus/in-process steps/s "
           f"{statistics.median(ratios):.2f}x ({', '.join(f'{r:.2f}' for r in ratios)}); cameras "
-          f"{args.camera_size}")
+          f"{args.camera_size}; reality {args.reality}")
 
 
 if __name__ == "__main__":
