@@ -231,7 +231,8 @@ class Agent:
             repertoire=self.skills.get_state() or None,
             moves=self.moves, motions=self.motions, clock_s=self.clock_us / 1e6,
             sensing=self.scenario.sensing, world=self.scenario.world,
-            reality=None if self.body is None else self.body.reality.to_json(),
+            # the in-process body's reality (a virtual bus's body keeps its own, behind the wire)
+            reality=None if self.connection is not None else self.body.reality.to_json(),
             reality_live=body.get("reality_live"),
             method=self.scenario.method, body=self.body_label,
             adaptation={s.name: {"trusted_from": s.memory.trusted_from,

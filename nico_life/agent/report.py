@@ -92,7 +92,7 @@ def memory_report(path) -> dict:
     row: the eyes' frame refitted instead, its left-one-out miss and whether it was used),
     ``body``
     (what the run last learnt on: ``simulated``, ``virtual bus`` or ``physical``), ``reality``
-    (the simulated body's: ``ideal``, ``nico`` or a file's path; None on a physical NICO) and
+    (the in-process body's: ``ideal``, ``nico`` or a file's path; None over a bus) and
     ``touch_rate`` (where there was no truth: the share of reaches the hand felt touch)."""
     report = stats(path)
     with MemoryStore.open(path, writer=False) as st:
@@ -105,9 +105,10 @@ def memory_report(path) -> dict:
                 {k: seen[k] for k in ("residual_cm", "used")}
             report["body"] = state.get("body") or "simulated"
             # the reality the body lived in: its record, else ideal (a memory from before
-            # realities, or an ideal body's); a physical NICO is its own
+            # realities, or an ideal body's); a physical NICO is its own, and a virtual bus
+            # keeps its own behind the wire (`nico-life virtual-bus --reality`)
             lived = state.get("reality") or {"name": "ideal"}
-            report["reality"] = None if report["body"] == "physical" else lived["name"]
+            report["reality"] = lived["name"] if report["body"] == "simulated" else None
             touches = [v for _, _, v in st.metrics("reach_touched")]
             report["touch_rate"] = sum(touches) / len(touches) if touches else None
             try:

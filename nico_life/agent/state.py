@@ -70,7 +70,9 @@ class AgentState:
         its memory is what it was before realities)."""
         rows = asdict(self)
         if self.reality is None or self.reality.get("name") == "ideal":
-            rows.pop("reality"), rows.pop("reality_live")
+            rows.pop("reality")
+        if self.reality_live is None:
+            rows.pop("reality_live")
         return rows
 
     @classmethod
