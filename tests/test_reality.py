@@ -234,3 +234,37 @@ def test_stats_prints_the_reality_a_memory_lived_in(tmp_path):
     assert stats_json(tmp_path / "m.db")["reality"] == "nico"
     human = cli("stats", tmp_path / "m.db").stdout
     assert "reality: nico (a physical NICO's build" in human
+
+
+NICO_TINY = """\
+name: tiny-nico
+seed: 5
+steps: 8
+checkpoint_every: 2
+workspace: table
+reality: nico
+bootstrap: {gaze_iterations: 40, arm_iterations: 40, eye_hand_iterations: 40, epochs: 3}
+schedule:
+  babble: {gaze: 1, arm: 2, eye_hand: 1}
+  replay_epochs: 1
+  reach_attempts: 2
+experience_capacity: 2000
+probe: {every: 4, targets: 8}
+snapshots: {every: 0}
+"""
+
+
+def test_a_life_in_nicos_reality_stopped_and_resumed_is_the_same_memory(tmp_path):
+    from conftest import run_and_stop_after
+
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(NICO_TINY)
+    ref = cli("run", scenario, "--db", tmp_path / "ref.db", "--quiet")
+    assert ref.returncode == 0, ref.stderr
+    run_and_stop_after(scenario, tmp_path / "stopped.db", step=2)
+    assert stats_json(tmp_path / "stopped.db")["step"] < 8
+    resumed = cli("resume", tmp_path / "stopped.db", "--quiet")
+    assert resumed.returncode == 0, resumed.stderr
+    a, b = stats_json(tmp_path / "ref.db"), stats_json(tmp_path / "stopped.db")
+    assert a["digest"] == b["digest"] and a["probe"] == b["probe"]
+    assert a["reality"] == "nico"
