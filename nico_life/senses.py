@@ -188,8 +188,7 @@ class Senses:
         of sight (gaze babbling starts with the ball at the image's centre)."""
         if not (math.isfinite(depth_cm) and depth_cm > 0):
             raise ValueError(f"show_ball: depth_cm must be positive, got {depth_cm!r}")
-        pos, R = self.__body.camera_pose()
-        self.__body.place_ball(pos + R @ np.array([0.0, 0.0, -float(depth_cm)]))
+        self.__body.place_ball(self.__body.before_eye_cm(depth_cm))
 
 
 def check_sensing(sensing: str) -> str:

@@ -268,3 +268,21 @@ def test_a_life_in_nicos_reality_stopped_and_resumed_is_the_same_memory(tmp_path
     a, b = stats_json(tmp_path / "ref.db"), stats_json(tmp_path / "stopped.db")
     assert a["digest"] == b["digest"] and a["probe"] == b["probe"]
     assert a["reality"] == "nico"
+
+
+def test_a_ball_held_before_a_real_eye_shows_at_its_images_centre():
+    """The experimenter holds the ball where the eye sees it at the image's centre: on a real
+    lens that is not its optical axis (the principal point lies off the centre), and gaze
+    babbling that started from the axis learnt to centre balls at the principal point."""
+    from nico_life.skills.tools.perception import CENTRE_PX, Eye
+
+    with NicoBody(seed=23, reality=NICO) as body:
+        eye = Eye(body, rng=np.random.default_rng(0))
+        body.move_to({"head_y": -20.0})  # looking over the table: nothing hides the ball
+        body.place_ball(body.before_eye_cm(35.0))
+        body.render_eye(width=80, height=60)  # the move's stale first frame
+        centred = np.linalg.norm(eye.look() - CENTRE_PX)
+        pos, R = body.camera_pose()
+        body.place_ball(pos + R @ np.array([0.0, 0.0, -35.0]))  # the optical axis
+        axis = np.linalg.norm(eye.look() - CENTRE_PX)
+    assert centred < 0.3 < axis

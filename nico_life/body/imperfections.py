@@ -194,6 +194,17 @@ class Imperfections:
             lens = self._lenses[key] = self._lens(eye, key[1:], fovy)
         return lens
 
+    def centre_line(self, eye: str) -> np.ndarray:
+        """The unit direction the centre pixel of ``eye``'s image sees, in the camera's frame
+        (MuJoCo's: x right, y up, looking along -z)."""
+        from nico_life.vision import SMALL_HEIGHT, SMALL_WIDTH
+
+        lens = self.lens(eye, SMALL_WIDTH, SMALL_HEIGHT)
+        centre = np.array([[[(SMALL_WIDTH - 1) / 2, (SMALL_HEIGHT - 1) / 2]]])
+        x, y = cv2.fisheye.undistortPoints(centre, lens.K, lens.D).ravel()
+        d = np.array([x, -y, -1.0])
+        return d / np.linalg.norm(d)
+
     def render_fovy_deg(self, eye: str) -> float:
         """The field of view ``eye``'s camera renders with: what its lens sees at the camera's
         own size, with a margin."""

@@ -659,6 +659,16 @@ class NicoBody:
         finally:
             self._observer = None
 
+    def before_eye_cm(self, depth_cm: float, *, eye: str = "right") -> np.ndarray:
+        """The point ``depth_cm`` before an eye on the line of sight through its image's centre
+        (cm): where a ball shows at the centre. An ideal eye's optical axis; a real lens's
+        principal point lies off the centre (:mod:`nico_life.body.reality`), and its line is
+        the one the centre pixel sees."""
+        pos, R = self.camera_pose(eye=eye)
+        along = np.array([0.0, 0.0, -1.0]) if self._real is None else \
+            self._real.centre_line(eye)
+        return pos + R @ (along * float(depth_cm))
+
     def camera_pose(self, *, eye: str = "right") -> tuple[np.ndarray, np.ndarray]:
         """An eye camera's position (cm) and rotation (columns: image right, image up, backward)."""
         camera = self._eye_camera(eye, "camera_pose")

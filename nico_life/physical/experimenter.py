@@ -62,8 +62,7 @@ class SimulatedExperimenter:
         self._call("let_go_ball")
 
     def show_ball(self, depth_cm: float) -> None:
-        pos, R = self._call("camera_pose", eye="right")
-        self._call("place_ball", np.asarray(pos) + np.asarray(R) @ np.array([0, 0, -depth_cm]))
+        self._call("place_ball", self._call("before_eye_cm", float(depth_cm), eye="right"))
 
     def present_ball(self, target_cm: np.ndarray) -> None:
         self._call("place_ball", target_cm)

@@ -143,7 +143,6 @@ class World:
         """The ball ``depth_cm`` before the right eye, at the image's centre: the world places
         it there (the paper's), or the experimenter holds it up (NICO's)."""
         if self.reports_hand:
-            pos, R = self.body.camera_pose()
-            self.body.place_ball(pos + R @ np.array([0.0, 0.0, -depth_cm]))
+            self.body.place_ball(self.body.before_eye_cm(depth_cm))
         else:
             self.body.show_ball(depth_cm)

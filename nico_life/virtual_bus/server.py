@@ -46,7 +46,7 @@ WORLD_CALLS = frozenset({
     "ball_position_cm", "hand_position_cm", "point_cm", "camera_pose", "reach_limits", "locked",
     "lock_joint", "unlock_joint", "set_encoder_offset", "set_camera_offset", "set_tool",
     "set_strength", "set_ball_radius", "ball_in_hand", "ball_radius_cm", "angles", "keep",
-    "restore_kept", "rederive", "drawn_robot"})
+    "restore_kept", "rederive", "drawn_robot", "before_eye_cm"})
 
 
 class VirtualBus:
