@@ -56,7 +56,7 @@ class WorldSettings:
 
 # NICO's world's agent from nothing: the readout that learns from a few hundred rows, and a step
 # of one gaze goal, four hand goals (random: interest is no better, measured) and one reach; 95 %
-# within 3 cm after 264 motions at the median of 14 seeds (docs/concepts/from-nothing.md)
+# within 3 cm after 241 motions at the median of 7 held-out seeds (docs/concepts/worlds.md)
 NICO_FROM_NOTHING = {"method": "chain-stereo", "schedule.babble.gaze": 1,
                      "schedule.babble.arm": 0, "schedule.babble.eye_hand": 4,
                      "schedule.goals": "random", "schedule.reach_attempts": 1}
