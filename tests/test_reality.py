@@ -286,3 +286,26 @@ def test_a_ball_held_before_a_real_eye_shows_at_its_images_centre():
         body.place_ball(pos + R @ np.array([0.0, 0.0, -35.0]))  # the optical axis
         axis = np.linalg.norm(eye.look() - CENTRE_PX)
     assert centred < 0.3 < axis
+
+
+def test_a_memory_whose_scenario_text_leaves_the_reality_out_reads_back(tmp_path):
+    """A scenario built in code (its text without ``reality:``) that ran in ``nico``: the
+    memory's stats, report and resume read the reality from its record."""
+    from dataclasses import replace
+
+    from nico_life.agent import Agent
+    from nico_life.agent.report import memory_report
+    from nico_life.scenario import parse_scenario
+    from nico_life.store import MemoryStore
+
+    sc = replace(parse_scenario(NICO_TINY.replace("reality: nico\n", "").replace(
+        "steps: 8", "steps: 2")), reality="nico")
+    db = tmp_path / "m.db"
+    with MemoryStore.create(db, scenario=sc.text, seed=sc.seed) as store:
+        agent = Agent(sc, store)
+        try:
+            agent.live(sc.steps)
+        finally:
+            agent.close()
+    assert memory_report(db)["reality"] == "nico"
+    assert cli("resume", db, "--steps", 1, "--quiet").returncode == 0

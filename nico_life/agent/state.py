@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from nico_life.body.reality import REALITIES
 from nico_life.scenario import LEGACY_DEFAULTS, Scenario, ScenarioError, parse_scenario
 from nico_life.store import MemoryStore, StoreError
 
@@ -94,6 +95,16 @@ class AgentState:
         return set(self.streams) == {""}
 
 
+def _recorded(state: dict, field: str):
+    """What the run's record says of a scenario field: the reality by its name when it is a
+    built-in one (a reality file's numbers are in the record itself; the body is built from
+    them, wherever the file is now)."""
+    value = state.get(field)
+    if field == "reality" and isinstance(value, dict):
+        return value.get("name") if value.get("name") in REALITIES else None
+    return value
+
+
 def stored_scenario(store: MemoryStore) -> Scenario:
     """The scenario the memory's run was started with.
 
@@ -104,7 +115,7 @@ def stored_scenario(store: MemoryStore) -> Scenario:
     # the fields its text leaves out mean what they meant to the run: the run's own record, or
     # (a memory from before the record) what they meant then
     defaults = None if state is None else \
-        {k: state.get(k) or v for k, v in LEGACY_DEFAULTS.items()}
+        {k: _recorded(state, k) or v for k, v in LEGACY_DEFAULTS.items()}
     try:
         return parse_scenario(store.run_info()["scenario"], source=f"{store.path} (its scenario)",
                               defaults=defaults)
