@@ -6,6 +6,10 @@ angle whatever is commanded. What else can happen to the body (:mod:`nico_life.b
 encoder that reads off, an eye turned in its mount, a stick in the hand, a weak servo, another
 ball. The two eye cameras (right and left, 7 cm apart, parallel, the same
 intrinsics), and a third-person scene camera for people, render headless through EGL.
+
+With a reality other than ideal (:mod:`nico_life.body.reality`) the body is a real NICO's: its
+build drawn from the seed, MX-64 servos (encoder steps, backlash, sag, a move that ends when they
+report no speed) and real cameras (:mod:`nico_life.body.imperfections`).
 """
 
 from __future__ import annotations
