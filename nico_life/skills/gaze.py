@@ -148,8 +148,9 @@ class GazeSkill(MapPairSkill):
                 if self._saccade_rows is not None and looks:
                     # what is left of the offset, as the mapping's change from the centre's:
                     # its answer at the centre is its own bias, which rows that kept it would
-                    # teach it again (under reality nico a 1.3-degree bias so kept, seed 23
-                    # from nothing, never centred a ball: 0 % for 120 steps, 94 % without)
+                    # teach it again (under reality nico, seed 23 from nothing with goals by
+                    # interest: 0 % of the probe for 40 steps with the bias kept, 94 % at step
+                    # 40 without)
                     rest = self.command(s) - self.command(CENTRE_PX)
                     self._keep_saccades(looks, body.angles_of(HEAD) + rest)
                 return s
