@@ -13,6 +13,7 @@ import cv2
 import mujoco
 import numpy as np
 
+from nico_life.body.entity import EYE_FOVY_DEG
 from nico_life.body.reality import DEVIATING_JOINTS, ENCODED_JOINTS, Reality, RobotDeviations
 
 __all__ = ["Imperfections", "Lens", "LINK_OF_JOINT"]
@@ -211,17 +212,10 @@ class Imperfections:
         return self.lens(eye, *_NOMINAL_SIZE).render_fovy_deg
 
     def _lens(self, eye: str, size, fovy: float | None) -> Lens:
-        from nico_life.body.entity import EYE_FOVY_DEG
-
         dev = self.deviations
         return Lens(focal_share=dev.focal_share[eye], principal_px=dev.principal_point_px[eye],
                     distortion=dev.distortion, nominal_fovy_deg=EYE_FOVY_DEG, size=size,
                     render_fovy_deg=fovy)
-
-    def render_size(self, width: int, height: int) -> tuple[int, int]:
-        """The size an eye renders at for an image of ``width`` x ``height``: its own (an eye's
-        render is multisampled: the lens's remap keeps its rims)."""
-        return (int(width), int(height))
 
     def drift(self, eye: str) -> np.ndarray:
         """One look's colour gains (r, g, b) for ``eye``: the drifts moved on by one look."""

@@ -582,10 +582,11 @@ class NicoBody:
 
     def _real_eye(self, eye: str, camera: int, width: int, height: int) -> np.ndarray:
         """What a real camera gives: the first frame after a move may show the body before the
-        move ended; rendered finer, then through the lens, drift, noise and MJPG."""
+        move ended; rendered at the image's size (multisampled: the lens's remap keeps the
+        rims), then through the lens, drift, MJPG and noise."""
         real = self._real
         stale, real.stale[eye] = real.stale[eye], None
-        size = real.render_size(width, height)
+        size = (width, height)
         if stale is None:
             return real.develop(eye, self._render(camera, *size), (width, height))
         d = self.data

@@ -168,7 +168,7 @@ def deviations_for(reality: Reality, seed: int | None) -> RobotDeviations | None
         return None
     from nico_life.streams import Streams
 
-    rng = Streams(seed).__call__("reality:robot") if seed is not None else np.random.default_rng()
+    rng = Streams(seed)("reality:robot") if seed is not None else np.random.default_rng()
     s = reality.robot
     zero_sd = s.joint_zero_deg
     eyes = ("right", "left")
