@@ -229,7 +229,7 @@ class Imperfections:
         light += fresh * e.light_drift * self.rng.normal(0.0, 1.0, 3)
         return np.exp(g[0] + g[1:] + light)
 
-    def develop(self, eye: str, render: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    def develop(self, eye: str, render: np.ndarray) -> np.ndarray:
         """The image the camera gives for a pinhole ``render``: through the lens, the drifting
         exposure and colour, MJPG (:func:`_jpeg`), and the sensor's noise as it is at the
         image's size (the camera's, averaged over the pixels each pixel here holds)."""
@@ -241,9 +241,7 @@ class Imperfections:
         lut = np.clip(np.arange(256.0)[:, None] * gain[None, :] + 0.5, 0, 255).astype(np.uint8)
         img = cv2.LUT(img, lut[None])
         img = _jpeg(img, self.eyes.jpeg_quality, full=(w, h) == _NOMINAL_SIZE)
-        if (w, h) != tuple(size):
-            img = cv2.resize(img, tuple(size), interpolation=cv2.INTER_AREA)
-        sigma = self.eyes.noise_dn * size[0] / _NOMINAL_SIZE[0]
+        sigma = self.eyes.noise_dn * w / _NOMINAL_SIZE[0]
         if sigma > 0:
             noise = _gaussian_table()[self.rng.integers(0, _GAUSS_SIZE, img.shape, dtype=np.uint16)]
             noise *= sigma

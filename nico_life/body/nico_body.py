@@ -586,16 +586,15 @@ class NicoBody:
         rims), then through the lens, drift, MJPG and noise."""
         real = self._real
         stale, real.stale[eye] = real.stale[eye], None
-        size = (width, height)
         if stale is None:
-            return real.develop(eye, self._render(camera, *size), (width, height))
+            return real.develop(eye, self._render(camera, width, height))
         d = self.data
         now, ball = d.qpos.copy(), d.mocap_pos[self._ball].copy()
         d.qpos[:] = stale
         mujoco.mj_kinematics(self.model, d)
         mujoco.mj_camlight(self.model, d)
         try:
-            return real.develop(eye, self._render(camera, *size), (width, height))
+            return real.develop(eye, self._render(camera, width, height))
         finally:
             d.qpos[:] = now
             d.mocap_pos[self._ball] = ball

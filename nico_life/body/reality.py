@@ -18,7 +18,6 @@ This module is cheap to import (no simulator): validating a scenario reads it.
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
@@ -48,43 +47,44 @@ class RealityError(ValueError):
 @dataclass(frozen=True)
 class RobotSpread:
     """How far a unit's build departs from its drawing: standard deviations of the draw (or, for
-    ``joint_zero_deg``, each joint's measured zero, degrees by joint)."""
+    ``joint_zero_deg``, each joint's measured zero, degrees by joint). The numbers of every part
+    are ``realities/nico.yaml``'s (a user's file overrides them), and nowhere else."""
 
-    joint_zero_deg: float | dict = 1.0
-    link_mm: float = 0.5
-    axis_deg: float = 0.3
-    eye_mount_mm: float = 1.0
-    eye_mount_deg: float = 0.7
-    focal_share: float = 0.03
-    principal_point_px: float = 10.0  # pixels of the 640 x 480 image
-    distortion: tuple = (-0.0335, 0.0636, -0.0752, 0.0520)  # OpenCV's fisheye k1..k4
+    joint_zero_deg: float | dict
+    link_mm: float
+    axis_deg: float
+    eye_mount_mm: float
+    eye_mount_deg: float
+    focal_share: float
+    principal_point_px: float  # pixels of the 640 x 480 image
+    distortion: tuple  # OpenCV's fisheye k1..k4
 
 
 @dataclass(frozen=True)
 class ServoBehaviour:
     """The MX-64 servos as a physical NICO has them (always on)."""
 
-    encoder_step_deg: float = 360.0 / 4096
-    backlash_deg: float = 20.0 / 60
-    stiffness_nm_per_rad: float = 24.88
-    damping_nm_s_per_rad: float = 0.676
-    friction_nm: float = 0.09
-    armature_kg_m2: float = 0.012
-    torque_limit_nm: float = 4.74
-    stopped_deg_s: float = 0.684
+    encoder_step_deg: float
+    backlash_deg: float
+    stiffness_nm_per_rad: float
+    damping_nm_s_per_rad: float
+    friction_nm: float
+    armature_kg_m2: float
+    torque_limit_nm: float
+    stopped_deg_s: float
 
 
 @dataclass(frozen=True)
 class EyeBehaviour:
     """The USB cameras as a physical NICO has them (always on)."""
 
-    noise_dn: float = 3.0
-    jpeg_quality: int = 75
-    exposure_drift: float = 0.06
-    white_balance_drift: float = 0.03
-    light_drift: float = 0.03
-    drift_looks: float = 40.0
-    frame_age_s: float = 0.067
+    noise_dn: float
+    jpeg_quality: int
+    exposure_drift: float
+    white_balance_drift: float
+    light_drift: float
+    drift_looks: float
+    frame_age_s: float
 
 
 @dataclass(frozen=True)
@@ -234,6 +234,11 @@ def _read_part(ck: Checker, node, part: str, base):
             v = ck.number(value, where, positive=key in _POSITIVE, minimum=0.0)
             if v is not None:
                 out[key] = v
+    if base is None:  # the profile itself: it gives every field
+        for name in names:
+            if name not in out and name not in found:
+                ck.error(node, f"{part}.{name}", "required (the profile gives every field)")
+        return cls(**out) if set(out) == set(names) else None
     return cls(**{**asdict(base), **out})
 
 
@@ -250,12 +255,13 @@ def _parse(text: str, source: str, *, base: Reality | None) -> Reality:
         raise RealityError(f"{source}:1: (file): empty; a reality file has robot:, servos: and "
                            "eyes: (nico-life's realities/nico.yaml shows each field)")
     found = ck.mapping(root, "", (*_PARTS, "sources"))
-    base = base or Reality(IDEAL, RobotSpread(), ServoBehaviour(), EyeBehaviour())
-    parts = {p: getattr(base, p) for p in _PARTS}
+    parts = {p: None if base is None else getattr(base, p) for p in _PARTS}
     for part in _PARTS:
         if part in found:
             parts[part] = _read_part(ck, found[part][1], part, parts[part])
-    sources = dict(base.sources)
+        elif base is None:
+            ck.error(root, part, "required (the profile gives every part)")
+    sources = {} if base is None else dict(base.sources)
     if "sources" in found:
         for key, (_, v) in ck.mapping(found["sources"][1], "sources",
                                       tuple(f"{p}.{f.name}" for p, c in _PARTS.items()
@@ -314,9 +320,3 @@ def check_reality(name: str) -> str:
         return name
     raise RealityError(f"unknown reality {name!r}; choose {', '.join(REALITIES)}, or the path of "
                        "a reality file (.yaml)")
-
-
-def stiffness_sag_deg(load_nm: float, servos: ServoBehaviour) -> float:
-    """How far a servo of ``servos`` sags holding ``load_nm`` (degrees): the load over its
-    stiffness, less the friction that holds it (0 within the friction)."""
-    return math.degrees(max(0.0, abs(load_nm) - servos.friction_nm) / servos.stiffness_nm_per_rad)
